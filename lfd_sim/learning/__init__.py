@@ -1,0 +1,88 @@
+"""The paper's method (numpy, scipy and scikit-learn only; never MuJoCo).
+
+Noise strategy, GMM (K-means + EM), GMR, the criteria (BIC, Eudis, ln K * BIC, IBE),
+the index space and its evaluator, the optimisers (exhaustive, random, SA,
+SA with mutation, SA-RL), the B-spline cut-in and path metrics.
+"""
+
+from __future__ import annotations
+
+from lfd_sim.learning.criteria import CRITERIA, criterion_value, eudis, scaling_factor
+from lfd_sim.learning.cutin import CutIn, cut_in
+from lfd_sim.learning.demos import DemonstrationSet, stack_time_position
+from lfd_sim.learning.evaluator import IndexEvaluation, IndexEvaluator, Objective, make_objective
+from lfd_sim.learning.geometry import Box, ClearanceFunction, Cylinder, Sphere, min_clearance
+from lfd_sim.learning.gmm import DEFAULT_REG_COVAR, FittedGMM, bic, fit_gmm, n_free_parameters
+from lfd_sim.learning.gmr import gmr
+from lfd_sim.learning.metrics import (
+    curvature,
+    demo_variance,
+    integrated_squared_jerk,
+    path_length,
+    reproduction_variance,
+    summarise_path,
+)
+from lfd_sim.learning.noise import NoiseStrategy
+from lfd_sim.learning.optimisers import (
+    OPTIMISERS,
+    SARL,
+    Exhaustive,
+    Optimiser,
+    RandomSearch,
+    SearchResult,
+    SimulatedAnnealing,
+    TraceStep,
+    make_optimiser,
+    sa_with_mutation,
+)
+from lfd_sim.learning.regressor import GaussianMixtureRegressor
+from lfd_sim.learning.space import Index, SearchSpace
+from lfd_sim.learning.synthetic import HandMotionModel, synthetic_demonstrations
+
+__all__ = [
+    "CRITERIA",
+    "DEFAULT_REG_COVAR",
+    "OPTIMISERS",
+    "SARL",
+    "Box",
+    "ClearanceFunction",
+    "CutIn",
+    "Cylinder",
+    "DemonstrationSet",
+    "Exhaustive",
+    "FittedGMM",
+    "GaussianMixtureRegressor",
+    "HandMotionModel",
+    "Index",
+    "IndexEvaluation",
+    "IndexEvaluator",
+    "NoiseStrategy",
+    "Objective",
+    "Optimiser",
+    "RandomSearch",
+    "SearchResult",
+    "SearchSpace",
+    "SimulatedAnnealing",
+    "Sphere",
+    "TraceStep",
+    "bic",
+    "criterion_value",
+    "curvature",
+    "cut_in",
+    "demo_variance",
+    "eudis",
+    "fit_gmm",
+    "gmr",
+    "integrated_squared_jerk",
+    "make_objective",
+    "make_optimiser",
+    "min_clearance",
+    "n_free_parameters",
+    "path_length",
+    "reproduction_variance",
+    "sa_with_mutation",
+    "scaling_factor",
+    "stack_time_position",
+    "summarise_path",
+    "synthetic_demonstrations",
+]

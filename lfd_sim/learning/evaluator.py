@@ -1,0 +1,341 @@
+"""Deterministic, memoised evaluation of search indices, and the objective optimisers see.
+
+Evaluating an index (mu_noise, sigma_noise, K) means: scatter the demonstrations with
+noise, fit a GMM on (t, x, y, z) by K-means + EM, reproduce the path by GMR at
+t = 0..T-1, and compute BIC and Eudis (against the noise-free demonstrations).
+
+Determinism: the noise draw derives from (run seed, i_mu, i_sigma) and the K-means seed
+from (run seed, i_mu, i_sigma, i_k), never from the order of evaluation. So an index has
+one value, the exhaustive table is the ground truth, and every K at one noise level is
+fitted on the same noisy data (BIC compares models of the same data, as it must).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from lfd_sim.errors import BudgetExhausted, InvalidInputError
+from lfd_sim.learning._checks import as_rng, as_seed_sequence
+from lfd_sim.learning.criteria import CRITERIA, criterion_value, scaling_factor
+from lfd_sim.learning.demos import DemonstrationSet, stack_time_position
+from lfd_sim.learning.gmm import DEFAULT_REG_COVAR, check_n_components, fit_gmm
+from lfd_sim.learning.gmr import gmr
+from lfd_sim.learning.noise import NoiseStrategy
+from lfd_sim.learning.space import Index, SearchSpace
+
+#: A path in [mm], shape (T, 3) -> its minimum clearance to obstacles, in [m].
+ClearanceFn = Callable[[np.ndarray], float]
+
+
+@dataclass(frozen=True, eq=False)
+class IndexEvaluation:
+    """What evaluating one index produced.
+
+    Attributes:
+        index: (i_mu, i_sigma, i_k).
+        mu_noise: In [mm].
+        sigma_noise: In [mm].
+        n_components: K.
+        bic: BIC of the noisy data (eq. 20), positions in [mm], t in steps.
+        eudis: Eudis of the reproduced path (eq. 21), in [mm].
+        log_likelihood: Total ln L of the fitted data.
+        converged: Whether EM met its tolerance.
+        path_mm: Reproduced path, shape (T, 3), in [mm].
+        clearance: Minimum clearance of the path to obstacles, in [m], if a clearance
+            function was given.
+    """
+
+    index: Index
+    mu_noise: float
+    sigma_noise: float
+    n_components: int
+    bic: float
+    eudis: float
+    log_likelihood: float
+    converged: bool
+    path_mm: np.ndarray = field(repr=False)
+    clearance: float | None = None
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON-friendly summary (the path left out)."""
+        return {
+            "index": list(self.index),
+            "mu_noise_mm": self.mu_noise,
+            "sigma_noise_mm": self.sigma_noise,
+            "n_components": self.n_components,
+            "bic": self.bic,
+            "eudis_mm": self.eudis,
+            "log_likelihood": self.log_likelihood,
+            "converged": self.converged,
+            "clearance_m": self.clearance,
+        }
+
+
+def _child_seed(root: np.random.SeedSequence, *key: int) -> np.random.SeedSequence:
+    return np.random.SeedSequence(root.entropy, spawn_key=(*root.spawn_key, *key))
+
+
+class IndexEvaluator:
+    """Evaluates indices of a :class:`SearchSpace` on one demonstration set, memoised.
+
+    Args:
+        demos: The noise-free demonstrations.
+        space: The index grid.
+        seed: Run seed (int or SeedSequence); with the index it fixes every draw.
+        noise: How noise enriches the data.
+        reg_covar: GMM covariance regularisation, absolute, in (steps², mm²).
+        max_iter: EM iterations at most.
+        tol: EM tolerance.
+        clearance: Optional picklable callable path[mm] -> clearance [m].
+    """
+
+    def __init__(
+        self,
+        demos: DemonstrationSet,
+        space: SearchSpace,
+        *,
+        seed: int | np.random.SeedSequence,
+        noise: NoiseStrategy | None = None,
+        reg_covar: float = DEFAULT_REG_COVAR,
+        max_iter: int = 200,
+        tol: float = 1e-3,
+        clearance: ClearanceFn | None = None,
+    ) -> None:
+        self.demos = demos
+        self.space = space
+        self.root_seed = as_seed_sequence(seed)
+        self.noise = noise or NoiseStrategy()
+        self.reg_covar = float(reg_covar)
+        self.max_iter = int(max_iter)
+        self.tol = float(tol)
+        self.clearance = clearance
+        self._cache: dict[int, IndexEvaluation] = {}
+        n_points = self.noise.n_fitted_demos(demos.n_demos) * demos.n_points
+        check_n_components(max(space.n_components), n_points)
+        self._demos_mm = demos.positions_mm
+        self._t = demos.time_steps
+
+    @property
+    def n_computed(self) -> int:
+        """How many distinct indices have been fitted so far."""
+        return len(self._cache)
+
+    def cached(self, index: Index) -> IndexEvaluation | None:
+        """The evaluation of ``index`` if already computed."""
+        return self._cache.get(self.space.flat(index))
+
+    def evaluate(self, index: Index) -> IndexEvaluation:
+        """Evaluate one index (memoised)."""
+        flat = self.space.flat(index)
+        hit = self._cache.get(flat)
+        if hit is None:
+            hit = self._compute(tuple(int(i) for i in index))  # type: ignore[arg-type]
+            self._cache[flat] = hit
+        return hit
+
+    def evaluate_many(self, indices: Iterable[Index], n_jobs: int = 1) -> list[IndexEvaluation]:
+        """Evaluate several indices, in worker processes when ``n_jobs > 1``.
+
+        Workers run with one BLAS/OpenMP thread each: small GMM fits are slower, not
+        faster, with more threads. Results do not depend on ``n_jobs``.
+        """
+        indices = [tuple(int(i) for i in idx) for idx in indices]
+        missing = [idx for idx in dict.fromkeys(indices) if self.cached(idx) is None]  # type: ignore[arg-type]
+        n_jobs = max(1, min(int(n_jobs), len(missing), os.cpu_count() or 1))
+        if n_jobs == 1:
+            with threadpool_limits(1):
+                for idx in missing:
+                    self.evaluate(idx)  # type: ignore[arg-type]
+        elif missing:
+            chunks = [missing[i::n_jobs] for i in range(n_jobs)]
+            with ProcessPoolExecutor(max_workers=n_jobs) as pool:
+                for evaluations in pool.map(_evaluate_chunk, [self] * n_jobs, chunks):
+                    for ev in evaluations:
+                        self._cache[self.space.flat(ev.index)] = ev
+        return [self.evaluate(idx) for idx in indices]  # type: ignore[arg-type]
+
+    def evaluate_all(self, n_jobs: int = 1) -> list[IndexEvaluation]:
+        """The exhaustive table, in flat order."""
+        return self.evaluate_many(self.space.indices(), n_jobs=n_jobs)
+
+    def noisy_demos(self, index: Index) -> np.ndarray:
+        """The noise-enhanced demonstrations at an index, shape (n', T, 3), in [mm]."""
+        mu, sigma, _ = self.space.params(index)
+        rng = np.random.default_rng(_child_seed(self.root_seed, 0, index[0], index[1]))
+        return self.noise.apply(self._demos_mm, mu, sigma, rng)
+
+    def _compute(self, index: Index) -> IndexEvaluation:
+        mu, sigma, k = self.space.params(index)
+        data = stack_time_position(self._t, self.noisy_demos(index))  # (m, 4)
+        km_seed = int(_child_seed(self.root_seed, 1, *index).generate_state(1)[0] % (2**31 - 1))
+        fit = fit_gmm(
+            data,
+            k,
+            random_state=km_seed,
+            reg_covar=self.reg_covar,
+            max_iter=self.max_iter,
+            tol=self.tol,
+        )
+        path, _ = gmr(fit.weights, fit.means, fit.covariances, self._t[:, None], [0], [1, 2, 3])
+        eud = float(np.linalg.norm(self._demos_mm - path[None], axis=2).sum())
+        clearance = None if self.clearance is None else float(self.clearance(path))
+        return IndexEvaluation(
+            index=index,
+            mu_noise=mu,
+            sigma_noise=sigma,
+            n_components=k,
+            bic=fit.bic,
+            eudis=eud,
+            log_likelihood=fit.log_likelihood,
+            converged=fit.converged,
+            path_mm=path,
+            clearance=clearance,
+        )
+
+    def __getstate__(self) -> dict[str, object]:
+        # Workers get the configuration, not the cache.
+        state = self.__dict__.copy()
+        state["_cache"] = {}
+        return state
+
+
+def _evaluate_chunk(evaluator: IndexEvaluator, chunk: Sequence[Index]) -> list[IndexEvaluation]:
+    with threadpool_limits(1):
+        return [evaluator.evaluate(idx) for idx in chunk]
+
+
+class Objective:
+    """A criterion over the index space, as an optimiser sees it.
+
+    Calling it with an index returns the criterion value (lower is better; ``inf`` for
+    an index that violates the clearance constraint). It charges each distinct index
+    once, and refuses new indices beyond ``max_evaluations`` with :class:`BudgetExhausted`.
+
+    Build it with :func:`make_objective`.
+    """
+
+    def __init__(
+        self,
+        evaluator: IndexEvaluator,
+        criterion: str,
+        *,
+        sf: float | None,
+        theta: float | None = None,
+        max_evaluations: int | None = None,
+        reference: Sequence[Index] = (),
+        mode: str = "lazy",
+    ) -> None:
+        if criterion not in CRITERIA:
+            raise InvalidInputError(
+                f"unknown criterion {criterion!r}; valid criteria: {', '.join(CRITERIA)}"
+            )
+        if theta is not None and evaluator.clearance is None:
+            raise InvalidInputError(
+                "a clearance threshold theta needs an evaluator built with a clearance function"
+            )
+        self.evaluator = evaluator
+        self.space = evaluator.space
+        self.criterion = criterion
+        self.sf = sf
+        self.theta = theta
+        self.max_evaluations = max_evaluations
+        self.mode = mode
+        self._charged: dict[int, float] = {}
+        self.reference = tuple(reference)
+        for idx in self.reference:
+            self._charged[self.space.flat(idx)] = self.value_of(evaluator.evaluate(idx))
+        finite = [v for v in self._charged.values() if np.isfinite(v)]
+        spread = float(np.std(finite)) if len(finite) >= 2 else 0.0
+        #: Spread of the criterion over the reference sample: the unit of SA temperatures.
+        self.scale = spread if spread > 0 else 1.0
+
+    def value_of(self, ev: IndexEvaluation) -> float:
+        """Criterion value of an evaluation, ``inf`` if it violates the constraint."""
+        if self.theta is not None and (ev.clearance is None or ev.clearance < self.theta):
+            return float("inf")
+        return criterion_value(self.criterion, ev.n_components, ev.bic, ev.eudis, self.sf)
+
+    def __call__(self, index: Index) -> float:
+        flat = self.space.flat(index)
+        value = self._charged.get(flat)
+        if value is None:
+            if self.max_evaluations is not None and len(self._charged) >= self.max_evaluations:
+                raise BudgetExhausted(f"budget of {self.max_evaluations} distinct evaluations used")
+            value = self.value_of(self.evaluator.evaluate(index))
+            self._charged[flat] = value
+        return value
+
+    @property
+    def n_evaluations(self) -> int:
+        """Distinct indices charged so far (the reference sample included)."""
+        return len(self._charged)
+
+    def known_values(self) -> np.ndarray:
+        """Values of every charged index, shape (n_evaluations,)."""
+        return np.fromiter(self._charged.values(), dtype=np.float64)
+
+
+def make_objective(
+    evaluator: IndexEvaluator,
+    criterion: str = "ibe",
+    *,
+    mode: str = "lazy",
+    rng: int | np.random.Generator,
+    sf_sample: int = 15,
+    theta: float | None = None,
+    max_evaluations: int | None = None,
+    n_jobs: int = 1,
+) -> Objective:
+    """Build an objective in eager or lazy mode.
+
+    Args:
+        evaluator: Evaluates indices.
+        criterion: ``"bic"``, ``"eudis"``, ``"lnk-bic"`` or ``"ibe"``.
+        mode: ``"eager"`` evaluates the whole table first and takes sf over it (the
+            paper's Table 2 inputs); ``"lazy"`` takes sf from a random sample of
+            ``sf_sample`` indices and evaluates only what the search visits. The sample
+            is charged to the optimiser.
+        rng: Draws the lazy sample.
+        sf_sample: Size of the lazy sample (>= 2).
+        theta: Clearance threshold in [m] for the constrained IBE; ``None`` for none.
+        max_evaluations: Budget of distinct indices, the sample included.
+        n_jobs: Worker processes for the eager table or the sample.
+    """
+    space = evaluator.space
+    if mode == "eager":
+        reference = list(space.indices())
+    elif mode == "lazy":
+        if not 2 <= sf_sample <= space.size:
+            raise InvalidInputError(
+                f"sf_sample must be between 2 and the space size {space.size}, got {sf_sample}"
+            )
+        picks = as_rng(rng).choice(space.size, size=sf_sample, replace=False)
+        reference = [space.unflat(int(f)) for f in np.sort(picks)]
+    else:
+        raise InvalidInputError(f"mode must be 'eager' or 'lazy', got {mode!r}")
+    evaluations = evaluator.evaluate_many(reference, n_jobs=n_jobs)
+    sf = None
+    if criterion == "ibe":
+        sf = scaling_factor(
+            np.array([e.bic for e in evaluations]), np.array([e.eudis for e in evaluations])
+        )
+    if max_evaluations is not None and max_evaluations < len(reference):
+        raise InvalidInputError(
+            f"max_evaluations={max_evaluations} is smaller than the {len(reference)} indices "
+            f"the {mode} mode evaluates up front"
+        )
+    return Objective(
+        evaluator,
+        criterion,
+        sf=sf,
+        theta=theta,
+        max_evaluations=max_evaluations,
+        reference=reference,
+        mode=mode,
+    )

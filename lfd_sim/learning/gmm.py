@@ -1,0 +1,128 @@
+"""GMM fitting by K-means initialisation + EM (scikit-learn), and the BIC of eq. 20.
+
+The fit is scikit-learn's :class:`~sklearn.mixture.GaussianMixture` with full
+covariances and ``init_params="kmeans"``: the paper's K-means + EM (§3.2).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.mixture import GaussianMixture
+
+from lfd_sim.errors import InvalidInputError
+
+#: Default ``reg_covar``, added to every covariance diagonal. It is absolute, in the
+#: units of the data: with (t [steps], x, y, z [mm]) it is a variance floor of 1e-3 mm²
+#: (a 0.03 mm standard deviation), far below sensor noise, but enough to keep the
+#: covariance of planar or constant demonstrations positive definite.
+DEFAULT_REG_COVAR = 1e-3
+
+
+@dataclass(frozen=True, eq=False)
+class FittedGMM:
+    """Parameters of a fitted Gaussian mixture.
+
+    Attributes:
+        weights: Mixing weights omega, shape (K,), summing to one.
+        means: Component means, shape (K, D).
+        covariances: Full covariances, shape (K, D, D).
+        log_likelihood: Total log-likelihood ln L of the fitted data (a sum over points).
+        n_points: Number m of fitted points.
+        n_iter: EM iterations run.
+        converged: Whether EM met its tolerance.
+    """
+
+    weights: np.ndarray
+    means: np.ndarray
+    covariances: np.ndarray
+    log_likelihood: float
+    n_points: int
+    n_iter: int
+    converged: bool
+
+    @property
+    def n_components(self) -> int:
+        """K."""
+        return int(self.weights.shape[0])
+
+    @property
+    def bic(self) -> float:
+        """BIC = -2 ln L + p ln m (eq. 20), in the data's units."""
+        return bic(self.log_likelihood, self.n_components, self.means.shape[1], self.n_points)
+
+
+def n_free_parameters(n_components: int, n_features: int) -> int:
+    """Free parameters p of a full-covariance GMM: (K-1) + K*D + K*D(D+1)/2."""
+    k, d = n_components, n_features
+    return (k - 1) + k * d + k * d * (d + 1) // 2
+
+
+def bic(log_likelihood: float, n_components: int, n_features: int, n_points: int) -> float:
+    """Bayesian information criterion, eq. 20: -2 ln L + p ln m."""
+    return -2.0 * log_likelihood + n_free_parameters(n_components, n_features) * np.log(n_points)
+
+
+def check_n_components(n_components: int, n_points: int) -> None:
+    """Refuse K < 2 (ln 1 = 0 makes IBE degenerate) and K above the number of points."""
+    if int(n_components) != n_components or n_components < 2:
+        raise InvalidInputError(
+            f"the number of clusters K must be an integer >= 2, got {n_components!r}"
+        )
+    if n_components > n_points:
+        raise InvalidInputError(
+            f"the number of clusters K={n_components} exceeds the number of points m={n_points}; "
+            "lower K or give more demonstration points"
+        )
+
+
+def fit_gmm(
+    data: np.ndarray,
+    n_components: int,
+    *,
+    random_state: int,
+    reg_covar: float = DEFAULT_REG_COVAR,
+    max_iter: int = 200,
+    tol: float = 1e-3,
+) -> FittedGMM:
+    """Fit a full-covariance GMM by K-means + EM.
+
+    Args:
+        data: Points, shape (m, D).
+        n_components: K, between 2 and m.
+        random_state: Seed of the K-means initialisation.
+        reg_covar: Non-negative value added to covariance diagonals (absolute units).
+        max_iter: EM iterations at most.
+        tol: EM stops when the mean log-likelihood per point improves by less.
+
+    Returns:
+        The fitted parameters. Non-convergence is recorded in ``converged`` (scikit-learn's
+        ``ConvergenceWarning`` is absorbed into that flag).
+    """
+    check_n_components(n_components, data.shape[0])
+    gm = GaussianMixture(
+        n_components=n_components,
+        covariance_type="full",
+        init_params="kmeans",
+        reg_covar=reg_covar,
+        max_iter=max_iter,
+        tol=tol,
+        random_state=random_state,
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        gm.fit(data)
+    # score() is the mean log-likelihood per point; BIC needs the total.
+    total_ll = float(gm.score(data) * data.shape[0])
+    return FittedGMM(
+        weights=gm.weights_,
+        means=gm.means_,
+        covariances=gm.covariances_,
+        log_likelihood=total_ll,
+        n_points=int(data.shape[0]),
+        n_iter=int(gm.n_iter_),
+        converged=bool(gm.converged_),
+    )

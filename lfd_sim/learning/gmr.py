@@ -1,0 +1,127 @@
+"""Gaussian mixture regression (paper eq. 3-10), vectorised and numerically stable.
+
+Conditioning a joint GMM over (input, output) on the input gives, for each query,
+a mixture of conditional Gaussians with weights alpha_i(x) (eq. 9) and means
+m_i(x) (eq. 5). We return its mean (eq. 10) and its covariance.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.special import logsumexp
+
+from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning._checks import as_finite_array
+
+
+def _index_array(idx: Sequence[int] | np.ndarray, n_features: int, name: str) -> np.ndarray:
+    arr = np.asarray(idx, dtype=np.intp).reshape(-1)
+    if arr.size == 0 or np.any(arr < 0) or np.any(arr >= n_features):
+        raise InvalidInputError(
+            f"{name} must be a non-empty list of feature indices in [0, {n_features}), got {idx!r}"
+        )
+    if np.unique(arr).size != arr.size:
+        raise InvalidInputError(f"{name} has repeated indices: {idx!r}")
+    return arr
+
+
+def gmr(
+    weights: np.ndarray,
+    means: np.ndarray,
+    covariances: np.ndarray,
+    x_in: np.ndarray,
+    in_idx: Sequence[int] | np.ndarray,
+    out_idx: Sequence[int] | np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Condition a Gaussian mixture on some of its dimensions.
+
+    Args:
+        weights: Mixing weights, shape (K,), non-negative, summing to one.
+        means: Component means, shape (K, D).
+        covariances: Component covariances, shape (K, D, D), symmetric positive definite.
+        x_in: Query values of the input dimensions, shape (n, len(in_idx)).
+        in_idx: Input dimensions (e.g. ``[0]`` for time).
+        out_idx: Output dimensions (e.g. ``[1, 2, 3]`` for x, y, z); disjoint from ``in_idx``.
+
+    Returns:
+        ``(mean, cov)``: the conditional mean E[y | x], shape (n, len(out_idx)), and the
+        conditional covariance Cov[y | x], shape (n, len(out_idx), len(out_idx)).
+
+    Raises:
+        InvalidInputError: inconsistent shapes, bad weights, overlapping indices, or a
+            covariance that is not positive definite on the input dimensions.
+    """
+    weights = as_finite_array(weights, "weights", ndim=1)
+    means = as_finite_array(means, "means", ndim=2)
+    covariances = as_finite_array(covariances, "covariances", ndim=3)
+    k, d = means.shape
+    if weights.shape[0] != k or covariances.shape != (k, d, d):
+        raise InvalidInputError(
+            f"expected weights (K,), means (K, D), covariances (K, D, D) with one K and D; "
+            f"got {weights.shape}, {means.shape}, {covariances.shape}"
+        )
+    if np.any(weights < 0) or not np.isclose(weights.sum(), 1.0, rtol=0, atol=1e-8):
+        raise InvalidInputError(
+            f"weights must be non-negative and sum to one, got sum(weights) = {weights.sum():.10f}"
+        )
+    i_in = _index_array(in_idx, d, "in_idx")
+    i_out = _index_array(out_idx, d, "out_idx")
+    if np.intersect1d(i_in, i_out).size:
+        raise InvalidInputError(f"in_idx {in_idx!r} and out_idx {out_idx!r} overlap")
+    x_in = as_finite_array(x_in, "x_in")
+    if x_in.ndim == 1 and i_in.size == 1:
+        x_in = x_in[:, None]
+    if x_in.ndim != 2 or x_in.shape[1] != i_in.size:
+        raise InvalidInputError(f"x_in must have shape (n, {i_in.size}), got {x_in.shape}")
+
+    mu_in = means[:, i_in]  # (K, I)
+    mu_out = means[:, i_out]  # (K, O)
+    s_ii = covariances[:, i_in[:, None], i_in[None, :]]  # (K, I, I)
+    s_oi = covariances[:, i_out[:, None], i_in[None, :]]  # (K, O, I)
+    s_oo = covariances[:, i_out[:, None], i_out[None, :]]  # (K, O, O)
+
+    try:
+        chol = np.linalg.cholesky(s_ii)  # (K, I, I), lower
+    except np.linalg.LinAlgError:
+        raise InvalidInputError(
+            "a component covariance is not positive definite on the input dimensions; "
+            "regularise the covariances (reg_covar) before conditioning"
+        ) from None
+
+    # Regression matrices A_k = S_oi S_ii^-1, via two triangular solves: (K, O, I).
+    # S_ii^-1 S_io = L^-T L^-1 S_io, and A = (S_ii^-1 S_io)^T since S_ii is symmetric.
+    s_io = np.swapaxes(s_oi, 1, 2)  # (K, I, O)
+    tmp = np.linalg.solve(chol, s_io)  # L^-1 S_io, (K, I, O)
+    gain = np.swapaxes(np.linalg.solve(np.swapaxes(chol, 1, 2), tmp), 1, 2)  # (K, O, I)
+    cond_cov = s_oo - gain @ s_io  # eq. 6, (K, O, O)
+    cond_cov = 0.5 * (cond_cov + np.swapaxes(cond_cov, 1, 2))
+
+    diff = x_in[None, :, :] - mu_in[:, None, :]  # (K, n, I)
+    # Mahalanobis distances through the Cholesky factor: z = L^-1 diff.
+    z = np.linalg.solve(chol, np.swapaxes(diff, 1, 2))  # (K, I, n)
+    with np.errstate(over="ignore", invalid="ignore"):
+        maha = np.einsum("kin,kin->kn", z, z)  # (K, n)
+    if not np.all(np.isfinite(maha)):
+        raise InvalidInputError(
+            "x_in holds values so far from every component that their Mahalanobis distance "
+            f"overflows (max |x_in| = {np.abs(x_in).max():.3g}); query inside the data's range"
+        )
+    log_det = 2.0 * np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)  # (K,)
+    with np.errstate(divide="ignore"):
+        log_w = np.log(weights)  # zero weights give -inf, which logsumexp handles
+    log_prior = log_w[:, None] - 0.5 * (maha + log_det[:, None] + i_in.size * np.log(2 * np.pi))
+    # eq. 9 in log space: alpha = exp(log_prior - logsumexp(log_prior)). Subtracting the
+    # maximum keeps far-away queries (all densities underflow to 0) well defined.
+    log_alpha = log_prior - logsumexp(log_prior, axis=0, keepdims=True)
+    alpha = np.exp(log_alpha).T  # (n, K)
+
+    cond_means = mu_out[None, :, :] + np.einsum("koi,kni->nko", gain, diff)  # eq. 5, (n, K, O)
+    mean = np.einsum("nk,nko->no", alpha, cond_means)  # eq. 10, (n, O)
+    # Law of total covariance: sum_k alpha_k (C_k + m_k m_k^T) - mean mean^T.
+    centred = cond_means - mean[:, None, :]  # (n, K, O)
+    cov = np.einsum("nk,kop->nop", alpha, cond_cov) + np.einsum(
+        "nk,nko,nkp->nop", alpha, centred, centred
+    )
+    return mean, cov

@@ -1,0 +1,138 @@
+"""Path quality metrics: curvature, jerk, length, variance against demos (paper Tables 4-7).
+
+Curvature and length are unit-agnostic (curvature is in 1/unit of the positions);
+jerk needs a time step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from lfd_sim.errors import InvalidInputError
+
+#: Projected planes of the paper: x-y for case 1 (Fig. 14), x-z for case 2 (Fig. 18).
+PLANES: dict[str, tuple[int, int]] = {"xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
+
+
+def _check_path(path: np.ndarray, min_points: int = 3) -> np.ndarray:
+    path = np.asarray(path, dtype=np.float64)
+    if path.ndim != 2 or path.shape[0] < min_points or path.shape[1] not in (2, 3):
+        raise InvalidInputError(
+            f"path must have shape (N >= {min_points}, 2 or 3), got {path.shape}"
+        )
+    return path
+
+
+def path_length(path: np.ndarray) -> float:
+    """Polyline length of a path (N, 2|3), in the unit of the positions."""
+    path = _check_path(path, 2)
+    return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+
+
+def curvature(path: np.ndarray, plane: str | None = None) -> np.ndarray:
+    """Curvature kappa = |r' x r''| / |r'|^3 at each point, shape (N,).
+
+    Derivatives are central differences over the point index; kappa does not depend on
+    the parameterisation, so this is the geometric curvature of the polyline's smooth
+    interpolant. Points where the path stands still get curvature 0.
+
+    Args:
+        path: Points, shape (N, 3) (or (N, 2)), in [unit].
+        plane: ``"xy"``, ``"xz"`` or ``"yz"`` to project first (the paper's Fig. 14/18).
+
+    Returns:
+        Curvature in [1/unit], shape (N,).
+    """
+    path = _check_path(path)
+    if plane is not None:
+        if plane not in PLANES or path.shape[1] != 3:
+            raise InvalidInputError(
+                f"plane must be one of {sorted(PLANES)} for a 3-D path, got {plane!r}"
+            )
+        path = path[:, PLANES[plane]]
+    d1 = np.gradient(path, axis=0)
+    d2 = np.gradient(d1, axis=0)
+    if path.shape[1] == 2:
+        cross = np.abs(d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+    else:
+        cross = np.linalg.norm(np.cross(d1, d2), axis=1)
+    speed = np.linalg.norm(d1, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kappa = np.where(speed > 1e-12, cross / np.maximum(speed, 1e-300) ** 3, 0.0)
+    return kappa
+
+
+def integrated_squared_jerk(path: np.ndarray, dt: float) -> float:
+    """Integral of ||d^3 r / dt^3||^2 dt for a path sampled every ``dt`` seconds.
+
+    Args:
+        path: Positions, shape (N >= 4, 3), in [m].
+        dt: Sample period, in [s].
+
+    Returns:
+        In [m^2 / s^5].
+    """
+    path = _check_path(path, 4)
+    if not dt > 0:
+        raise InvalidInputError(f"dt must be positive, got {dt}")
+    jerk = np.diff(path, n=3, axis=0) / dt**3
+    return float((jerk**2).sum() * dt)
+
+
+def demo_variance(demos: np.ndarray) -> dict[str, np.ndarray]:
+    """Per-axis variance of each demonstration over time (paper Tables 4-7, first rows).
+
+    Args:
+        demos: Shape (n, T, 3), in [mm].
+
+    Returns:
+        ``{"average": (3,), "maximum": (3,)}``: mean and max over demos, in [mm^2].
+    """
+    per_demo = np.var(np.asarray(demos, dtype=np.float64), axis=1)  # (n, 3)
+    return {"average": per_demo.mean(axis=0), "maximum": per_demo.max(axis=0)}
+
+
+def reproduction_variance(path: np.ndarray, demos: np.ndarray) -> np.ndarray:
+    """Per-axis variance between the reproduced path and the demos, point by point.
+
+    mean_j mean_i (demo_ij - path_j)^2 for each axis (paper Tables 4-7, last row).
+
+    Args:
+        path: Shape (T, 3), in [mm].
+        demos: Shape (n, T, 3), in [mm].
+
+    Returns:
+        Shape (3,), in [mm^2].
+    """
+    demos = np.asarray(demos, dtype=np.float64)
+    if demos.ndim != 3 or np.shape(path) != demos.shape[1:]:
+        raise InvalidInputError(
+            f"path (T, 3) must match demos (n, T, 3); got {np.shape(path)} and {demos.shape}"
+        )
+    return ((demos - np.asarray(path)[None]) ** 2).mean(axis=(0, 1))
+
+
+def summarise_path(
+    path: np.ndarray, dt: float, planes: Sequence[str] = ("xy", "xz")
+) -> dict[str, float]:
+    """A dictionary of the scalar path metrics for results files.
+
+    Args:
+        path: Shape (N, 3), in [m].
+        dt: Sample period, in [s].
+        planes: Projected planes on which to report curvature too.
+    """
+    kappa = curvature(path)
+    out = {
+        "path_length_m": path_length(path),
+        "curvature_mean_per_m": float(kappa.mean()),
+        "curvature_max_per_m": float(kappa.max()),
+        "squared_jerk_m2_s5": integrated_squared_jerk(path, dt),
+    }
+    for plane in planes:
+        k_plane = curvature(path, plane)
+        out[f"curvature_{plane}_mean_per_m"] = float(k_plane.mean())
+        out[f"curvature_{plane}_max_per_m"] = float(k_plane.max())
+    return out

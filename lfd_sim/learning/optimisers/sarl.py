@@ -1,0 +1,145 @@
+"""SA-RL (paper §4.3, Table 1-2, Fig. 6-7): SA global search + Q-learning local search.
+
+After the SA moves at each temperature, a Q-learning agent explores a 5x5 checkerboard
+of indices around the best index H found so far, and the best index it meets becomes
+the new best (Table 2, "IBE_best <- extract the minimum IBE_agent in RL process").
+
+The paper's bracket is a run of 25 indices along a 1-D index axis. Our index space is a
+3-D grid, so the board is the 2-D neighbourhood of H in two of its axes (by default
+sigma_noise x K, the axes that shape the fit most; mu_noise is left to SA, since the
+paper finds it matters least, §5.3(1)). The window is shifted inside the grid at borders.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning.evaluator import Objective
+from lfd_sim.learning.optimisers.annealing import SimulatedAnnealing
+from lfd_sim.learning.optimisers.base import _Recorder
+from lfd_sim.learning.space import AXES, Index
+
+#: Actions of Table 1: left, right, up, down, as (row, column) steps.
+ACTIONS: tuple[tuple[int, int], ...] = ((0, -1), (0, 1), (-1, 0), (1, 0))
+
+
+def board_window(center: int, n: int, size: int) -> range:
+    """Positions of a window of ``size`` (at most n) around ``center``, inside [0, n)."""
+    size = min(size, n)
+    lo = min(max(center - size // 2, 0), n - size)
+    return range(lo, lo + size)
+
+
+@dataclass
+class SARL(SimulatedAnnealing):
+    """Simulated annealing with a Q-learning local search.
+
+    Attributes:
+        board_size: Side of the checkerboard (5 in the paper).
+        board_axes: The two grid axes laid out as rows and columns.
+        epsilon: Probability of the greedy action (Table 2: a random action when
+            x > epsilon, x uniform in [0, 1], or when all Q are 0).
+        alpha: Learning rate.
+        gamma: Discount.
+        limit_steps: lsn, moves of the RL agent per temperature.
+    """
+
+    board_size: int = 5
+    board_axes: tuple[str, str] = ("sigma_noise", "n_components")
+    epsilon: float = 0.7
+    alpha: float = 0.5
+    gamma: float = 0.9
+    limit_steps: int = 12
+    name: str = "sa-rl"
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if (
+            len(self.board_axes) != 2
+            or any(a not in AXES for a in self.board_axes)
+            or (self.board_axes[0] == self.board_axes[1])
+        ):
+            raise InvalidInputError(
+                f"board_axes must be two distinct names of {AXES}, got {self.board_axes}"
+            )
+        for name in ("epsilon", "alpha", "gamma"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise InvalidInputError(f"{name} must be in [0, 1], got {getattr(self, name)}")
+        if self.board_size < 2 or self.limit_steps < 1:
+            raise InvalidInputError("board_size must be >= 2 and limit_steps >= 1")
+
+    def _after_temperature(
+        self,
+        objective: Objective,
+        rec: _Recorder,
+        rng: np.random.Generator,
+        notes: list[str],
+        agent: Index,
+        agent_value: float,
+        t_abs: float,
+    ) -> tuple[Index, float]:
+        assert rec.best_index is not None
+        self._q_learning(objective, rec, rng, notes, rec.best_index, t_abs)
+        # The SA agent continues from the best solution found (Table 2's output is the
+        # best solution, and the next temperature searches around it).
+        return rec.best_index, rec.best_value
+
+    def _q_learning(
+        self,
+        objective: Objective,
+        rec: _Recorder,
+        rng: np.random.Generator,
+        notes: list[str],
+        center: Index,
+        t_abs: float,
+    ) -> None:
+        space = objective.space
+        a_row, a_col = (AXES.index(a) for a in self.board_axes)
+        rows = board_window(center[a_row], space.shape[a_row], self.board_size)
+        cols = board_window(center[a_col], space.shape[a_col], self.board_size)
+        n_r, n_c = len(rows), len(cols)
+        if n_r * n_c < 2:
+            return
+
+        def cell_index(r: int, c: int) -> Index:
+            idx = list(center)
+            idx[a_row], idx[a_col] = rows[r], cols[c]
+            return (idx[0], idx[1], idx[2])
+
+        # Reward 1/IBE (Table 1) needs IBE > 0; shift every value by the same amount if
+        # any known value is <= 0, and say so in the result's notes.
+        known = objective.known_values()
+        finite = known[np.isfinite(known)]
+        shift = 0.0
+        if finite.size and finite.min() <= 0:
+            shift = -float(finite.min()) + objective.scale
+            note = "rl reward shifted: criterion values <= 0 occur, reward = 1/(value + shift)"
+            if note not in notes:
+                notes.append(note)
+
+        def reward(value: float) -> float:
+            return 0.0 if not math.isfinite(value) else 1.0 / max(value + shift, 1e-300)
+
+        q = np.zeros((n_r, n_c, len(ACTIONS)))
+        r, c = int(rng.integers(n_r)), int(rng.integers(n_c))  # random start (Fig. 7)
+        rec.look(cell_index(r, c), "rl", t_abs)
+        for _ in range(self.limit_steps):
+            allowed = [
+                a for a, (dr, dc) in enumerate(ACTIONS) if 0 <= r + dr < n_r and 0 <= c + dc < n_c
+            ]
+            if rng.random() > self.epsilon or np.all(q[r, c, allowed] == 0):
+                action = allowed[int(rng.integers(len(allowed)))]
+            else:
+                action = max(allowed, key=lambda a: q[r, c, a])
+            nr, nc = r + ACTIONS[action][0], c + ACTIONS[action][1]
+            value = rec.look(cell_index(nr, nc), "rl", t_abs)
+            next_allowed = [
+                a for a, (dr, dc) in enumerate(ACTIONS) if 0 <= nr + dr < n_r and 0 <= nc + dc < n_c
+            ]
+            target = reward(value) + self.gamma * q[nr, nc, next_allowed].max()
+            q[r, c, action] += self.alpha * (target - q[r, c, action])  # eq. 24
+            r, c = nr, nc  # eq. 25

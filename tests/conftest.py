@@ -1,0 +1,33 @@
+"""Shared fixtures. Tests never touch global RNG state: every draw takes a seed."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+#: Nominal via-points of a pick-and-place hand path (pick, lift, carry, place), in [m].
+PICK_PLACE_VIA = np.array(
+    [[0.50, -0.30, 0.05], [0.45, -0.10, 0.25], [0.30, 0.15, 0.30], [0.10, 0.40, 0.15]]
+)
+
+
+def random_mixture(rng: np.random.Generator, k: int, d: int) -> tuple[np.ndarray, ...]:
+    """A random, well-conditioned Gaussian mixture: weights (k,), means (k, d), covs (k, d, d)."""
+    weights = rng.dirichlet(np.ones(k))
+    means = rng.normal(0.0, 3.0, size=(k, d))
+    a = rng.normal(size=(k, d, d))
+    covs = a @ np.swapaxes(a, 1, 2) + 0.5 * np.eye(d)
+    return weights, means, covs
+
+
+@pytest.fixture(scope="session")
+def trembling_demos():
+    """Five synthetic trembling demonstrations (no simulator), T = 200."""
+    from lfd_sim.learning import synthetic_demonstrations
+
+    demos, _ = synthetic_demonstrations(PICK_PLACE_VIA, 5, 7)
+    return demos

@@ -1,0 +1,58 @@
+"""K-means + EM fits: monotone likelihood, BIC formula, validation."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+from sklearn.exceptions import ConvergenceWarning
+from sklearn.mixture import GaussianMixture
+
+from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning import bic, fit_gmm, n_free_parameters, stack_time_position
+
+
+def test_free_parameters_of_full_covariance_gmm():
+    # D = 4: (K-1) + 4K + 10K = 15K - 1.
+    assert n_free_parameters(5, 4) == 74
+    assert n_free_parameters(1, 1) == 2
+
+
+def test_bic_matches_scikit_learn(trembling_demos):
+    data = stack_time_position(trembling_demos.time_steps, trembling_demos.positions_mm)
+    fit = fit_gmm(data, 6, random_state=0)
+    gm = GaussianMixture(6, covariance_type="full", reg_covar=1e-3, random_state=0).fit(data)
+    assert fit.bic == pytest.approx(gm.bic(data), rel=1e-12)
+    assert fit.bic == pytest.approx(bic(fit.log_likelihood, 6, 4, data.shape[0]))
+
+
+@pytest.mark.parametrize("k", [2, 5, 12])
+def test_em_log_likelihood_never_decreases(trembling_demos, k):
+    data = stack_time_position(trembling_demos.time_steps, trembling_demos.positions_mm)
+    gm = GaussianMixture(k, covariance_type="full", reg_covar=1e-3, random_state=1,
+                         max_iter=1, warm_start=True, tol=0.0)
+    history = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        for _ in range(40):
+            gm.fit(data)
+            history.append(gm.score(data))
+    steps = np.diff(history)
+    assert np.all(steps >= -1e-9 * np.abs(history[:-1])), steps.min()
+    assert history[-1] > history[0]
+
+
+def test_k_validation():
+    data = np.random.default_rng(0).normal(size=(10, 4))
+    with pytest.raises(InvalidInputError, match=">= 2"):
+        fit_gmm(data, 1, random_state=0)
+    with pytest.raises(InvalidInputError, match="exceeds the number of points"):
+        fit_gmm(data, 11, random_state=0)
+
+
+def test_planar_and_constant_demos_still_fit():
+    t = np.arange(200.0)
+    planar = np.stack([t, np.sin(t / 30) * 50, np.zeros(200), np.zeros(200)], axis=1)
+    fit = fit_gmm(np.vstack([planar] * 3), 4, random_state=0)
+    assert np.isfinite(fit.bic) and np.all(np.linalg.eigvalsh(fit.covariances) > 0)

@@ -77,8 +77,12 @@ def test_noise_statistics_mask_and_copies():
     assert noisy[..., 0].mean() == pytest.approx(2.0, abs=0.1)
     assert noisy[..., 2].std() == pytest.approx(5.0, rel=0.03)
     # Axes are independent.
-    assert abs(np.corrcoef(noisy[..., 0].ravel(), noisy[..., 2].ravel())[0, 1]) < 0.06  # 4.6 sigma for 6000 draws
-    kept = NoiseStrategy(copies=1, keep_original=True).apply(base, 0.0, 1.0, np.random.default_rng(0))
+    assert (
+        abs(np.corrcoef(noisy[..., 0].ravel(), noisy[..., 2].ravel())[0, 1]) < 0.06
+    )  # 4.6 sigma for 6000 draws
+    kept = NoiseStrategy(copies=1, keep_original=True).apply(
+        base, 0.0, 1.0, np.random.default_rng(0)
+    )
     assert kept.shape == (8, 500, 3) and np.all(kept[:4] == 0)
 
 

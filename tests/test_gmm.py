@@ -30,8 +30,15 @@ def test_bic_matches_scikit_learn(trembling_demos):
 @pytest.mark.parametrize("k", [2, 5, 12])
 def test_em_log_likelihood_never_decreases(trembling_demos, k):
     data = stack_time_position(trembling_demos.time_steps, trembling_demos.positions_mm)
-    gm = GaussianMixture(k, covariance_type="full", reg_covar=1e-3, random_state=1,
-                         max_iter=1, warm_start=True, tol=0.0)
+    gm = GaussianMixture(
+        k,
+        covariance_type="full",
+        reg_covar=1e-3,
+        random_state=1,
+        max_iter=1,
+        warm_start=True,
+        tol=0.0,
+    )
     history = []
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)

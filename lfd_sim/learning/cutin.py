@@ -6,7 +6,7 @@
    a is the cut-in point; the points before it are dropped. Simply prepending a would
    make the robot run back to O_s first: the "redundant turn" the paper avoids.
 3. Join a to the trimmed path with one cubic B-spline interpolating a, the cut-in point
-   and every later point. One C2 spline over all of them (instead of a separate join
+   and every later point, leaving a towards the cut-in point. One C2 spline over all of them (instead of a separate join
    segment) makes the junction C2 by construction.
 """
 
@@ -92,9 +92,11 @@ def cut_in(path: np.ndarray, start: np.ndarray, n_points: int | None = None) -> 
     u = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(knots, axis=0), axis=1))])
     if knots.shape[0] < 4:
         raise InvalidInputError("the path after the cut-in point has fewer than 3 distinct points")
-    # Natural end conditions (zero second derivative) at a and O_e.
-    zeros = np.zeros(3)
-    spline = make_interp_spline(u, knots, k=3, bc_type=([(2, zeros)], [(2, zeros)]))
+    # At a the curve leaves heading straight for the cut-in point (unit speed in the
+    # chord-length parameter): a natural end there can swing backwards first, which is
+    # the redundant turn this algorithm exists to avoid. Natural end at O_e.
+    heading = (knots[1] - knots[0]) / np.linalg.norm(knots[1] - knots[0])
+    spline = make_interp_spline(u, knots, k=3, bc_type=([(1, heading)], [(2, np.zeros(3))]))
     samples = spline(np.linspace(0.0, u[-1], n_out))
     samples[0], samples[-1] = start, knots[-1]
     return CutIn(points=samples, spline=spline, cut_index=cut, junction_u=float(u[1]), frame=frame)

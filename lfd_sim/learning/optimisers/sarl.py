@@ -53,7 +53,7 @@ class SARL(SimulatedAnnealing):
     epsilon: float = 0.7
     alpha: float = 0.5
     gamma: float = 0.9
-    limit_steps: int = 12
+    limit_steps: int = 8
     name: str = "sa-rl"
 
     def __post_init__(self) -> None:

@@ -1,0 +1,225 @@
+"""The pick-and-place episode (``DESIGN.md`` §5), its success predicates and metrics.
+
+Phases: approach above the object, descend, close the gripper, follow the adapted path
+(which starts at the grasp point and ends above the box), open, retreat, settle.
+Success = the object rests inside the box, no robot/object contact with an obstacle,
+the IK kept up (kinematic error within 2 cm), and the physical tracking error stays
+within the case tolerance. Otherwise the earliest failure is the reason.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning.geometry import min_clearance
+from lfd_sim.learning.metrics import integrated_squared_jerk, summarise_path
+from lfd_sim.sim.physics import GRIPPER_CLOSED, GRIPPER_OPEN, CellSim
+from lfd_sim.sim.scene import HOME_Q, Cell, obstacle_primitives
+from lfd_sim.sim.tracker import IKSolver, min_jerk_profile
+
+FAILURE_REASONS = ("collision", "dropped", "missed_box", "unreachable", "tracking",
+                   "sim_unstable", "timeout")
+KINEMATIC_TOLERANCE_M = 0.02
+APPROACH_HEIGHT_M = 0.12
+CARRY_SPEED = 0.25  # peak tcp speed along the learned path, [m/s]
+MOVE_SPEED = 0.3  # peak tcp speed of approach and retreat, [m/s]
+
+
+@dataclass
+class EpisodeOutcome:
+    """What happened in one episode.
+
+    Attributes:
+        success: All predicates held.
+        reason: ``None`` on success, else one of :data:`FAILURE_REASONS`.
+        detail: A sentence on the failure.
+        metrics: Scalars (errors in [m], durations in [s], clearance in [m], ...);
+            ``None`` where undefined (no obstacles: no clearance).
+        times: Control-step times, shape (M,), in [s].
+        target: tcp targets, shape (M, 3), in [m].
+        tcp_ik: IK tcp positions, shape (M, 3).
+        tcp_sim: Simulated tcp positions, shape (M, 3).
+        object_pos: Object centre, shape (M, 3).
+        phase: Phase name per step, length M.
+    """
+
+    success: bool
+    reason: str | None
+    detail: str
+    metrics: dict[str, float | None]
+    times: np.ndarray = field(repr=False)
+    target: np.ndarray = field(repr=False)
+    tcp_ik: np.ndarray = field(repr=False)
+    tcp_sim: np.ndarray = field(repr=False)
+    object_pos: np.ndarray = field(repr=False)
+    phase: list[str] = field(repr=False)
+
+
+def object_start_position(cell: Cell, xy: np.ndarray) -> np.ndarray:
+    """Object centre resting on the belt at x-y ``xy`` (2,), in [m]."""
+    c = cell.case.conveyor
+    return np.array([xy[0], xy[1], c.pos[2] + c.size[2] + cell.case.object_half_size])
+
+
+def in_box(cell: Cell, pos: np.ndarray) -> bool:
+    """Whether a point lies inside the packaging box's inner volume."""
+    b = cell.case.box
+    lo = np.array([b.pos[0] - b.inner_half[0], b.pos[1] - b.inner_half[1], b.pos[2]])
+    hi = np.array([b.pos[0] + b.inner_half[0], b.pos[1] + b.inner_half[1], b.pos[2] + b.height])
+    return bool(np.all(pos >= lo) and np.all(pos <= hi))
+
+
+def run_episode(
+    cell: Cell,
+    adapt: Callable[[np.ndarray], np.ndarray] | np.ndarray,
+    object_xy: np.ndarray,
+    *,
+    control_dt: float = 0.01,
+    max_sim_time: float = 40.0,
+) -> EpisodeOutcome:
+    """Execute a pick-and-place on the simulated UR5e.
+
+    Args:
+        cell: The compiled case.
+        adapt: Either the carry path, shape (N, 3) in [m], from the grasp point to the
+            release point, or a callable grasp point (3,) -> such a path (the cut-in,
+            applied where the object really is when grasped, e.g. on a moving belt).
+        object_xy: Object start on the belt, (2,), in [m].
+        control_dt: Control period, in [s].
+        max_sim_time: Simulated-time budget, in [s]; beyond it the episode times out.
+
+    Returns:
+        The outcome, never raising for a physical failure.
+
+    Raises:
+        InvalidInputError: a path with non-finite points or fewer than 2 points.
+    """
+    wall0 = time.perf_counter()
+    object_xy = np.asarray(object_xy, dtype=np.float64)
+    sim = CellSim(cell, control_dt)
+    ik = IKSolver(cell, control_dt)
+    start = object_start_position(cell, object_xy)
+    sim.reset(HOME_Q, start)
+    ik.reset(HOME_Q)
+    belt = np.array([0.0, cell.case.conveyor.speed, 0.0])
+
+    log: dict[str, list] = {k: [] for k in ("t", "target", "ik", "sim", "obj", "phase")}
+    events: list[tuple[float, str, str]] = []
+    state = {"grip": GRIPPER_OPEN, "unstable": False}
+
+    def drive(targets: np.ndarray, phase: str, grip: float) -> bool:
+        state["grip"] = grip
+        for target in targets:
+            v = ik.step(target)
+            ok = sim.step(ik.q, v, grip)
+            t = float(sim.data.time)
+            tcp_ik, tcp_sim = ik.tcp(), sim.tcp
+            for key, val in (("t", t), ("target", target), ("ik", tcp_ik), ("sim", tcp_sim),
+                             ("obj", sim.object_pos), ("phase", phase)):
+                log[key].append(val)
+            if not ok:
+                events.append((t, "sim_unstable", f"simulation diverged during {phase}"))
+                return False
+            if np.linalg.norm(tcp_ik - target) > KINEMATIC_TOLERANCE_M and not any(
+                e[1] == "unreachable" for e in events
+            ):
+                events.append((t, "unreachable",
+                               f"IK fell {np.linalg.norm(tcp_ik - target) * 1000:.0f} mm behind "
+                               f"its target during {phase}"))
+            if sim.contact.time is not None and not any(e[1] == "collision" for e in events):
+                events.append((sim.contact.time, "collision",
+                               f"contact {sim.contact.pair[0]} / {sim.contact.pair[1]}"))
+            if phase == "carry" and np.linalg.norm(sim.object_pos - tcp_sim) > 0.04 and not any(
+                e[1] == "dropped" for e in events
+            ):
+                events.append((t, "dropped", "the object left the gripper during the carry"))
+            if t > max_sim_time:
+                events.append((t, "timeout", f"simulated time exceeded {max_sim_time} s"))
+                return False
+        return True
+
+    def hold(seconds: float, phase: str, grip: float, moving: bool = False) -> bool:
+        here = log["target"][-1] if log["target"] else ik.tcp()
+        n = int(round(seconds / control_dt))
+        offsets = (np.arange(1, n + 1) * control_dt)[:, None] * belt if moving else np.zeros((n, 3))
+        return drive(here + offsets, phase, grip)
+
+    def line(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return min_jerk_profile(np.stack([a, b]), MOVE_SPEED, control_dt)
+
+    # Where to meet the object: on a moving belt, where it will be when the tcp arrives.
+    above = start + [0, 0, APPROACH_HEIGHT_M]
+    t_meet = 0.0
+    for _ in range(3):  # fixed-point on the arrival time
+        approach = line(ik.tcp(), above + belt * t_meet)
+        descend = line(above + belt * t_meet, start + belt * t_meet)
+        t_meet = (len(approach) + len(descend)) * control_dt
+    ok = drive(approach, "approach", GRIPPER_OPEN) and drive(descend, "descend", GRIPPER_OPEN)
+    ok = ok and hold(0.6, "grasp", GRIPPER_CLOSED, moving=bool(np.any(belt)))
+    carry_path = None
+    if ok:
+        grasp_point = np.asarray(log["target"][-1])
+        path = adapt(grasp_point) if callable(adapt) else np.asarray(adapt, dtype=np.float64)
+        if path.ndim != 2 or path.shape[0] < 2 or path.shape[1] != 3:
+            raise InvalidInputError(f"the carry path must have shape (N >= 2, 3), got {path.shape}")
+        if not np.all(np.isfinite(path)):
+            raise InvalidInputError("the carry path holds NaN or infinite points")
+        carry_path = path
+        # Join the grasp point to the path's first point (equal for a cut-in path).
+        carry = min_jerk_profile(np.vstack([grasp_point, path]), CARRY_SPEED, control_dt)
+        ok = drive(carry, "carry", GRIPPER_CLOSED)
+        ok = ok and hold(0.6, "release", GRIPPER_OPEN)
+        ok = ok and drive(line(np.asarray(log["target"][-1]),
+                               np.asarray(log["target"][-1]) + [0, 0, 0.08]), "retreat",
+                          GRIPPER_OPEN)
+        ok = ok and hold(0.5, "settle", GRIPPER_OPEN)
+
+    times = np.asarray(log["t"])
+    target, tcp_ik, tcp_sim = (np.asarray(log[k]) for k in ("target", "ik", "sim"))
+    obj = np.asarray(log["obj"])
+    phases = log["phase"]
+    carry_mask = np.array([p == "carry" for p in phases])
+    kin_err = np.linalg.norm(tcp_ik - target, axis=1)
+    phys_err = np.linalg.norm(tcp_sim - target, axis=1)
+    final_obj = obj[-1] if len(obj) else start
+    if not events and not in_box(cell, final_obj):
+        events.append((float(times[-1]), "missed_box",
+                       f"the object ended at {np.round(final_obj, 3).tolist()}, outside the box"))
+    if not events and phys_err.max() > cell.case.tracking_tolerance_m:
+        events.append((float(times[np.argmax(phys_err)]), "tracking",
+                       f"physical tracking error reached {phys_err.max() * 1000:.1f} mm"))
+    events.sort(key=lambda e: e[0])
+    reason, detail = (events[0][1], events[0][2]) if events else (None, "")
+    if reason == "dropped" and in_box(cell, final_obj):
+        reason, detail = None, ""  # let go over the box: it landed where it should
+        events = events[1:]
+        if events:
+            reason, detail = events[0][1], events[0][2]
+
+    executed = tcp_sim[carry_mask] if carry_mask.any() else tcp_sim
+    metrics: dict[str, float | None] = {
+        "kinematic_error_rms_m": float(np.sqrt((kin_err**2).mean())),
+        "kinematic_error_max_m": float(kin_err.max()),
+        "tracking_error_rms_m": float(np.sqrt((phys_err[carry_mask] ** 2).mean()))
+        if carry_mask.any() else float("nan"),
+        "tracking_error_max_m": float(phys_err.max()),
+        "min_clearance_m": min_clearance(executed, obstacle_primitives(cell.case)),
+        "episode_sim_time_s": float(times[-1]),
+        "wall_time_s": time.perf_counter() - wall0,
+    }
+    if carry_mask.sum() >= 4:
+        metrics["executed_squared_jerk_m2_s5"] = integrated_squared_jerk(executed, control_dt)
+    if carry_path is not None and carry_path.shape[0] >= 4:
+        # Geometry of the commanded carry path (evenly spaced points: curvature is
+        # ill-conditioned where a time-sampled trajectory stands still).
+        metrics.update({f"path_{k}": v for k, v in summarise_path(carry_path, 1.0).items()
+                        if "jerk" not in k})
+    # JSON has no inf/nan: a clearance with no obstacles, for instance, becomes None.
+    metrics = {k: (float(v) if np.isfinite(v) else None) for k, v in metrics.items()}
+    return EpisodeOutcome(reason is None, reason, detail, metrics, times, target, tcp_ik,
+                          tcp_sim, obj, phases)

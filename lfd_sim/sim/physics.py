@@ -1,0 +1,108 @@
+"""Stepping the cell: arm servo + feed-forward, gripper, contact and stability watch."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from lfd_sim.sim.scene import ARM_JOINTS, OBSTACLE_PREFIX, ROBOT_PREFIX, Cell
+from lfd_sim.sim.tracker import TCP_SITE
+
+GRIPPER_OPEN = 0.0425  # finger opening from the centre, in [m]
+GRIPPER_CLOSED = 0.0
+
+
+@dataclass
+class ContactWatch:
+    """First contact between robot/object and an obstacle, if any."""
+
+    time: float | None = None
+    pair: tuple[str, str] | None = None
+
+
+@dataclass
+class CellSim:
+    """Physics of one cell, advanced one control step at a time.
+
+    Attributes:
+        cell: The compiled case.
+        control_dt: Control period, in [s] (a multiple of the physics timestep).
+    """
+
+    cell: Cell
+    control_dt: float = 0.01
+    data: mujoco.MjData = field(init=False)
+    contact: ContactWatch = field(default_factory=ContactWatch)
+
+    def __post_init__(self) -> None:
+        m = self.cell.model
+        self.data = mujoco.MjData(m)
+        self.n_sub = max(1, round(self.control_dt / m.opt.timestep))
+        self._qadr = self.cell.joint_qpos()
+        self._dof = self.cell.joint_dof()
+        self._tcp = m.site(TCP_SITE).id
+        self._obj_body = m.body("object").id
+        self._obj_qadr = m.jnt_qposadr[m.joint("object_joint").id]
+        self._obstacles = set(self.cell.geom_ids(m, OBSTACLE_PREFIX))
+        self._watched = set(self.cell.geom_ids(m, ROBOT_PREFIX)) | {m.geom("object_geom").id}
+        self._act_pos = [m.actuator(f"{ROBOT_PREFIX}{j}_pos").id for j in ARM_JOINTS]
+        self._act_vel = [m.actuator(f"{ROBOT_PREFIX}{j}_vel").id for j in ARM_JOINTS]
+        self._act_grip = m.actuator(f"{ROBOT_PREFIX}gripper/fingers").id
+
+    def reset(self, q: np.ndarray, object_pos: np.ndarray) -> None:
+        """Arm at q (6,) [rad], gripper open, object at rest at object_pos (3,) [m]."""
+        m, d = self.cell.model, self.data
+        mujoco.mj_resetData(m, d)
+        d.qpos[self._qadr] = q
+        d.qpos[self._obj_qadr:self._obj_qadr + 3] = object_pos
+        d.qpos[self._obj_qadr + 3:self._obj_qadr + 7] = [1, 0, 0, 0]
+        d.ctrl[self._act_pos] = q
+        d.ctrl[self._act_grip] = GRIPPER_OPEN
+        for j in ("left_finger_joint", "right_finger_joint"):
+            d.qpos[m.jnt_qposadr[m.joint(f"{ROBOT_PREFIX}gripper/{j}").id]] = GRIPPER_OPEN
+        mujoco.mj_forward(m, d)
+        self.contact = ContactWatch()
+
+    def step(self, q_ref: np.ndarray, v_ref: np.ndarray, grip: float) -> bool:
+        """Advance one control step; return False if the simulation became unstable."""
+        m, d = self.cell.model, self.data
+        d.ctrl[self._act_pos] = q_ref
+        d.ctrl[self._act_vel] = v_ref
+        d.ctrl[self._act_grip] = grip
+        for _ in range(self.n_sub):
+            mujoco.mj_step(m, d)
+            if self.contact.time is None:
+                self._watch_contacts()
+        bad_qacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
+        return bool(np.all(np.isfinite(d.qpos)) and not bad_qacc)
+
+    def _watch_contacts(self) -> None:
+        d, m = self.data, self.cell.model
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if c.dist > 0:
+                continue
+            if (g1 in self._obstacles and g2 in self._watched) or (
+                g2 in self._obstacles and g1 in self._watched
+            ):
+                self.contact = ContactWatch(float(d.time), (m.geom(g1).name, m.geom(g2).name))
+                return
+
+    @property
+    def tcp(self) -> np.ndarray:
+        """Simulated tcp position (3,), in [m]."""
+        return self.data.site_xpos[self._tcp].copy()
+
+    @property
+    def object_pos(self) -> np.ndarray:
+        """Object centre (3,), in [m]."""
+        return self.data.xpos[self._obj_body].copy()
+
+    @property
+    def q(self) -> np.ndarray:
+        """Simulated arm joint positions (6,), in [rad]."""
+        return self.data.qpos[self._qadr].copy()
+

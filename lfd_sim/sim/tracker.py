@@ -1,0 +1,102 @@
+"""Cartesian path tracking: mink differential IK on the arm, driving the simulated arm.
+
+mink runs on the IK model (arm + rigid gripper + obstacles) with a ``FrameTask`` on the
+``tcp`` site (gripper pointing down), a ``PostureTask`` towards the home pose, and
+``ConfigurationLimit``, ``VelocityLimit`` (pi rad/s per joint) and, when the case has
+obstacles, ``CollisionAvoidanceLimit`` as a safety filter. The IK solution q_ik and its
+velocity v_ik drive the physics: position servos on q_ik plus velocity actuators on
+v_ik (feed-forward), which keeps the physical lag to a few mm.
+"""
+
+from __future__ import annotations
+
+import mink
+import mujoco
+import numpy as np
+
+from lfd_sim.sim.scene import ARM_JOINTS, HOME_Q, OBSTACLE_PREFIX, ROBOT_PREFIX, Cell
+
+TCP_SITE = "ur5e/gripper/tcp"
+#: Rotation world<-tcp with the tool's z axis pointing down, as at the home pose
+#: (tool x along world -y): the fingers then close along world y.
+TOOL_DOWN = np.array([[0.0, -1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+MAX_JOINT_SPEED = np.pi  # UR5e: 180 deg/s on every joint
+
+
+class IKSolver:
+    """Differential IK for the tcp, one velocity solve per control step.
+
+    Args:
+        cell: The compiled case.
+        control_dt: Control period, in [s].
+        collision_avoidance: Add mink's collision limit against the case's obstacles.
+    """
+
+    def __init__(self, cell: Cell, control_dt: float = 0.01, collision_avoidance: bool = True):
+        self.cell = cell
+        self.dt = control_dt
+        model = cell.ik_model
+        self.configuration = mink.Configuration(model)
+        self.frame_task = mink.FrameTask(TCP_SITE, "site", position_cost=1.0,
+                                         orientation_cost=0.3, lm_damping=1e-2)
+        self.posture_task = mink.PostureTask(model, cost=1e-3)
+        self.limits: list[mink.Limit] = [
+            mink.ConfigurationLimit(model),
+            mink.VelocityLimit(model, {ROBOT_PREFIX + j: MAX_JOINT_SPEED for j in ARM_JOINTS}),
+        ]
+        obstacles = cell.geom_ids(model, OBSTACLE_PREFIX)
+        if collision_avoidance and obstacles:
+            robot = [g for g in cell.geom_ids(model, ROBOT_PREFIX)
+                     if "base" not in (model.geom(g).name or "")]
+            self.limits.append(mink.CollisionAvoidanceLimit(
+                model, geom_pairs=[(robot, obstacles)], minimum_distance_from_collisions=0.005,
+                collision_detection_distance=0.05))
+        self._qadr = cell.joint_qpos(model)
+        self.reset(HOME_Q)
+
+    def reset(self, q: np.ndarray) -> None:
+        """Set the IK state to joint positions q (6,), in [rad]."""
+        qpos = np.zeros(self.cell.ik_model.nq)
+        qpos[self._qadr] = q
+        self.configuration.update(qpos)
+        self.posture_task.set_target(qpos)
+
+    @property
+    def q(self) -> np.ndarray:
+        """Current IK joint positions (6,), in [rad]."""
+        return self.configuration.q[self._qadr].copy()
+
+    def tcp(self) -> np.ndarray:
+        """tcp position (3,) of the IK state, in [m]."""
+        return self.configuration.get_transform_frame_to_world(TCP_SITE, "site").translation()
+
+    def step(self, target: np.ndarray) -> np.ndarray:
+        """Move the IK state one control step towards a tcp target; return v (6,) [rad/s]."""
+        pose = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(TOOL_DOWN), target)
+        self.frame_task.set_target(pose)
+        vel = mink.solve_ik(self.configuration, [self.frame_task, self.posture_task], self.dt,
+                            solver="daqp", damping=1e-3, limits=self.limits)
+        self.configuration.integrate_inplace(vel, self.dt)
+        return vel[self._qadr]
+
+
+def min_jerk_profile(path: np.ndarray, max_speed: float, dt: float) -> np.ndarray:
+    """Resample a path in time with a minimum-jerk speed profile along its arc length.
+
+    Peak speed of a minimum-jerk profile is 1.875 L / T, so T = 1.875 L / max_speed.
+
+    Args:
+        path: Points, shape (N, 3), in [m].
+        max_speed: Peak Cartesian speed, in [m/s].
+        dt: Sample period, in [s].
+
+    Returns:
+        Targets, one per control step, shape (M, 3), in [m].
+    """
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    arc = np.concatenate([[0.0], np.cumsum(seg)])
+    length = arc[-1]
+    duration = max(1.875 * length / max_speed, 4 * dt)
+    tau = np.linspace(0.0, 1.0, int(np.ceil(duration / dt)) + 1)
+    s = tau**3 * (10 - 15 * tau + 6 * tau**2) * length
+    return np.stack([np.interp(s, arc, path[:, a]) for a in range(3)], axis=1)

@@ -1,7 +1,8 @@
 """The pick-and-place episode (``DESIGN.md`` §5), its success predicates and metrics.
 
-Phases: approach above the object, descend, close the gripper, follow the adapted path
-(which starts at the grasp point and ends above the box), open, retreat, settle.
+Phases: approach above the object, descend (following the belt), close the gripper,
+lift 2 cm, follow the adapted path (computed from where the object then is, ending
+above the box), open, retreat, settle.
 Success = the object rests inside the box, no robot/object contact with an obstacle,
 the IK kept up (kinematic error within 2 cm), and the physical tracking error stays
 within the case tolerance. Otherwise the earliest failure is the reason.
@@ -28,6 +29,8 @@ KINEMATIC_TOLERANCE_M = 0.02
 APPROACH_HEIGHT_M = 0.12
 CARRY_SPEED = 0.25  # peak tcp speed along the learned path, [m/s]
 MOVE_SPEED = 0.3  # peak tcp speed of approach and retreat, [m/s]
+LIFT_HEIGHT_M = 0.02
+LIFT_TIME_S = 0.4
 
 
 @dataclass
@@ -134,7 +137,7 @@ def run_episode(
             if sim.contact.time is not None and not any(e[1] == "collision" for e in events):
                 events.append((sim.contact.time, "collision",
                                f"contact {sim.contact.pair[0]} / {sim.contact.pair[1]}"))
-            if phase == "carry" and np.linalg.norm(sim.object_pos - tcp_sim) > 0.04 and not any(
+            if phase in ("lift", "carry") and np.linalg.norm(sim.object_pos - tcp_sim) > 0.04 and not any(
                 e[1] == "dropped" for e in events
             ):
                 events.append((t, "dropped", "the object left the gripper during the carry"))
@@ -154,14 +157,25 @@ def run_episode(
 
     # Where to meet the object: on a moving belt, where it will be when the tcp arrives.
     above = start + [0, 0, APPROACH_HEIGHT_M]
-    t_meet = 0.0
-    for _ in range(3):  # fixed-point on the arrival time
-        approach = line(ik.tcp(), above + belt * t_meet)
-        descend = line(above + belt * t_meet, start + belt * t_meet)
-        t_meet = (len(approach) + len(descend)) * control_dt
+    # The descent follows the belt so that the object stays centred between the fingers.
+    t_above = t_meet = 0.0
+    for _ in range(4):  # fixed point on the arrival times
+        approach = line(ik.tcp(), above + belt * t_above)
+        descend = line(above + belt * t_above, start + belt * t_meet)
+        t_above = len(approach) * control_dt
+        t_meet = t_above + len(descend) * control_dt
     ok = drive(approach, "approach", GRIPPER_OPEN) and drive(descend, "descend", GRIPPER_OPEN)
     ok = ok and hold(0.6, "grasp", GRIPPER_CLOSED, moving=bool(np.any(belt)))
     carry_path = None
+    if ok:
+        # Lift clear of the belt first (moving with it), so a running belt cannot drag
+        # the held object while the carry path starts slowly.
+        grasped = np.asarray(log["target"][-1])
+        n_lift = int(round(LIFT_TIME_S / control_dt))
+        tau = np.linspace(0.0, 1.0, n_lift + 1)[1:, None]
+        lift = grasped + belt * tau * LIFT_TIME_S + [0, 0, LIFT_HEIGHT_M] * (
+            tau**3 * (10 - 15 * tau + 6 * tau**2))
+        ok = drive(lift, "lift", GRIPPER_CLOSED)
     if ok:
         grasp_point = np.asarray(log["target"][-1])
         path = adapt(grasp_point) if callable(adapt) else np.asarray(adapt, dtype=np.float64)

@@ -1,0 +1,151 @@
+"""The trembling human demonstrator (kinesthetic teaching), recorded in the simulator.
+
+A person drags the arm along a hand path through the case's via-points (minimum-jerk
+speed profile, per-demo variation of start, via-points, duration and speed profile, with
+tremor and occasional jerks: :mod:`lfd_sim.learning.synthetic`). The simulated arm
+follows that hand through mink IK and physics; the demonstration is the tcp path the
+arm actually followed, plus sensor noise. So every demo is reachable by construction;
+one that touches an obstacle is rejected and redrawn, and the rejections are counted.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from lfd_sim import __version__
+from lfd_sim.errors import InvalidInputError, SimulationError
+from lfd_sim.learning._checks import as_rng
+from lfd_sim.learning.demos import DemonstrationSet
+from lfd_sim.learning.synthetic import hand_path
+from lfd_sim.sim.physics import GRIPPER_OPEN, CellSim
+from lfd_sim.sim.scene import HOME_Q, Cell
+from lfd_sim.sim.tracker import IKSolver, min_jerk_profile
+
+PARKED_OBJECT = np.array([-0.6, -0.6, 0.02])  # out of the way while demonstrating
+
+
+@dataclass(frozen=True, eq=False)
+class Demonstrations:
+    """Recorded demonstrations of one case.
+
+    Attributes:
+        demos: Resampled set, shape (n, T, 3), in [m].
+        raw: Recorded tcp paths, each (N_i, 3), in [m].
+        times: Their timestamps, each (N_i,), in [s].
+        hands: The intended (trembling) hand paths, each (N_i, 3), in [m].
+        rejected: Demos redrawn because the arm touched an obstacle.
+        metadata: Seed, case, parameters and versions.
+    """
+
+    demos: DemonstrationSet
+    raw: tuple[np.ndarray, ...]
+    times: tuple[np.ndarray, ...]
+    hands: tuple[np.ndarray, ...]
+    rejected: int
+    metadata: dict
+
+    def save(self, path: str | Path) -> None:
+        """Write ``path`` (.npz arrays) and ``path`` with .json (metadata)."""
+        path = Path(path).with_suffix(".npz")
+        arrays = {"resampled": self.demos.positions, "durations": self.demos.durations}
+        for i, (r, t, h) in enumerate(zip(self.raw, self.times, self.hands, strict=True)):
+            arrays[f"raw_{i}"], arrays[f"times_{i}"], arrays[f"hand_{i}"] = r, t, h
+        try:
+            np.savez_compressed(path, **arrays)
+            path.with_suffix(".json").write_text(json.dumps(self.metadata, indent=2))
+        except OSError as exc:
+            raise InvalidInputError(f"cannot write demonstrations to {path}: {exc.strerror}") from None
+
+    @classmethod
+    def load(cls, path: str | Path) -> Demonstrations:
+        """Read what :meth:`save` wrote."""
+        path = Path(path).with_suffix(".npz")
+        try:
+            data = np.load(path)
+            meta = json.loads(path.with_suffix(".json").read_text())
+        except (OSError, ValueError) as exc:
+            raise InvalidInputError(f"cannot read demonstrations from {path}: {exc}") from None
+        n = int(meta["n_demos"])
+        return cls(
+            DemonstrationSet(data["resampled"], data["durations"]),
+            tuple(data[f"raw_{i}"] for i in range(n)),
+            tuple(data[f"times_{i}"] for i in range(n)),
+            tuple(data[f"hand_{i}"] for i in range(n)),
+            int(meta["rejected"]), meta,
+        )
+
+
+def record_demonstration(cell: Cell, hand: np.ndarray, control_dt: float,
+                         sensor_noise_m: float, rng: np.random.Generator) -> np.ndarray | None:
+    """Drag the simulated arm along ``hand`` (N, 3) [m]; the recorded tcp path, or None
+    if the arm or gripper touched an obstacle.
+
+    Raises:
+        SimulationError: the simulation diverged, or the IK could not follow the hand.
+    """
+    sim = CellSim(cell, control_dt)
+    ik = IKSolver(cell, control_dt, collision_avoidance=False)
+    sim.reset(HOME_Q, PARKED_OBJECT)
+    ik.reset(HOME_Q)
+    for target in min_jerk_profile(np.stack([ik.tcp(), hand[0]]), 0.3, control_dt):
+        if not sim.step(ik.q, ik.step(target), GRIPPER_OPEN):
+            raise SimulationError("sim_unstable", "diverged while moving to the demo start")
+    recorded = np.empty_like(hand)
+    for i, target in enumerate(hand):
+        if not sim.step(ik.q, ik.step(target), GRIPPER_OPEN):
+            raise SimulationError("sim_unstable", "diverged during a demonstration")
+        if np.linalg.norm(ik.tcp() - target) > 0.02:
+            raise SimulationError("unreachable", f"the arm cannot follow the hand at {target}")
+        recorded[i] = sim.tcp
+    if sim.contact.time is not None:
+        return None
+    return recorded + rng.normal(0.0, sensor_noise_m, size=recorded.shape)
+
+
+def generate_demonstrations(cell: Cell, rng: int | np.random.Generator,
+                            n_demos: int | None = None, max_rejections: int = 50) -> Demonstrations:
+    """Record ``n_demos`` (default: the case's) trembling demonstrations.
+
+    The hand path is sampled at the control rate (``motion.sample_rate_hz`` sets it).
+
+    Raises:
+        SimulationError: more than ``max_rejections`` demos touched obstacles (the case's
+            via-points or tremor leave too little room), or the arm cannot follow.
+    """
+    gen = as_rng(rng)
+    spec = cell.case.demos
+    n = spec.n if n_demos is None else int(n_demos)
+    if n < 2:
+        raise InvalidInputError(f"at least 2 demonstrations are needed, got {n}")
+    control_dt = 1.0 / spec.motion.sample_rate_hz
+    raw, times, hands = [], [], []
+    rejected = 0
+    while len(raw) < n:
+        via = np.array(spec.via, dtype=np.float64)
+        via[0, :2] += gen.normal(0.0, spec.start_jitter_m, size=2)
+        t, hand, _ = hand_path(via, spec.motion, gen)
+        recorded = record_demonstration(cell, hand, control_dt, spec.motion.sensor_noise_m, gen)
+        if recorded is None:
+            rejected += 1
+            if rejected > max_rejections:
+                raise SimulationError(
+                    "collision", f"{rejected} demonstrations touched obstacles; widen the case's "
+                    "clearances or lower its via_jitter_m / tremor")
+            continue
+        raw.append(recorded)
+        times.append(t)
+        hands.append(hand)
+    demos = DemonstrationSet.from_recordings(raw, n_points=spec.n_points, times=times)
+    metadata = {
+        "case": cell.case.id, "case_source": cell.case.source, "n_demos": n,
+        "rejected": rejected, "n_points": spec.n_points,
+        "motion": {k: getattr(spec.motion, k) for k in spec.motion.__dataclass_fields__},
+        "versions": {"lfd_sim": __version__, "mujoco": mujoco.__version__,
+                     "numpy": np.__version__},
+    }
+    return Demonstrations(demos, tuple(raw), tuple(times), tuple(hands), rejected, metadata)

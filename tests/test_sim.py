@@ -1,0 +1,192 @@
+"""The simulated cell: scenes, kinematics, episodes and their failure reasons, demos."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from importlib import resources
+
+import mujoco
+import numpy as np
+import pytest
+from scipy.signal import butter, sosfiltfilt, welch
+
+from lfd_sim.errors import CaseFileError, InvalidInputError
+from lfd_sim.learning import cut_in
+from lfd_sim.learning.synthetic import smooth_path
+from lfd_sim.sim import (
+    Demonstrations,
+    build_cell,
+    generate_demonstrations,
+    in_box,
+    load_case,
+    run_episode,
+    shipped_cases,
+)
+
+UR5E_DH = {  # UR e-Series published DH parameters (UR5e), in [m] and [rad]
+    "d": [0.1625, 0, 0, 0.1333, 0.0997, 0.0996],
+    "a": [0, -0.425, -0.3922, 0, 0, 0],
+    "alpha": [np.pi / 2, 0, 0, np.pi / 2, -np.pi / 2, 0],
+}
+
+
+@pytest.fixture(scope="module")
+def cells():
+    return {cid: build_cell(load_case(cid)) for cid in shipped_cases()}
+
+
+def nominal_path(cell) -> np.ndarray:
+    return smooth_path(np.array(cell.case.demos.via), 200)
+
+
+def test_learning_layer_never_imports_mujoco():
+    code = ("import sys, lfd_sim.learning; "
+            "bad = [m for m in ('mujoco', 'mink', 'dm_control', 'rerun') if m in sys.modules]; "
+            "assert not bad, bad")
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+@pytest.mark.parametrize("case_id", shipped_cases())
+def test_every_scene_steps_one_second_of_random_control_without_warnings(cells, case_id):
+    cell = cells[case_id]
+    m = cell.model
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(0)
+    lo, hi = m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1]
+    centre = np.where(np.arange(m.nu) < 6, 0.0, (lo + hi) / 2)
+    for _ in range(int(1.0 / m.opt.timestep)):
+        d.ctrl[:] = np.clip(centre + rng.normal(0, 0.2, m.nu) * (hi - lo) / 10, lo, hi)
+        mujoco.mj_step(m, d)
+    assert all(d.warning[i].number == 0 for i in range(len(d.warning)))
+    assert np.all(np.isfinite(d.qpos))
+
+
+def _dh_flange(q: np.ndarray) -> np.ndarray:
+    t = np.eye(4)
+    for qi, d, a, al in zip(q, UR5E_DH["d"], UR5E_DH["a"], UR5E_DH["alpha"], strict=True):
+        ct, st, ca, sa = np.cos(qi), np.sin(qi), np.cos(al), np.sin(al)
+        t = t @ np.array([[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st],
+                          [0, sa, ca, d], [0, 0, 0, 1]])
+    return t
+
+
+def test_forward_kinematics_match_the_dh_table():
+    path = resources.files("lfd_sim.assets").joinpath("ur5e", "ur5e.xml")
+    m = mujoco.MjModel.from_xml_path(str(path))
+    d = mujoco.MjData(m)
+    rng = np.random.default_rng(0)
+    site = m.site("attachment_site").id
+    worst = 0.0
+    for _ in range(100):
+        q = rng.uniform(-np.pi, np.pi, 6)
+        d.qpos[:] = q
+        mujoco.mj_kinematics(m, d)
+        ref = _dh_flange(q)
+        worst = max(worst, float(np.linalg.norm(d.site_xpos[site] - ref[:3, 3])))
+        np.testing.assert_allclose(d.site_xmat[site].reshape(3, 3), ref[:3, :3], atol=1e-6)
+    assert worst < 0.002
+
+
+def test_model_carries_ur5e_limits_and_masses():
+    path = resources.files("lfd_sim.assets").joinpath("ur5e", "ur5e.xml")
+    m = mujoco.MjModel.from_xml_path(str(path))
+    masses = [m.body(f"{n}_link").mass[0] for n in
+              ("shoulder", "upper_arm", "forearm", "wrist_1", "wrist_2", "wrist_3")]
+    np.testing.assert_allclose(masses, [3.761, 8.058, 2.846, 1.37, 1.3, 0.365])
+    np.testing.assert_allclose(m.jnt_range[2], [-np.pi, np.pi])
+    np.testing.assert_allclose(m.jnt_actfrcrange[:, 1], [150, 150, 150, 28, 28, 28])
+    assert m.keyframe("home") is not None
+
+
+@pytest.mark.parametrize("case_id", shipped_cases())
+def test_a_good_path_succeeds_and_the_cube_is_in_the_box(cells, case_id):
+    cell = cells[case_id]
+    path = nominal_path(cell)
+    start = np.array(cell.case.demos.via[0][:2]) + np.array(cell.case.test.start_offset)
+    out = run_episode(cell, lambda a: cut_in(path, a).points, start)
+    assert out.success, (out.reason, out.detail)
+    assert in_box(cell, out.object_pos[-1])
+    assert out.metrics["tracking_error_max_m"] < cell.case.tracking_tolerance_m
+
+
+def test_a_straight_path_through_an_obstacle_never_succeeds(cells):
+    cell = cells["case2_obstacles"]
+    via = np.array(cell.case.demos.via)
+    straight = np.linspace(via[1], via[-2], 100)  # through the machine block
+    straight = np.vstack([via[0], straight, via[-1]])
+    out = run_episode(cell, straight, via[0, :2])
+    assert not out.success
+    assert out.reason in ("collision", "unreachable", "tracking")
+
+
+def test_a_release_beside_the_box_is_missed_box(cells):
+    cell = cells["case1_conveyor"]
+    via = np.array(cell.case.demos.via)
+    beside = smooth_path(np.array([via[0], via[1], [0.3, 0.3, 0.2]]), 100)
+    out = run_episode(cell, beside, via[0, :2])
+    assert not out.success and out.reason in ("missed_box", "dropped")
+    assert not in_box(cell, out.object_pos[-1])
+
+
+def test_a_path_with_nan_points_is_refused(cells):
+    cell = cells["case1_conveyor"]
+    path = nominal_path(cell)
+    path[50] = np.nan
+    with pytest.raises(InvalidInputError, match="NaN"):
+        run_episode(cell, path, path[0, :2])
+
+
+def test_an_object_out_of_reach_is_unreachable(cells):
+    cell = cells["case1_conveyor"]
+    out = run_episode(cell, nominal_path(cell), np.array([1.4, -0.3]), max_sim_time=15.0)
+    assert not out.success and out.reason == "unreachable"
+    assert all(v is None or np.isfinite(v) for v in out.metrics.values())
+
+
+def test_a_diverging_simulation_is_detected():
+    cell = build_cell(load_case("case1_conveyor"))
+    cell.model.opt.timestep = 0.5  # far beyond what the servos tolerate
+    out = run_episode(cell, nominal_path(cell), np.array(cell.case.demos.via[0][:2]))
+    assert out.reason == "sim_unstable"
+
+
+def test_demonstrations_tremble_differ_and_repeat_bit_for_bit(cells, tmp_path):
+    cell = cells["case1_conveyor"]
+    a = generate_demonstrations(cell, 3)
+    b = generate_demonstrations(cell, 3)
+    for x, y in zip(a.raw, b.raw, strict=True):
+        assert np.array_equal(x, y)
+    assert not np.allclose(a.demos.positions[0], a.demos.positions[1], atol=1e-3)
+    fs = cell.case.demos.motion.sample_rate_hz
+    raw = a.raw[0]
+    smooth = sosfiltfilt(butter(4, 4.0, fs=fs, output="sos"), raw, axis=0)
+    f, p_raw = welch(raw - raw.mean(0), fs=fs, axis=0, nperseg=128)
+    _, p_smooth = welch(smooth - smooth.mean(0), fs=fs, axis=0, nperseg=128)
+    band = (f >= 8) & (f <= 12)
+    assert p_raw[band].sum() > 20 * p_smooth[band].sum()
+    a.save(tmp_path / "demos")
+    back = Demonstrations.load(tmp_path / "demos")
+    assert np.array_equal(back.demos.positions, a.demos.positions)
+    assert back.metadata["case"] == "case1_conveyor"
+
+
+def test_bad_case_files_get_clear_errors(tmp_path):
+    with pytest.raises(CaseFileError, match="shipped cases"):
+        load_case("case9_nothing")
+    with pytest.raises(CaseFileError, match="cannot read"):
+        load_case(tmp_path / "missing.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("id = [unclosed")
+    with pytest.raises(CaseFileError, match="not valid TOML"):
+        load_case(bad)
+    typo = tmp_path / "typo.toml"
+    typo.write_text('id = "x"\ndescription = "y"\n[demos]\nvia = [[0,0,0],[1,1,1]]\n'
+                    '[conveyer]\nspeed = 1\n')
+    with pytest.raises(CaseFileError, match="conveyer"):
+        load_case(typo)
+    kind = tmp_path / "kind.toml"
+    kind.write_text('id = "x"\ndescription = "y"\n[demos]\nvia = [[0,0,0],[1,1,1]]\n'
+                    '[[obstacles]]\nname = "o"\nkind = "torus"\n')
+    with pytest.raises(CaseFileError, match="torus"):
+        load_case(kind)

@@ -41,9 +41,11 @@ def nominal_path(cell) -> np.ndarray:
 
 
 def test_learning_layer_never_imports_mujoco():
-    code = ("import sys, lfd_sim.learning; "
-            "bad = [m for m in ('mujoco', 'mink', 'dm_control', 'rerun') if m in sys.modules]; "
-            "assert not bad, bad")
+    code = (
+        "import sys, lfd_sim.learning; "
+        "bad = [m for m in ('mujoco', 'mink', 'dm_control', 'rerun') if m in sys.modules]; "
+        "assert not bad, bad"
+    )
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
@@ -66,8 +68,14 @@ def _dh_flange(q: np.ndarray) -> np.ndarray:
     t = np.eye(4)
     for qi, d, a, al in zip(q, UR5E_DH["d"], UR5E_DH["a"], UR5E_DH["alpha"], strict=True):
         ct, st, ca, sa = np.cos(qi), np.sin(qi), np.cos(al), np.sin(al)
-        t = t @ np.array([[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st],
-                          [0, sa, ca, d], [0, 0, 0, 1]])
+        t = t @ np.array(
+            [
+                [ct, -st * ca, st * sa, a * ct],
+                [st, ct * ca, -ct * sa, a * st],
+                [0, sa, ca, d],
+                [0, 0, 0, 1],
+            ]
+        )
     return t
 
 
@@ -91,8 +99,10 @@ def test_forward_kinematics_match_the_dh_table():
 def test_model_carries_ur5e_limits_and_masses():
     path = resources.files("lfd_sim.assets").joinpath("ur5e", "ur5e.xml")
     m = mujoco.MjModel.from_xml_path(str(path))
-    masses = [m.body(f"{n}_link").mass[0] for n in
-              ("shoulder", "upper_arm", "forearm", "wrist_1", "wrist_2", "wrist_3")]
+    masses = [
+        m.body(f"{n}_link").mass[0]
+        for n in ("shoulder", "upper_arm", "forearm", "wrist_1", "wrist_2", "wrist_3")
+    ]
     np.testing.assert_allclose(masses, [3.761, 8.058, 2.846, 1.37, 1.3, 0.365])
     np.testing.assert_allclose(m.jnt_range[2], [-np.pi, np.pi])
     np.testing.assert_allclose(m.jnt_actfrcrange[:, 1], [150, 150, 150, 28, 28, 28])
@@ -181,12 +191,15 @@ def test_bad_case_files_get_clear_errors(tmp_path):
     with pytest.raises(CaseFileError, match="not valid TOML"):
         load_case(bad)
     typo = tmp_path / "typo.toml"
-    typo.write_text('id = "x"\ndescription = "y"\n[demos]\nvia = [[0,0,0],[1,1,1]]\n'
-                    '[conveyer]\nspeed = 1\n')
+    typo.write_text(
+        'id = "x"\ndescription = "y"\n[demos]\nvia = [[0,0,0],[1,1,1]]\n[conveyer]\nspeed = 1\n'
+    )
     with pytest.raises(CaseFileError, match="conveyer"):
         load_case(typo)
     kind = tmp_path / "kind.toml"
-    kind.write_text('id = "x"\ndescription = "y"\n[demos]\nvia = [[0,0,0],[1,1,1]]\n'
-                    '[[obstacles]]\nname = "o"\nkind = "torus"\n')
+    kind.write_text(
+        'id = "x"\ndescription = "y"\n[demos]\nvia = [[0,0,0],[1,1,1]]\n'
+        '[[obstacles]]\nname = "o"\nkind = "torus"\n'
+    )
     with pytest.raises(CaseFileError, match="torus"):
         load_case(kind)

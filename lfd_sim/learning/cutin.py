@@ -6,8 +6,8 @@
    a is the cut-in point; the points before it are dropped. Simply prepending a would
    make the robot run back to O_s first: the "redundant turn" the paper avoids.
 3. Join a to the trimmed path with one cubic B-spline interpolating a, the cut-in point
-   and every later point, leaving a towards the cut-in point. One C2 spline over all of them (instead of a separate join
-   segment) makes the junction C2 by construction.
+   and every later point, leaving a towards the cut-in point. One C2 spline over all of
+   them (instead of a separate join segment) makes the junction C2 by construction.
 """
 
 from __future__ import annotations

@@ -173,7 +173,9 @@ def parse_case(raw: dict[str, Any], source: str = "") -> CaseSpec:
     allowed = {f.name for f in fields(CaseSpec)} - {"source"}
     unknown = set(raw) - allowed
     if unknown:
-        raise CaseFileError(f"unknown key(s) {sorted(unknown)} in {source}; valid: {sorted(allowed)}")
+        raise CaseFileError(
+            f"unknown key(s) {sorted(unknown)} in {source}; valid: {sorted(allowed)}"
+        )
     for key in ("id", "description", "demos"):
         if key not in raw:
             raise CaseFileError(f"case file {source} lacks the required key {key!r}")
@@ -183,19 +185,26 @@ def parse_case(raw: dict[str, Any], source: str = "") -> CaseSpec:
     via = tuple(_vec(p, 3, "demos.via") for p in demos.pop("via"))
     if len(via) < 2:
         raise CaseFileError("demos.via needs at least 2 points (pick and release)")
-    motion = _take(demos.pop("motion", {}), HandMotionModel, "demos.motion",
-                   tremor_band_hz=lambda v, w: _vec(v, 2, w))
+    motion = _take(
+        demos.pop("motion", {}),
+        HandMotionModel,
+        "demos.motion",
+        tremor_band_hz=lambda v, w: _vec(v, 2, w),
+    )
     kwargs: dict[str, Any] = {}
     try:
         kwargs["demos"] = DemoSpec(via=via, motion=motion, **demos)
     except TypeError as exc:
-        raise CaseFileError(f"[demos]: {exc}; valid keys: via, n, start_jitter_m, n_points, motion") from None
+        raise CaseFileError(
+            f"[demos]: {exc}; valid keys: via, n, start_jitter_m, n_points, motion"
+        ) from None
     v3 = {"pos": lambda v, w: _vec(v, 3, w), "size": lambda v, w: _vec(v, np.size(v), w)}
     if "conveyor" in raw:
         kwargs["conveyor"] = _take(raw.pop("conveyor"), ConveyorSpec, "conveyor", **v3)
     if "box" in raw:
-        kwargs["box"] = _take(raw.pop("box"), BoxSpec, "box", pos=v3["pos"],
-                              inner_half=lambda v, w: _vec(v, 2, w))
+        kwargs["box"] = _take(
+            raw.pop("box"), BoxSpec, "box", pos=v3["pos"], inner_half=lambda v, w: _vec(v, 2, w)
+        )
     if "obstacles" in raw:
         obstacles = []
         for i, item in enumerate(raw.pop("obstacles")):
@@ -207,13 +216,18 @@ def parse_case(raw: dict[str, Any], source: str = "") -> CaseSpec:
             obstacles.append(obs)
         kwargs["obstacles"] = tuple(obstacles)
     if "test" in raw:
-        kwargs["test"] = _take(raw.pop("test"), TestSpec, "test",
-                               start_offset=lambda v, w: _vec(v, 2, w))
+        kwargs["test"] = _take(
+            raw.pop("test"), TestSpec, "test", start_offset=lambda v, w: _vec(v, 2, w)
+        )
     if "search" in raw:
-        kwargs["search"] = _take(raw.pop("search"), SearchSpec, "search",
-                                 mu_noise=lambda v, w: _vec(v, np.size(v), w),
-                                 sigma_noise=lambda v, w: _vec(v, np.size(v), w),
-                                 noise_axes=lambda v, w: tuple(bool(x) for x in v))
+        kwargs["search"] = _take(
+            raw.pop("search"),
+            SearchSpec,
+            "search",
+            mu_noise=lambda v, w: _vec(v, np.size(v), w),
+            sigma_noise=lambda v, w: _vec(v, np.size(v), w),
+            noise_axes=lambda v, w: tuple(bool(x) for x in v),
+        )
     if "robot_base" in raw:
         kwargs["robot_base"] = _vec(raw.pop("robot_base"), 3, "robot_base")
     kwargs.update(raw)

@@ -59,7 +59,9 @@ class Demonstrations:
             np.savez_compressed(path, **arrays)
             path.with_suffix(".json").write_text(json.dumps(self.metadata, indent=2))
         except OSError as exc:
-            raise InvalidInputError(f"cannot write demonstrations to {path}: {exc.strerror}") from None
+            raise InvalidInputError(
+                f"cannot write demonstrations to {path}: {exc.strerror}"
+            ) from None
 
     @classmethod
     def load(cls, path: str | Path) -> Demonstrations:
@@ -76,12 +78,14 @@ class Demonstrations:
             tuple(data[f"raw_{i}"] for i in range(n)),
             tuple(data[f"times_{i}"] for i in range(n)),
             tuple(data[f"hand_{i}"] for i in range(n)),
-            int(meta["rejected"]), meta,
+            int(meta["rejected"]),
+            meta,
         )
 
 
-def record_demonstration(cell: Cell, hand: np.ndarray, control_dt: float,
-                         sensor_noise_m: float, rng: np.random.Generator) -> np.ndarray | None:
+def record_demonstration(
+    cell: Cell, hand: np.ndarray, control_dt: float, sensor_noise_m: float, rng: np.random.Generator
+) -> np.ndarray | None:
     """Drag the simulated arm along ``hand`` (N, 3) [m]; the recorded tcp path, or None
     if the arm or gripper touched an obstacle.
 
@@ -107,8 +111,9 @@ def record_demonstration(cell: Cell, hand: np.ndarray, control_dt: float,
     return recorded + rng.normal(0.0, sensor_noise_m, size=recorded.shape)
 
 
-def generate_demonstrations(cell: Cell, rng: int | np.random.Generator,
-                            n_demos: int | None = None, max_rejections: int = 50) -> Demonstrations:
+def generate_demonstrations(
+    cell: Cell, rng: int | np.random.Generator, n_demos: int | None = None, max_rejections: int = 50
+) -> Demonstrations:
     """Record ``n_demos`` (default: the case's) trembling demonstrations.
 
     The hand path is sampled at the control rate (``motion.sample_rate_hz`` sets it).
@@ -134,18 +139,22 @@ def generate_demonstrations(cell: Cell, rng: int | np.random.Generator,
             rejected += 1
             if rejected > max_rejections:
                 raise SimulationError(
-                    "collision", f"{rejected} demonstrations touched obstacles; widen the case's "
-                    "clearances or lower its via_jitter_m / tremor")
+                    "collision",
+                    f"{rejected} demonstrations touched obstacles; widen the case's "
+                    "clearances or lower its via_jitter_m / tremor",
+                )
             continue
         raw.append(recorded)
         times.append(t)
         hands.append(hand)
     demos = DemonstrationSet.from_recordings(raw, n_points=spec.n_points, times=times)
     metadata = {
-        "case": cell.case.id, "case_source": cell.case.source, "n_demos": n,
-        "rejected": rejected, "n_points": spec.n_points,
+        "case": cell.case.id,
+        "case_source": cell.case.source,
+        "n_demos": n,
+        "rejected": rejected,
+        "n_points": spec.n_points,
         "motion": {k: getattr(spec.motion, k) for k in spec.motion.__dataclass_fields__},
-        "versions": {"lfd_sim": __version__, "mujoco": mujoco.__version__,
-                     "numpy": np.__version__},
+        "versions": {"lfd_sim": __version__, "mujoco": mujoco.__version__, "numpy": np.__version__},
     }
     return Demonstrations(demos, tuple(raw), tuple(times), tuple(hands), rejected, metadata)

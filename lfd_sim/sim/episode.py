@@ -23,8 +23,15 @@ from lfd_sim.sim.physics import GRIPPER_CLOSED, GRIPPER_OPEN, CellSim
 from lfd_sim.sim.scene import HOME_Q, Cell, obstacle_primitives
 from lfd_sim.sim.tracker import IKSolver, min_jerk_profile
 
-FAILURE_REASONS = ("collision", "dropped", "missed_box", "unreachable", "tracking",
-                   "sim_unstable", "timeout")
+FAILURE_REASONS = (
+    "collision",
+    "dropped",
+    "missed_box",
+    "unreachable",
+    "tracking",
+    "sim_unstable",
+    "timeout",
+)
 KINEMATIC_TOLERANCE_M = 0.02
 APPROACH_HEIGHT_M = 0.12
 CARRY_SPEED = 0.25  # peak tcp speed along the learned path, [m/s]
@@ -122,8 +129,14 @@ def run_episode(
             ok = sim.step(ik.q, v, grip)
             t = float(sim.data.time)
             tcp_ik, tcp_sim = ik.tcp(), sim.tcp
-            for key, val in (("t", t), ("target", target), ("ik", tcp_ik), ("sim", tcp_sim),
-                             ("obj", sim.object_pos), ("phase", phase)):
+            for key, val in (
+                ("t", t),
+                ("target", target),
+                ("ik", tcp_ik),
+                ("sim", tcp_sim),
+                ("obj", sim.object_pos),
+                ("phase", phase),
+            ):
                 log[key].append(val)
             if not ok:
                 events.append((t, "sim_unstable", f"simulation diverged during {phase}"))
@@ -131,14 +144,26 @@ def run_episode(
             if np.linalg.norm(tcp_ik - target) > KINEMATIC_TOLERANCE_M and not any(
                 e[1] == "unreachable" for e in events
             ):
-                events.append((t, "unreachable",
-                               f"IK fell {np.linalg.norm(tcp_ik - target) * 1000:.0f} mm behind "
-                               f"its target during {phase}"))
+                events.append(
+                    (
+                        t,
+                        "unreachable",
+                        f"IK fell {np.linalg.norm(tcp_ik - target) * 1000:.0f} mm behind "
+                        f"its target during {phase}",
+                    )
+                )
             if sim.contact.time is not None and not any(e[1] == "collision" for e in events):
-                events.append((sim.contact.time, "collision",
-                               f"contact {sim.contact.pair[0]} / {sim.contact.pair[1]}"))
-            if phase in ("lift", "carry") and np.linalg.norm(sim.object_pos - tcp_sim) > 0.04 and not any(
-                e[1] == "dropped" for e in events
+                events.append(
+                    (
+                        sim.contact.time,
+                        "collision",
+                        f"contact {sim.contact.pair[0]} / {sim.contact.pair[1]}",
+                    )
+                )
+            if (
+                phase in ("lift", "carry")
+                and np.linalg.norm(sim.object_pos - tcp_sim) > 0.04
+                and not any(e[1] == "dropped" for e in events)
             ):
                 events.append((t, "dropped", "the object left the gripper during the carry"))
             if t > max_sim_time:
@@ -173,8 +198,11 @@ def run_episode(
         grasped = np.asarray(log["target"][-1])
         n_lift = int(round(LIFT_TIME_S / control_dt))
         tau = np.linspace(0.0, 1.0, n_lift + 1)[1:, None]
-        lift = grasped + belt * tau * LIFT_TIME_S + [0, 0, LIFT_HEIGHT_M] * (
-            tau**3 * (10 - 15 * tau + 6 * tau**2))
+        lift = (
+            grasped
+            + belt * tau * LIFT_TIME_S
+            + [0, 0, LIFT_HEIGHT_M] * (tau**3 * (10 - 15 * tau + 6 * tau**2))
+        )
         ok = drive(lift, "lift", GRIPPER_CLOSED)
     if ok:
         grasp_point = np.asarray(log["target"][-1])
@@ -188,9 +216,11 @@ def run_episode(
         carry = min_jerk_profile(np.vstack([grasp_point, path]), CARRY_SPEED, control_dt)
         ok = drive(carry, "carry", GRIPPER_CLOSED)
         ok = ok and hold(0.6, "release", GRIPPER_OPEN)
-        ok = ok and drive(line(np.asarray(log["target"][-1]),
-                               np.asarray(log["target"][-1]) + [0, 0, 0.08]), "retreat",
-                          GRIPPER_OPEN)
+        ok = ok and drive(
+            line(np.asarray(log["target"][-1]), np.asarray(log["target"][-1]) + [0, 0, 0.08]),
+            "retreat",
+            GRIPPER_OPEN,
+        )
         ok = ok and hold(0.5, "settle", GRIPPER_OPEN)
 
     times = np.asarray(log["t"])
@@ -202,11 +232,21 @@ def run_episode(
     phys_err = np.linalg.norm(tcp_sim - target, axis=1)
     final_obj = obj[-1] if len(obj) else start
     if not events and not in_box(cell, final_obj):
-        events.append((float(times[-1]), "missed_box",
-                       f"the object ended at {np.round(final_obj, 3).tolist()}, outside the box"))
+        events.append(
+            (
+                float(times[-1]),
+                "missed_box",
+                f"the object ended at {np.round(final_obj, 3).tolist()}, outside the box",
+            )
+        )
     if not events and phys_err.max() > cell.case.tracking_tolerance_m:
-        events.append((float(times[np.argmax(phys_err)]), "tracking",
-                       f"physical tracking error reached {phys_err.max() * 1000:.1f} mm"))
+        events.append(
+            (
+                float(times[np.argmax(phys_err)]),
+                "tracking",
+                f"physical tracking error reached {phys_err.max() * 1000:.1f} mm",
+            )
+        )
     events.sort(key=lambda e: e[0])
     reason, detail = (events[0][1], events[0][2]) if events else (None, "")
     if reason == "dropped" and in_box(cell, final_obj):
@@ -220,7 +260,8 @@ def run_episode(
         "kinematic_error_rms_m": float(np.sqrt((kin_err**2).mean())),
         "kinematic_error_max_m": float(kin_err.max()),
         "tracking_error_rms_m": float(np.sqrt((phys_err[carry_mask] ** 2).mean()))
-        if carry_mask.any() else float("nan"),
+        if carry_mask.any()
+        else float("nan"),
         "tracking_error_max_m": float(phys_err.max()),
         "min_clearance_m": min_clearance(executed, obstacle_primitives(cell.case)),
         "episode_sim_time_s": float(times[-1]),
@@ -231,9 +272,11 @@ def run_episode(
     if carry_path is not None and carry_path.shape[0] >= 4:
         # Geometry of the commanded carry path (evenly spaced points: curvature is
         # ill-conditioned where a time-sampled trajectory stands still).
-        metrics.update({f"path_{k}": v for k, v in summarise_path(carry_path, 1.0).items()
-                        if "jerk" not in k})
+        metrics.update(
+            {f"path_{k}": v for k, v in summarise_path(carry_path, 1.0).items() if "jerk" not in k}
+        )
     # JSON has no inf/nan: a clearance with no obstacles, for instance, becomes None.
     metrics = {k: (float(v) if np.isfinite(v) else None) for k, v in metrics.items()}
-    return EpisodeOutcome(reason is None, reason, detail, metrics, times, target, tcp_ik,
-                          tcp_sim, obj, phases)
+    return EpisodeOutcome(
+        reason is None, reason, detail, metrics, times, target, tcp_ik, tcp_sim, obj, phases
+    )

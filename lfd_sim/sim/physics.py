@@ -56,8 +56,8 @@ class CellSim:
         m, d = self.cell.model, self.data
         mujoco.mj_resetData(m, d)
         d.qpos[self._qadr] = q
-        d.qpos[self._obj_qadr:self._obj_qadr + 3] = object_pos
-        d.qpos[self._obj_qadr + 3:self._obj_qadr + 7] = [1, 0, 0, 0]
+        d.qpos[self._obj_qadr : self._obj_qadr + 3] = object_pos
+        d.qpos[self._obj_qadr + 3 : self._obj_qadr + 7] = [1, 0, 0, 0]
         d.ctrl[self._act_pos] = q
         d.ctrl[self._act_grip] = GRIPPER_OPEN
         for j in ("left_finger_joint", "right_finger_joint"):
@@ -105,4 +105,3 @@ class CellSim:
     def q(self) -> np.ndarray:
         """Simulated arm joint positions (6,), in [rad]."""
         return self.data.qpos[self._qadr].copy()
-

@@ -34,8 +34,12 @@ with warnings.catch_warnings():
     from dm_control import mjcf
 
 ARM_JOINTS = (
-    "shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint",
-    "wrist_1_joint", "wrist_2_joint", "wrist_3_joint",
+    "shoulder_pan_joint",
+    "shoulder_lift_joint",
+    "elbow_joint",
+    "wrist_1_joint",
+    "wrist_2_joint",
+    "wrist_3_joint",
 )
 #: The classic UR home pose, tool pointing down (rad).
 HOME_Q = np.array([0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0])
@@ -83,20 +87,31 @@ def _add_obstacle(body: mjcf.Element, spec: ObstacleSpec) -> None:
     elif spec.kind == "cylinder":
         if len(spec.size) != 2:
             raise SceneError(f"cylinder obstacle {spec.name!r} needs size = [radius, half height]")
-        body.add("geom", name=name, type="cylinder", pos=spec.pos, quat=quat, size=spec.size,
-                 **common)
+        body.add(
+            "geom", name=name, type="cylinder", pos=spec.pos, quat=quat, size=spec.size, **common
+        )
     else:  # a standing person: torso cylinder and head sphere
         if len(spec.size) != 2:
             raise SceneError(f"human obstacle {spec.name!r} needs size = [torso radius, height]")
         radius, height = spec.size
         torso_half = (height - 2 * radius * 0.6) / 2
         common["rgba"] = [0.9, 0.75, 0.6, 1]
-        body.add("geom", name=name, type="cylinder",
-                 pos=[spec.pos[0], spec.pos[1], spec.pos[2] + torso_half],
-                 size=[radius, torso_half], **common)
-        body.add("geom", name=name + "_head", type="sphere",
-                 pos=[spec.pos[0], spec.pos[1], spec.pos[2] + 2 * torso_half + radius * 0.6],
-                 size=[radius * 0.6], **common)
+        body.add(
+            "geom",
+            name=name,
+            type="cylinder",
+            pos=[spec.pos[0], spec.pos[1], spec.pos[2] + torso_half],
+            size=[radius, torso_half],
+            **common,
+        )
+        body.add(
+            "geom",
+            name=name + "_head",
+            type="sphere",
+            pos=[spec.pos[0], spec.pos[1], spec.pos[2] + 2 * torso_half + radius * 0.6],
+            size=[radius * 0.6],
+            **common,
+        )
 
 
 def obstacle_primitives(case: CaseSpec) -> tuple[Obstacle, ...]:
@@ -125,44 +140,86 @@ def _world(case: CaseSpec, robot: mjcf.RootElement, with_cell: bool) -> mjcf.Roo
     world.option.impratio = 10
     getattr(world.visual, "global").offwidth = 640
     world.worldbody.add("light", pos=[0, 0, 2.5], dir=[0, 0, -1], directional=True)
-    mount = world.worldbody.add("site", name="robot_mount", pos=case.robot_base,
-                                quat=_yaw_quat(180.0))
+    mount = world.worldbody.add(
+        "site", name="robot_mount", pos=case.robot_base, quat=_yaw_quat(180.0)
+    )
     mount.attach(robot)
     # The shoulder housing stands on the table it is bolted to: not a collision.
-    world.contact.add("exclude", name="mount", body1="world",
-                      body2=robot.find("body", "shoulder_link"))
+    world.contact.add(
+        "exclude", name="mount", body1="world", body2=robot.find("body", "shoulder_link")
+    )
     static = world.worldbody
     env = {"contype": 1, "conaffinity": 3}
     if with_cell:
-        static.add("geom", name="floor", type="plane", size=[2, 2, 0.05], pos=[0, 0, -0.75],
-                   rgba=[0.5, 0.5, 0.5, 1], **env)
-        static.add("geom", name="table", type="box", size=[0.9, 0.9, 0.02], pos=[0, 0, -0.02],
-                   rgba=[0.6, 0.5, 0.4, 1], **env)
+        static.add(
+            "geom",
+            name="floor",
+            type="plane",
+            size=[2, 2, 0.05],
+            pos=[0, 0, -0.75],
+            rgba=[0.5, 0.5, 0.5, 1],
+            **env,
+        )
+        static.add(
+            "geom",
+            name="table",
+            type="box",
+            size=[0.9, 0.9, 0.02],
+            pos=[0, 0, -0.02],
+            rgba=[0.6, 0.5, 0.4, 1],
+            **env,
+        )
         c = case.conveyor
-        static.add("geom", name="conveyor_belt", type="box", pos=c.pos, size=c.size,
-                   surfacevel=[0.0, c.speed, 0.0], friction=[1.0, 0.01, 0.001],
-                   rgba=[0.1, 0.1, 0.12, 1], **env)
+        static.add(
+            "geom",
+            name="conveyor_belt",
+            type="box",
+            pos=c.pos,
+            size=c.size,
+            surfacevel=[0.0, c.speed, 0.0],
+            friction=[1.0, 0.01, 0.001],
+            rgba=[0.1, 0.1, 0.12, 1],
+            **env,
+        )
         b = case.box
         x, y, z = b.pos
         hx, hy = b.inner_half
         w, h = b.wall, b.height
         box = static.add("body", name="packaging_box", pos=[x, y, z])
-        box.add("geom", name="box_floor", type="box", pos=[0, 0, w / 2],
-                size=[hx + w, hy + w, w / 2], rgba=[0.75, 0.6, 0.4, 1], **env)
+        box.add(
+            "geom",
+            name="box_floor",
+            type="box",
+            pos=[0, 0, w / 2],
+            size=[hx + w, hy + w, w / 2],
+            rgba=[0.75, 0.6, 0.4, 1],
+            **env,
+        )
         for name, pos, size in (
             ("box_wall_px", [hx + w / 2, 0, h / 2], [w / 2, hy + w, h / 2]),
             ("box_wall_nx", [-hx - w / 2, 0, h / 2], [w / 2, hy + w, h / 2]),
             ("box_wall_py", [0, hy + w / 2, h / 2], [hx, w / 2, h / 2]),
             ("box_wall_ny", [0, -hy - w / 2, h / 2], [hx, w / 2, h / 2]),
         ):
-            box.add("geom", name=name, type="box", pos=pos, size=size,
-                    rgba=[0.75, 0.6, 0.4, 1], **env)
+            box.add(
+                "geom", name=name, type="box", pos=pos, size=size, rgba=[0.75, 0.6, 0.4, 1], **env
+            )
         obj = static.add("body", name="object", pos=[c.pos[0], c.pos[1], 0.3])
         obj.add("freejoint", name="object_joint")
         s = case.object_half_size
-        obj.add("geom", name="object_geom", type="box", size=[s, s, s], mass=case.object_mass,
-                friction=[1.5, 0.02, 0.001], condim=4, solref=[0.004, 1],
-                solimp=[0.95, 0.99, 0.001], rgba=[0.2, 0.5, 0.9, 1], **env)
+        obj.add(
+            "geom",
+            name="object_geom",
+            type="box",
+            size=[s, s, s],
+            mass=case.object_mass,
+            friction=[1.5, 0.02, 0.001],
+            condim=4,
+            solref=[0.004, 1],
+            solimp=[0.95, 0.99, 0.001],
+            rgba=[0.2, 0.5, 0.9, 1],
+            **env,
+        )
     obstacles = static.add("body", name="obstacles")
     for spec in case.obstacles:
         _add_obstacle(obstacles, spec)

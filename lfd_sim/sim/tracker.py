@@ -11,7 +11,6 @@ v_ik (feed-forward), which keeps the physical lag to a few mm.
 from __future__ import annotations
 
 import mink
-import mujoco
 import numpy as np
 
 from lfd_sim.sim.scene import ARM_JOINTS, HOME_Q, OBSTACLE_PREFIX, ROBOT_PREFIX, Cell
@@ -37,8 +36,9 @@ class IKSolver:
         self.dt = control_dt
         model = cell.ik_model
         self.configuration = mink.Configuration(model)
-        self.frame_task = mink.FrameTask(TCP_SITE, "site", position_cost=1.0,
-                                         orientation_cost=0.3, lm_damping=1e-2)
+        self.frame_task = mink.FrameTask(
+            TCP_SITE, "site", position_cost=1.0, orientation_cost=0.3, lm_damping=1e-2
+        )
         self.posture_task = mink.PostureTask(model, cost=1e-3)
         self.limits: list[mink.Limit] = [
             mink.ConfigurationLimit(model),
@@ -46,11 +46,19 @@ class IKSolver:
         ]
         obstacles = cell.geom_ids(model, OBSTACLE_PREFIX)
         if collision_avoidance and obstacles:
-            robot = [g for g in cell.geom_ids(model, ROBOT_PREFIX)
-                     if "base" not in (model.geom(g).name or "")]
-            self.limits.append(mink.CollisionAvoidanceLimit(
-                model, geom_pairs=[(robot, obstacles)], minimum_distance_from_collisions=0.005,
-                collision_detection_distance=0.05))
+            robot = [
+                g
+                for g in cell.geom_ids(model, ROBOT_PREFIX)
+                if "base" not in (model.geom(g).name or "")
+            ]
+            self.limits.append(
+                mink.CollisionAvoidanceLimit(
+                    model,
+                    geom_pairs=[(robot, obstacles)],
+                    minimum_distance_from_collisions=0.005,
+                    collision_detection_distance=0.05,
+                )
+            )
         self._qadr = cell.joint_qpos(model)
         self.reset(HOME_Q)
 
@@ -74,8 +82,14 @@ class IKSolver:
         """Move the IK state one control step towards a tcp target; return v (6,) [rad/s]."""
         pose = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(TOOL_DOWN), target)
         self.frame_task.set_target(pose)
-        vel = mink.solve_ik(self.configuration, [self.frame_task, self.posture_task], self.dt,
-                            solver="daqp", damping=1e-3, limits=self.limits)
+        vel = mink.solve_ik(
+            self.configuration,
+            [self.frame_task, self.posture_task],
+            self.dt,
+            solver="daqp",
+            damping=1e-3,
+            limits=self.limits,
+        )
         self.configuration.integrate_inplace(vel, self.dt)
         return vel[self._qadr]
 

@@ -1,0 +1,101 @@
+"""Learning-core speed: the index evaluator against a naive loop of scikit-learn fits,
+and GMR prediction against the gmr package. Ratios, medians, one run.
+
+Run: ``lfd-sim perf learning`` (or ``python benchmarks/bench_learning.py``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from sklearn.mixture import GaussianMixture
+
+from lfd_sim.learning import (
+    IndexEvaluator,
+    SearchSpace,
+    gmr,
+    stack_time_position,
+    synthetic_demonstrations,
+)
+
+VIA = np.array([[0.50, -0.30, 0.05], [0.45, -0.10, 0.25], [0.30, 0.15, 0.30], [0.10, 0.40, 0.15]])
+SPACE = SearchSpace(np.linspace(-1, 1, 5), np.linspace(0, 4, 5), range(2, 22))
+
+
+def naive_fit(
+    demos_mm: np.ndarray, t: np.ndarray, mu: float, sigma: float, k: int, seed: int
+) -> float:
+    """What a user would write: draw noise, fit sklearn's GMM (default threading), BIC."""
+    rng = np.random.default_rng(seed)
+    noisy = demos_mm + rng.normal(mu, sigma, demos_mm.shape) if sigma > 0 else demos_mm + mu
+    data = stack_time_position(t, noisy)
+    return (
+        GaussianMixture(k, covariance_type="full", reg_covar=1e-3, random_state=seed)
+        .fit(data)
+        .bic(data)
+    )
+
+
+def main(out_dir: Path, quick: bool = False) -> dict:
+    demos, _ = synthetic_demonstrations(VIA, 5, 0)
+    n_sub = 60 if quick else 100
+    rng = np.random.default_rng(0)
+    subset = [SPACE.unflat(int(f)) for f in rng.choice(SPACE.size, n_sub, replace=False)]
+    # Naive: serial sklearn fits, library-default BLAS/OpenMP threads.
+    t0 = time.perf_counter()
+    for i, idx in enumerate(subset):
+        mu, sigma, k = SPACE.params(idx)
+        naive_fit(demos.positions_mm, demos.time_steps, mu, sigma, k, i)
+    naive_s = time.perf_counter() - t0
+    # Ours on the same indices, then the whole eager table.
+    ev = IndexEvaluator(demos, SPACE, seed=0)
+    t0 = time.perf_counter()
+    ev.evaluate_many(subset, n_jobs=os.cpu_count() or 1)
+    ours_s = time.perf_counter() - t0
+    ev_full = IndexEvaluator(demos, SPACE, seed=0)
+    t0 = time.perf_counter()
+    ev_full.evaluate_all(n_jobs=os.cpu_count() or 1)
+    table_s = time.perf_counter() - t0
+    # GMR prediction against the gmr package on the same fitted model (K = 10).
+    from gmr import GMM
+
+    fit = ev_full.evaluate((2, 2, 8))
+    data = stack_time_position(demos.time_steps, ev_full.noisy_demos((2, 2, 8)))
+    gm = GaussianMixture(10, covariance_type="full", reg_covar=1e-3, random_state=0).fit(data)
+    x = demos.time_steps[:, None]
+    ref = GMM(10, priors=gm.weights_, means=gm.means_, covariances=gm.covariances_)
+    ours_t, ref_t = [], []
+    for _ in range(7 if quick else 21):
+        t0 = time.perf_counter()
+        gmr(gm.weights_, gm.means_, gm.covariances_, x, [0], [1, 2, 3])
+        ours_t.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        ref.predict(np.array([0]), x)
+        ref_t.append(time.perf_counter() - t0)
+    result = {
+        "naive_sklearn_loop_s_per_index": naive_s / n_sub,
+        "evaluator_s_per_index": ours_s / n_sub,
+        "evaluator_speedup_vs_naive": naive_s / ours_s,
+        "evaluations_per_s": n_sub / ours_s,
+        "eager_table_500_s": table_s,
+        "naive_loop_500_s_extrapolated": naive_s / n_sub * SPACE.size,
+        "gmr_predict_median_s": float(np.median(ours_t)),
+        "gmr_package_predict_median_s": float(np.median(ref_t)),
+        "gmr_speedup_vs_package": float(np.median(ref_t) / np.median(ours_t)),
+        "workers": os.cpu_count(),
+        "index_for_gmr": list(fit.index),
+    }
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "learning.json").write_text(json.dumps(result, indent=2))
+    return result
+
+
+if __name__ == "__main__":
+    print(
+        json.dumps(main(Path(sys.argv[1] if len(sys.argv) > 1 else "benchmarks/results")), indent=2)
+    )

@@ -1,0 +1,61 @@
+"""Simulated-cell speed: IK solves per second, real-time factor with IK in the loop, one
+episode's wall time, demonstration generation time. Medians over repeats, one core.
+
+Run: ``lfd-sim perf sim`` (or ``python benchmarks/bench_sim.py``).
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from lfd_sim.learning import cut_in
+from lfd_sim.learning.synthetic import smooth_path
+from lfd_sim.sim import IKSolver, build_cell, generate_demonstrations, load_case, run_episode
+
+
+def main(out_dir: Path, quick: bool = False) -> dict:
+    repeats = 3 if quick else 7
+    cell = build_cell(load_case("case2_obstacles"))
+    via = np.array(cell.case.demos.via)
+    path = smooth_path(via, 200)
+    with threadpool_limits(1):
+        ik = IKSolver(cell)
+        targets = smooth_path(via, 1000)
+        t0 = time.perf_counter()
+        for target in targets:
+            ik.step(target)
+        ik_rate = len(targets) / (time.perf_counter() - t0)
+        walls, sims = [], []
+        for _ in range(repeats):
+            out = run_episode(cell, lambda a: cut_in(path, a).points, via[0, :2])
+            walls.append(out.metrics["wall_time_s"])
+            sims.append(out.metrics["episode_sim_time_s"])
+        demo_t = []
+        for seed in range(max(1, repeats // 2)):
+            t0 = time.perf_counter()
+            generate_demonstrations(cell, seed)
+            demo_t.append(time.perf_counter() - t0)
+    result = {
+        "ik_solves_per_s": ik_rate,
+        "episode_wall_s_median": float(np.median(walls)),
+        "episode_sim_time_s": float(np.median(sims)),
+        "real_time_factor_with_ik": float(np.median(sims) / np.median(walls)),
+        "episode_success": bool(out.success),
+        "demo_generation_5_demos_s_median": float(np.median(demo_t)),
+        "case": cell.case.id,
+    }
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "sim.json").write_text(json.dumps(result, indent=2))
+    return result
+
+
+if __name__ == "__main__":
+    print(
+        json.dumps(main(Path(sys.argv[1] if len(sys.argv) > 1 else "benchmarks/results")), indent=2)
+    )

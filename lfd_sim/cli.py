@@ -34,9 +34,10 @@ def _demos(args: argparse.Namespace) -> int:
     cell = build_cell(load_case(args.case))
     recorded = generate_demonstrations(cell, args.seed, args.n)
     recorded.save(args.out)
+    target = Path(args.out).with_suffix(".npz")
     print(
         f"{recorded.demos.n_demos} demonstrations of {cell.case.id} "
-        f"({recorded.rejected} rejected for touching obstacles) -> {Path(args.out).with_suffix('.npz')}"
+        f"({recorded.rejected} rejected for touching obstacles) -> {target}"
     )
     return 0
 

@@ -6,8 +6,15 @@ import os
 
 import numpy as np
 import pytest
+from hypothesis import settings
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+
+# CI runs the same hypothesis examples every time (a failure there is reproducible);
+# locally, HYPOTHESIS_PROFILE=explore searches afresh.
+settings.register_profile("ci", derandomize=True, deadline=None)
+settings.register_profile("explore", deadline=None)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 #: Nominal via-points of a pick-and-place hand path (pick, lift, carry, place), in [m].
 PICK_PLACE_VIA = np.array(

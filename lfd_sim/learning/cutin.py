@@ -79,8 +79,9 @@ def cut_in(path: np.ndarray, start: np.ndarray, n_points: int | None = None) -> 
         raise InvalidInputError(f"n_points must be at least 2, got {n_points}")
     frame = cut_in_frame(start, path[0], path[-1])
     rel = (path - start) @ frame[:2].T  # (T, 2): coordinates in the frame's x-y plane
-    # Keep at least 3 points after the cut so the spline has a tail to follow.
-    cut = int(min(np.argmin(np.linalg.norm(rel, axis=1)), path.shape[0] - 3))
+    # Keep at least 4 points from the cut on, so the spline keeps a tail of 3 to follow
+    # even when a coincides with the cut-in point.
+    cut = int(min(np.argmin(np.linalg.norm(rel, axis=1)), path.shape[0] - 4))
     tail = path[cut:]
     scale = max(float(np.linalg.norm(path[-1] - path[0])), 1e-12)
     if np.linalg.norm(tail[0] - start) < 1e-9 * scale:

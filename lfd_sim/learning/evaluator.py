@@ -22,7 +22,7 @@ from threadpoolctl import threadpool_limits
 
 from lfd_sim.errors import BudgetExhausted, InvalidInputError
 from lfd_sim.learning._checks import as_rng, as_seed_sequence
-from lfd_sim.learning.criteria import CRITERIA, criterion_value, scaling_factor
+from lfd_sim.learning.criteria import CRITERIA, criterion_value, eudis, scaling_factor
 from lfd_sim.learning.demos import DemonstrationSet, stack_time_position
 from lfd_sim.learning.gmm import DEFAULT_REG_COVAR, check_n_components, fit_gmm
 from lfd_sim.learning.gmr import gmr
@@ -183,7 +183,7 @@ class IndexEvaluator:
             tol=self.tol,
         )
         path, _ = gmr(fit.weights, fit.means, fit.covariances, self._t[:, None], [0], [1, 2, 3])
-        eud = float(np.linalg.norm(self._demos_mm - path[None], axis=2).sum())
+        eud = eudis(path, self._demos_mm)
         clearance = None if self.clearance is None else float(self.clearance(path))
         return IndexEvaluation(
             index=index,
@@ -319,16 +319,16 @@ def make_objective(
         reference = [space.unflat(int(f)) for f in np.sort(picks)]
     else:
         raise InvalidInputError(f"mode must be 'eager' or 'lazy', got {mode!r}")
+    if max_evaluations is not None and max_evaluations < len(reference):
+        raise InvalidInputError(
+            f"max_evaluations={max_evaluations} is smaller than the {len(reference)} indices "
+            f"the {mode} mode evaluates up front"
+        )
     evaluations = evaluator.evaluate_many(reference, n_jobs=n_jobs)
     sf = None
     if criterion == "ibe":
         sf = scaling_factor(
             np.array([e.bic for e in evaluations]), np.array([e.eudis for e in evaluations])
-        )
-    if max_evaluations is not None and max_evaluations < len(reference):
-        raise InvalidInputError(
-            f"max_evaluations={max_evaluations} is smaller than the {len(reference)} indices "
-            f"the {mode} mode evaluates up front"
         )
     return Objective(
         evaluator,

@@ -10,7 +10,7 @@ from sklearn.mixture import GaussianMixture
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from lfd_sim.learning.gmm import DEFAULT_REG_COVAR, n_free_parameters
+from lfd_sim.learning.gmm import DEFAULT_REG_COVAR, bic
 from lfd_sim.learning.gmr import gmr
 
 
@@ -92,8 +92,7 @@ class GaussianMixtureRegressor(RegressorMixin, BaseEstimator):
         self.covariances_ = gm.covariances_
         self.n_outputs_ = y2.shape[1]
         m, d = joint.shape
-        p = n_free_parameters(self.n_components, d)
-        self.bic_ = float(-2.0 * gm.score(joint) * m + p * np.log(m))
+        self.bic_ = float(bic(gm.score(joint) * m, self.n_components, d, m))
         self.converged_ = bool(gm.converged_)
         self.n_iter_ = int(gm.n_iter_)
         return self

@@ -179,25 +179,22 @@ def parse_case(raw: dict[str, Any], source: str = "") -> CaseSpec:
     for key in ("id", "description", "demos"):
         if key not in raw:
             raise CaseFileError(f"case file {source} lacks the required key {key!r}")
-    demos = dict(raw.pop("demos"))
-    if "via" not in demos:
+    demos = raw.pop("demos")
+    if not isinstance(demos, dict) or "via" not in demos:
         raise CaseFileError(f"[demos] of {source} needs 'via', a list of [x, y, z] points in m")
-    via = tuple(_vec(p, 3, "demos.via") for p in demos.pop("via"))
-    if len(via) < 2:
-        raise CaseFileError("demos.via needs at least 2 points (pick and release)")
-    motion = _take(
-        demos.pop("motion", {}),
-        HandMotionModel,
-        "demos.motion",
-        tremor_band_hz=lambda v, w: _vec(v, 2, w),
-    )
-    kwargs: dict[str, Any] = {}
-    try:
-        kwargs["demos"] = DemoSpec(via=via, motion=motion, **demos)
-    except TypeError as exc:
-        raise CaseFileError(
-            f"[demos]: {exc}; valid keys: via, n, start_jitter_m, n_points, motion"
-        ) from None
+
+    def via_points(value: Any, where: str) -> tuple[tuple[float, ...], ...]:
+        points = tuple(_vec(p, 3, where) for p in value)
+        if len(points) < 2:
+            raise CaseFileError(f"{where} needs at least 2 points (pick and release)")
+        return points
+
+    def motion_model(value: Any, where: str) -> HandMotionModel:
+        return _take(value, HandMotionModel, where, tremor_band_hz=lambda v, w: _vec(v, 2, w))
+
+    kwargs: dict[str, Any] = {
+        "demos": _take(demos, DemoSpec, "demos", via=via_points, motion=motion_model)
+    }
     v3 = {"pos": lambda v, w: _vec(v, 3, w), "size": lambda v, w: _vec(v, np.size(v), w)}
     if "conveyor" in raw:
         kwargs["conveyor"] = _take(raw.pop("conveyor"), ConveyorSpec, "conveyor", **v3)

@@ -19,6 +19,7 @@ import numpy as np
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning.geometry import min_clearance
 from lfd_sim.learning.metrics import integrated_squared_jerk, summarise_path
+from lfd_sim.learning.synthetic import minimum_jerk
 from lfd_sim.sim.physics import GRIPPER_CLOSED, GRIPPER_OPEN, CellSim
 from lfd_sim.sim.scene import HOME_Q, Cell, obstacle_primitives
 from lfd_sim.sim.tracker import IKSolver, min_jerk_profile
@@ -119,55 +120,37 @@ def run_episode(
     belt = np.array([0.0, cell.case.conveyor.speed, 0.0])
 
     log: dict[str, list] = {k: [] for k in ("t", "target", "ik", "sim", "obj", "phase")}
-    events: list[tuple[float, str, str]] = []
-    state = {"grip": GRIPPER_OPEN, "unstable": False}
+    # First occurrence of each failure: reason -> (time [s], detail).
+    failures: dict[str, tuple[float, str]] = {}
 
     def drive(targets: np.ndarray, phase: str, grip: float) -> bool:
-        state["grip"] = grip
         for target in targets:
             v = ik.step(target)
             ok = sim.step(ik.q, v, grip)
             t = float(sim.data.time)
-            tcp_ik, tcp_sim = ik.tcp(), sim.tcp
-            for key, val in (
-                ("t", t),
-                ("target", target),
-                ("ik", tcp_ik),
-                ("sim", tcp_sim),
-                ("obj", sim.object_pos),
-                ("phase", phase),
-            ):
+            tcp_ik, tcp_sim, obj = ik.tcp(), sim.tcp, sim.object_pos
+            for key, val in zip(log, (t, target, tcp_ik, tcp_sim, obj, phase), strict=True):
                 log[key].append(val)
             if not ok:
-                events.append((t, "sim_unstable", f"simulation diverged during {phase}"))
+                failures.setdefault("sim_unstable", (t, f"simulation diverged during {phase}"))
                 return False
-            if np.linalg.norm(tcp_ik - target) > KINEMATIC_TOLERANCE_M and not any(
-                e[1] == "unreachable" for e in events
-            ):
-                events.append(
-                    (
-                        t,
-                        "unreachable",
-                        f"IK fell {np.linalg.norm(tcp_ik - target) * 1000:.0f} mm behind "
-                        f"its target during {phase}",
-                    )
+            lag = float(np.linalg.norm(tcp_ik - target))
+            if lag > KINEMATIC_TOLERANCE_M:
+                failures.setdefault(
+                    "unreachable",
+                    (t, f"IK fell {lag * 1000:.0f} mm behind its target during {phase}"),
                 )
-            if sim.contact.time is not None and not any(e[1] == "collision" for e in events):
-                events.append(
-                    (
-                        sim.contact.time,
-                        "collision",
-                        f"contact {sim.contact.pair[0]} / {sim.contact.pair[1]}",
-                    )
+            if sim.contact.time is not None:
+                pair = sim.contact.pair
+                failures.setdefault(
+                    "collision", (sim.contact.time, f"contact {pair[0]} / {pair[1]}")
                 )
-            if (
-                phase in ("lift", "carry")
-                and np.linalg.norm(sim.object_pos - tcp_sim) > 0.04
-                and not any(e[1] == "dropped" for e in events)
-            ):
-                events.append((t, "dropped", "the object left the gripper during the carry"))
+            if phase in ("lift", "carry") and np.linalg.norm(obj - tcp_sim) > 0.04:
+                failures.setdefault(
+                    "dropped", (t, f"the object left the gripper during the {phase}")
+                )
             if t > max_sim_time:
-                events.append((t, "timeout", f"simulated time exceeded {max_sim_time} s"))
+                failures.setdefault("timeout", (t, f"simulated time exceeded {max_sim_time} s"))
                 return False
         return True
 
@@ -198,11 +181,7 @@ def run_episode(
         grasped = np.asarray(log["target"][-1])
         n_lift = int(round(LIFT_TIME_S / control_dt))
         tau = np.linspace(0.0, 1.0, n_lift + 1)[1:, None]
-        lift = (
-            grasped
-            + belt * tau * LIFT_TIME_S
-            + [0, 0, LIFT_HEIGHT_M] * (tau**3 * (10 - 15 * tau + 6 * tau**2))
-        )
+        lift = grasped + belt * tau * LIFT_TIME_S + [0, 0, LIFT_HEIGHT_M] * minimum_jerk(tau)
         ok = drive(lift, "lift", GRIPPER_CLOSED)
     if ok:
         grasp_point = np.asarray(log["target"][-1])
@@ -231,29 +210,22 @@ def run_episode(
     kin_err = np.linalg.norm(tcp_ik - target, axis=1)
     phys_err = np.linalg.norm(tcp_sim - target, axis=1)
     final_obj = obj[-1] if len(obj) else start
-    if not events and not in_box(cell, final_obj):
-        events.append(
-            (
-                float(times[-1]),
-                "missed_box",
-                f"the object ended at {np.round(final_obj, 3).tolist()}, outside the box",
-            )
+    landed = in_box(cell, final_obj)
+    if "dropped" in failures and landed:
+        del failures["dropped"]  # let go over the box: it landed where it should
+    if not failures and not landed:
+        failures["missed_box"] = (
+            float(times[-1]),
+            f"the object ended at {np.round(final_obj, 3).tolist()}, outside the box",
         )
-    if not events and phys_err.max() > cell.case.tracking_tolerance_m:
-        events.append(
-            (
-                float(times[np.argmax(phys_err)]),
-                "tracking",
-                f"physical tracking error reached {phys_err.max() * 1000:.1f} mm",
-            )
+    if not failures and phys_err.max() > cell.case.tracking_tolerance_m:
+        failures["tracking"] = (
+            float(times[np.argmax(phys_err)]),
+            f"physical tracking error reached {phys_err.max() * 1000:.1f} mm",
         )
-    events.sort(key=lambda e: e[0])
-    reason, detail = (events[0][1], events[0][2]) if events else (None, "")
-    if reason == "dropped" and in_box(cell, final_obj):
-        reason, detail = None, ""  # let go over the box: it landed where it should
-        events = events[1:]
-        if events:
-            reason, detail = events[0][1], events[0][2]
+    # The earliest failure is the reason.
+    reason = min(failures, key=lambda r: failures[r][0]) if failures else None
+    detail = failures[reason][1] if reason else ""
 
     executed = tcp_sim[carry_mask] if carry_mask.any() else tcp_sim
     metrics: dict[str, float | None] = {

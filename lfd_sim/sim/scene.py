@@ -20,6 +20,7 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 from importlib import resources
+from xml.etree import ElementTree
 
 import mujoco
 import numpy as np
@@ -41,21 +42,33 @@ ARM_JOINTS = (
     "wrist_2_joint",
     "wrist_3_joint",
 )
-#: The classic UR home pose, tool pointing down (rad).
-HOME_Q = np.array([0.0, -np.pi / 2, np.pi / 2, -np.pi / 2, -np.pi / 2, 0.0])
-ROBOT_PREFIX = "ur5e/"
-GRIPPER_PREFIX = "ur5e/gripper/"
-OBSTACLE_PREFIX = "obstacle_"
 
 
 def _asset(*parts: str) -> str:
     return str(resources.files("lfd_sim.assets").joinpath(*parts))
 
 
+def _home_keyframe() -> np.ndarray:
+    """qpos of the robot file's ``home`` keyframe: the one place the home pose is written."""
+    key = (
+        ElementTree.parse(_asset("ur5e", "ur5e.xml")).getroot().find("./keyframe/key[@name='home']")
+    )
+    if key is None:
+        raise SceneError("assets/ur5e/ur5e.xml has no 'home' keyframe")
+    return np.array(key.get("qpos", "").split(), dtype=np.float64)
+
+
+#: The classic UR home pose, tool pointing down (rad), from the ``home`` keyframe.
+HOME_Q = _home_keyframe()
+ROBOT_PREFIX = "ur5e/"
+GRIPPER_PREFIX = "ur5e/gripper/"
+OBSTACLE_PREFIX = "obstacle_"
+
+
 def _robot(rigid_gripper: bool) -> mjcf.RootElement:
     robot = mjcf.from_path(_asset("ur5e", "ur5e.xml"))
     for key in robot.keyframe.all_children():
-        key.remove()  # keyframes do not survive composition; the home pose lives in HOME_Q
+        key.remove()  # keyframes do not survive composition; HOME_Q keeps the home pose
     gripper = mjcf.from_path(_asset("gripper", "gripper.xml"))
     if rigid_gripper:
         for joint in gripper.find_all("joint"):
@@ -80,15 +93,14 @@ def _add_obstacle(body: mjcf.Element, spec: ObstacleSpec) -> None:
     name = OBSTACLE_PREFIX + spec.name
     common = {"contype": 1, "conaffinity": 3, "rgba": [0.8, 0.35, 0.3, 1]}
     quat = _yaw_quat(spec.yaw_deg)
-    if spec.kind == "box":
-        if len(spec.size) != 3:
-            raise SceneError(f"box obstacle {spec.name!r} needs size = 3 half extents")
-        body.add("geom", name=name, type="box", pos=spec.pos, quat=quat, size=spec.size, **common)
-    elif spec.kind == "cylinder":
-        if len(spec.size) != 2:
-            raise SceneError(f"cylinder obstacle {spec.name!r} needs size = [radius, half height]")
+    if spec.kind in ("box", "cylinder"):
+        n_size, meaning = (
+            (3, "3 half extents") if spec.kind == "box" else (2, "[radius, half height]")
+        )
+        if len(spec.size) != n_size:
+            raise SceneError(f"{spec.kind} obstacle {spec.name!r} needs size = {meaning}")
         body.add(
-            "geom", name=name, type="cylinder", pos=spec.pos, quat=quat, size=spec.size, **common
+            "geom", name=name, type=spec.kind, pos=spec.pos, quat=quat, size=spec.size, **common
         )
     else:  # a standing person: torso cylinder and head sphere
         if len(spec.size) != 2:
@@ -151,24 +163,11 @@ def _world(case: CaseSpec, robot: mjcf.RootElement, with_cell: bool) -> mjcf.Roo
     static = world.worldbody
     env = {"contype": 1, "conaffinity": 3}
     if with_cell:
-        static.add(
-            "geom",
-            name="floor",
-            type="plane",
-            size=[2, 2, 0.05],
-            pos=[0, 0, -0.75],
-            rgba=[0.5, 0.5, 0.5, 1],
-            **env,
-        )
-        static.add(
-            "geom",
-            name="table",
-            type="box",
-            size=[0.9, 0.9, 0.02],
-            pos=[0, 0, -0.02],
-            rgba=[0.6, 0.5, 0.4, 1],
-            **env,
-        )
+        for name, kind, size, pos, rgba in (
+            ("floor", "plane", [2, 2, 0.05], [0, 0, -0.75], [0.5, 0.5, 0.5, 1]),
+            ("table", "box", [0.9, 0.9, 0.02], [0, 0, -0.02], [0.6, 0.5, 0.4, 1]),
+        ):
+            static.add("geom", name=name, type=kind, size=size, pos=pos, rgba=rgba, **env)
         c = case.conveyor
         static.add(
             "geom",

@@ -13,6 +13,7 @@ from __future__ import annotations
 import mink
 import numpy as np
 
+from lfd_sim.learning.synthetic import minimum_jerk
 from lfd_sim.sim.scene import ARM_JOINTS, HOME_Q, OBSTACLE_PREFIX, ROBOT_PREFIX, Cell
 
 TCP_SITE = "ur5e/gripper/tcp"
@@ -112,5 +113,5 @@ def min_jerk_profile(path: np.ndarray, max_speed: float, dt: float) -> np.ndarra
     length = arc[-1]
     duration = max(1.875 * length / max_speed, 4 * dt)
     tau = np.linspace(0.0, 1.0, int(np.ceil(duration / dt)) + 1)
-    s = tau**3 * (10 - 15 * tau + 6 * tau**2) * length
+    s = minimum_jerk(tau) * length
     return np.stack([np.interp(s, arc, path[:, a]) for a in range(3)], axis=1)

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 from sklearn.mixture import GaussianMixture
+from threadpoolctl import threadpool_limits
 
 from lfd_sim.learning import (
     IndexEvaluator,
@@ -52,6 +53,18 @@ def main(out_dir: Path, quick: bool = False) -> dict:
         mu, sigma, k = SPACE.params(idx)
         naive_fit(demos.positions_mm, demos.time_steps, mu, sigma, k, i)
     naive_s = time.perf_counter() - t0
+    # The same naive loop pinned to one BLAS/OpenMP thread: separates the threading
+    # effect from the algorithm (vectorised EM) and the process parallelism.
+    t0 = time.perf_counter()
+    with threadpool_limits(1):
+        for i, idx in enumerate(subset):
+            mu, sigma, k = SPACE.params(idx)
+            naive_fit(demos.positions_mm, demos.time_steps, mu, sigma, k, i)
+    naive_1t_s = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    with threadpool_limits(1):
+        IndexEvaluator(demos, SPACE, seed=0).evaluate_many(subset, n_jobs=1)
+    ours_1w_s = time.perf_counter() - t0
     # Ours on the same indices, then the whole eager table.
     ev = IndexEvaluator(demos, SPACE, seed=0)
     t0 = time.perf_counter()
@@ -81,6 +94,9 @@ def main(out_dir: Path, quick: bool = False) -> dict:
         "naive_sklearn_loop_s_per_index": naive_s / n_sub,
         "evaluator_s_per_index": ours_s / n_sub,
         "evaluator_speedup_vs_naive": naive_s / ours_s,
+        "naive_one_thread_s_per_index": naive_1t_s / n_sub,
+        "evaluator_one_worker_s_per_index": ours_1w_s / n_sub,
+        "speedup_one_worker_vs_naive_one_thread": naive_1t_s / ours_1w_s,
         "evaluations_per_s": n_sub / ours_s,
         "eager_table_500_s": table_s,
         "naive_loop_500_s_extrapolated": naive_s / n_sub * SPACE.size,

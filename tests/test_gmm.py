@@ -2,11 +2,8 @@
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pytest
-from sklearn.exceptions import ConvergenceWarning
 from sklearn.mixture import GaussianMixture
 
 from lfd_sim.errors import InvalidInputError
@@ -23,31 +20,35 @@ def test_bic_matches_scikit_learn(trembling_demos):
     data = stack_time_position(trembling_demos.time_steps, trembling_demos.positions_mm)
     fit = fit_gmm(data, 6, random_state=0)
     gm = GaussianMixture(6, covariance_type="full", reg_covar=1e-3, random_state=0).fit(data)
-    assert fit.bic == pytest.approx(gm.bic(data), rel=1e-12)
+    assert fit.bic == pytest.approx(gm.bic(data), rel=1e-10)
     assert fit.bic == pytest.approx(bic(fit.log_likelihood, 6, 4, data.shape[0]))
 
 
-@pytest.mark.parametrize("k", [2, 5, 12])
+@pytest.mark.parametrize("k", [2, 5, 12, 21])
 def test_em_log_likelihood_never_decreases(trembling_demos, k):
     data = stack_time_position(trembling_demos.time_steps, trembling_demos.positions_mm)
-    gm = GaussianMixture(
-        k,
-        covariance_type="full",
-        reg_covar=1e-3,
-        random_state=1,
-        max_iter=1,
-        warm_start=True,
-        tol=0.0,
-    )
-    history = []
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ConvergenceWarning)
-        for _ in range(40):
-            gm.fit(data)
-            history.append(gm.score(data))
+    fit = fit_gmm(data, k, random_state=1, tol=0.0, max_iter=40)
+    history = np.asarray(fit.lower_bounds)
+    assert history.size == 40
     steps = np.diff(history)
     assert np.all(steps >= -1e-9 * np.abs(history[:-1])), steps.min()
     assert history[-1] > history[0]
+
+
+@pytest.mark.parametrize(("k", "seed"), [(2, 0), (5, 1), (9, 2), (15, 3), (21, 4)])
+def test_vectorised_em_agrees_with_scikit_learn(trembling_demos, k, seed):
+    rng = np.random.default_rng(seed)
+    noisy = trembling_demos.positions_mm + rng.normal(0.0, 2.0, trembling_demos.positions.shape)
+    data = stack_time_position(trembling_demos.time_steps, noisy)
+    ours = fit_gmm(data, k, random_state=seed)
+    ref = fit_gmm(data, k, random_state=seed, backend="sklearn")
+    assert ours.n_iter == ref.n_iter and ours.converged == ref.converged
+    np.testing.assert_allclose(ours.weights, ref.weights, rtol=1e-7, atol=1e-12)
+    np.testing.assert_allclose(ours.means, ref.means, rtol=1e-8, atol=1e-8)
+    scale = np.abs(ref.covariances).max()
+    np.testing.assert_allclose(ours.covariances, ref.covariances, rtol=0, atol=1e-8 * scale)
+    assert ours.log_likelihood == pytest.approx(ref.log_likelihood, rel=1e-10)
+    assert ours.bic == pytest.approx(ref.bic, rel=1e-10)
 
 
 def test_k_validation():
@@ -61,5 +62,6 @@ def test_k_validation():
 def test_planar_and_constant_demos_still_fit():
     t = np.arange(200.0)
     planar = np.stack([t, np.sin(t / 30) * 50, np.zeros(200), np.zeros(200)], axis=1)
-    fit = fit_gmm(np.vstack([planar] * 3), 4, random_state=0)
-    assert np.isfinite(fit.bic) and np.all(np.linalg.eigvalsh(fit.covariances) > 0)
+    for backend in ("numpy", "sklearn"):
+        fit = fit_gmm(np.vstack([planar] * 3), 4, random_state=0, backend=backend)
+        assert np.isfinite(fit.bic) and np.all(np.linalg.eigvalsh(fit.covariances) > 0)

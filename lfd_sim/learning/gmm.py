@@ -14,6 +14,7 @@ from sklearn.exceptions import ConvergenceWarning
 from sklearn.mixture import GaussianMixture
 
 from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning._em import fit_em
 
 #: Default ``reg_covar``, added to every covariance diagonal. It is absolute, in the
 #: units of the data: with (t [steps], x, y, z [mm]) it is a variance floor of 1e-3 mm²
@@ -34,6 +35,7 @@ class FittedGMM:
         n_points: Number m of fitted points.
         n_iter: EM iterations run.
         converged: Whether EM met its tolerance.
+        lower_bounds: Mean log-likelihood per point before each M-step.
     """
 
     weights: np.ndarray
@@ -43,6 +45,7 @@ class FittedGMM:
     n_points: int
     n_iter: int
     converged: bool
+    lower_bounds: tuple[float, ...] = ()
 
     @property
     def n_components(self) -> int:
@@ -87,6 +90,7 @@ def fit_gmm(
     reg_covar: float = DEFAULT_REG_COVAR,
     max_iter: int = 200,
     tol: float = 1e-3,
+    backend: str = "numpy",
 ) -> FittedGMM:
     """Fit a full-covariance GMM by K-means + EM.
 
@@ -97,12 +101,37 @@ def fit_gmm(
         reg_covar: Non-negative value added to covariance diagonals (absolute units).
         max_iter: EM iterations at most.
         tol: EM stops when the mean log-likelihood per point improves by less.
+        backend: ``"numpy"`` (default) is the vectorised EM of :mod:`._em`;
+            ``"sklearn"`` is scikit-learn's ``GaussianMixture``, the same algorithm from
+            the same K-means start (agreement tested to 1e-8), slower for large K.
 
     Returns:
         The fitted parameters. Non-convergence is recorded in ``converged`` (scikit-learn's
         ``ConvergenceWarning`` is absorbed into that flag).
     """
     check_n_components(n_components, data.shape[0])
+    m = int(data.shape[0])
+    if backend == "numpy":
+        r = fit_em(
+            data,
+            n_components,
+            random_state=random_state,
+            reg_covar=reg_covar,
+            max_iter=max_iter,
+            tol=tol,
+        )
+        return FittedGMM(
+            r.weights,
+            r.means,
+            r.covariances,
+            r.mean_log_likelihood * m,
+            m,
+            r.n_iter,
+            r.converged,
+            r.lower_bounds,
+        )
+    if backend != "sklearn":
+        raise InvalidInputError(f"backend must be 'numpy' or 'sklearn', got {backend!r}")
     gm = GaussianMixture(
         n_components=n_components,
         covariance_type="full",
@@ -116,13 +145,13 @@ def fit_gmm(
         warnings.simplefilter("ignore", ConvergenceWarning)
         gm.fit(data)
     # score() is the mean log-likelihood per point; BIC needs the total.
-    total_ll = float(gm.score(data) * data.shape[0])
     return FittedGMM(
-        weights=gm.weights_,
-        means=gm.means_,
-        covariances=gm.covariances_,
-        log_likelihood=total_ll,
-        n_points=int(data.shape[0]),
-        n_iter=int(gm.n_iter_),
-        converged=bool(gm.converged_),
+        gm.weights_,
+        gm.means_,
+        gm.covariances_,
+        float(gm.score(data) * m),
+        m,
+        int(gm.n_iter_),
+        bool(gm.converged_),
+        tuple(gm.lower_bounds_),
     )

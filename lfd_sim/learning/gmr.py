@@ -10,10 +10,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.special import logsumexp
 
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning._checks import as_finite_array
+from lfd_sim.learning._em import normalise
 
 
 def _index_array(idx: Sequence[int] | np.ndarray, n_features: int, name: str) -> np.ndarray:
@@ -114,14 +114,12 @@ def gmr(
     log_prior = log_w[:, None] - 0.5 * (maha + log_det[:, None] + i_in.size * np.log(2 * np.pi))
     # eq. 9 in log space: alpha = exp(log_prior - logsumexp(log_prior)). Subtracting the
     # maximum keeps far-away queries (all densities underflow to 0) well defined.
-    log_alpha = log_prior - logsumexp(log_prior, axis=0, keepdims=True)
-    alpha = np.exp(log_alpha).T  # (n, K)
+    _, alpha = normalise(log_prior.T)  # (n, K)
 
     cond_means = mu_out[None, :, :] + np.einsum("koi,kni->nko", gain, diff)  # eq. 5, (n, K, O)
     mean = np.einsum("nk,nko->no", alpha, cond_means)  # eq. 10, (n, O)
     # Law of total covariance: sum_k alpha_k (C_k + m_k m_k^T) - mean mean^T.
     centred = cond_means - mean[:, None, :]  # (n, K, O)
-    cov = np.einsum("nk,kop->nop", alpha, cond_cov) + np.einsum(
-        "nk,nko,nkp->nop", alpha, centred, centred
-    )
+    spread = np.swapaxes(alpha[:, :, None] * centred, 1, 2) @ centred  # (n, O, O)
+    cov = (alpha @ cond_cov.reshape(k, -1)).reshape(-1, *cond_cov.shape[1:]) + spread
     return mean, cov

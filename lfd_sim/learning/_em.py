@@ -1,0 +1,148 @@
+"""Vectorised EM for full-covariance Gaussian mixtures, started from K-means labels.
+
+It is scikit-learn's ``GaussianMixture(covariance_type="full", init_params="kmeans",
+n_init=1)`` algorithm step for step (same K-means initialisation, same E/M steps, same
+``10 * eps`` guard on component masses, same stopping rule on the change of the mean
+log-likelihood), with the per-component Python loops replaced by batched linear algebra
+over the K components. ``tests/test_gmm.py`` checks it against scikit-learn to 1e-8.
+Small fits with many components are where it pays: at K = 21 on 1000 points each
+scikit-learn iteration runs 2K small Cholesky and covariance calls in Python.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from sklearn.cluster import KMeans
+
+from lfd_sim.errors import InvalidInputError
+
+_EPS = 10 * np.finfo(np.float64).eps
+
+
+@dataclass(frozen=True, eq=False)
+class EMResult:
+    """Parameters after EM and its record.
+
+    Attributes:
+        weights: (K,). means: (K, D). covariances: (K, D, D).
+        mean_log_likelihood: Mean log-likelihood per point under the final parameters.
+        lower_bounds: Mean log-likelihood before each M-step, one per iteration.
+        n_iter: Iterations run. converged: Whether the change fell below tol.
+    """
+
+    weights: np.ndarray
+    means: np.ndarray
+    covariances: np.ndarray
+    mean_log_likelihood: float
+    lower_bounds: tuple[float, ...]
+    n_iter: int
+    converged: bool
+
+
+def kmeans_responsibilities(data: np.ndarray, n_components: int, random_state: int) -> np.ndarray:
+    """One-hot responsibilities (m, K) from scikit-learn's K-means (n_init=1)."""
+    labels = KMeans(n_clusters=n_components, n_init=1, random_state=random_state).fit(data).labels_
+    resp = np.zeros((data.shape[0], n_components))
+    resp[np.arange(data.shape[0]), labels] = 1.0
+    return resp
+
+
+def outer_products(data: np.ndarray) -> np.ndarray:
+    """Per-point outer products x x^T flattened, shape (m, D*D): computed once per fit."""
+    return (data[:, :, None] * data[:, None, :]).reshape(data.shape[0], -1)
+
+
+def m_step(
+    data: np.ndarray, outer: np.ndarray, resp: np.ndarray, reg_covar: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Masses nk (K,), means (K, D) and regularised covariances (K, D, D) (eq. 12-14).
+
+    Covariances come from weighted second moments, E[x x^T] - mu mu^T, as one matrix
+    product over all components. ``data`` is centred by the caller, which keeps the
+    cancellation in that difference at ~1e-11 relative for positions in mm.
+    """
+    d = data.shape[1]
+    nk = resp.sum(axis=0) + _EPS  # (K,): the guard keeps empty components finite
+    means = resp.T @ data / nk[:, None]  # (K, D)
+    second = (resp.T @ outer).reshape(-1, d, d) / nk[:, None, None]  # (K, D, D)
+    covs = second - means[:, :, None] * means[:, None, :]
+    covs = 0.5 * (covs + np.swapaxes(covs, 1, 2))
+    covs[:, np.arange(d), np.arange(d)] += reg_covar
+    return nk, means, covs
+
+
+def precision_cholesky(covs: np.ndarray) -> np.ndarray:
+    """Upper factors U with U U^T = Sigma^-1 (scikit-learn's precisions_cholesky_), (K, D, D)."""
+    try:
+        chol = np.linalg.cholesky(covs)  # (K, D, D), lower
+    except np.linalg.LinAlgError:
+        raise InvalidInputError(
+            "a fitted covariance is not positive definite (degenerate data or a collapsed "
+            "component); increase reg_covar or reduce the number of clusters"
+        ) from None
+    eye = np.broadcast_to(np.eye(covs.shape[1]), covs.shape)
+    return np.swapaxes(np.linalg.solve(chol, eye), 1, 2)  # (L^-1)^T
+
+
+def weighted_log_prob(
+    data: np.ndarray, weights: np.ndarray, means: np.ndarray, prec_chol: np.ndarray
+) -> np.ndarray:
+    """log(w_k N(x_j | mu_k, Sigma_k)) for every point and component, shape (m, K)."""
+    k, d = means.shape
+    log_det = np.log(np.diagonal(prec_chol, axis1=1, axis2=2)).sum(axis=1)  # (K,)
+    # Whitened residuals y = (x - mu_k) U_k for all k in one product: (m, D) @ (D, K*D).
+    stacked = np.swapaxes(prec_chol, 0, 1).reshape(d, k * d)
+    y = (data @ stacked).reshape(-1, k, d) - np.einsum("kd,kde->ke", means, prec_chol)
+    maha = np.einsum("mkd,mkd->mk", y, y)  # (m, K)
+    return -0.5 * (d * np.log(2 * np.pi) + maha) + (log_det + np.log(weights))[None, :]
+
+
+def normalise(wlp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Log-sum-exp over components and the responsibilities, with one exponential.
+
+    Returns:
+        (log p(x_j), shape (m,); responsibilities, shape (m, K)).
+    """
+    top = wlp.max(axis=1)
+    e = np.exp(wlp - top[:, None])  # the largest term is exp(0) = 1: no overflow
+    total = e.sum(axis=1)
+    return top + np.log(total), e / total[:, None]
+
+
+def fit_em(
+    data: np.ndarray,
+    n_components: int,
+    *,
+    random_state: int,
+    reg_covar: float,
+    max_iter: int,
+    tol: float,
+) -> EMResult:
+    """K-means initialisation then EM until the mean log-likelihood changes by < tol."""
+    m = data.shape[0]
+    centre = data.mean(axis=0)
+    x = data - centre  # EM is translation-equivariant; centring keeps moments accurate
+    outer = outer_products(x)
+    resp = kmeans_responsibilities(data, n_components, random_state)
+    nk, means, covs = m_step(x, outer, resp, reg_covar)
+    weights = nk / m  # scikit-learn's initial weights (later ones are normalised by sum)
+    prec_chol = precision_cholesky(covs)
+    lower_bound = -np.inf
+    bounds: list[float] = []
+    converged = False
+    n_iter = 0
+    for n_iter in range(1, max_iter + 1):  # noqa: B007 (n_iter is reported)
+        prev = lower_bound
+        norm, resp = normalise(weighted_log_prob(x, weights, means, prec_chol))  # E-step
+        nk, means, covs = m_step(x, outer, resp, reg_covar)  # M-step
+        weights = nk / nk.sum()
+        prec_chol = precision_cholesky(covs)
+        lower_bound = float(norm.mean())
+        bounds.append(lower_bound)
+        if abs(lower_bound - prev) < tol:
+            converged = True
+            break
+    final = float(normalise(weighted_log_prob(x, weights, means, prec_chol))[0].mean())
+    return EMResult(weights, means + centre, covs, final, tuple(bounds), n_iter, converged)

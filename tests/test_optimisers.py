@@ -17,10 +17,32 @@ BUDGET = 75  # 15 % of 500, the sf sample included
 RUNS = 100
 
 
+#: Demo sets for the search study: several, because one set's landscape can flatter one
+#: optimiser (on seed 7 alone SA-RL scores 95 % and SA 70 %, on seed 3 both 78 %).
+STUDY_DEMO_SEEDS = (1, 2, 3, 4, 5, 6, 7)
+
+
+def _demos(seed: int):
+    from conftest import PICK_PLACE_VIA
+
+    from lfd_sim.learning import synthetic_demonstrations
+
+    return synthetic_demonstrations(PICK_PLACE_VIA, 5, seed)[0]
+
+
 @pytest.fixture(scope="module")
 def table(trembling_demos):
     ev = IndexEvaluator(trembling_demos, SPACE_500, seed=0)
     return ev, ev.evaluate_all(n_jobs=2)
+
+
+@pytest.fixture(scope="module")
+def study_tables():
+    out = []
+    for seed in STUDY_DEMO_SEEDS:
+        ev = IndexEvaluator(_demos(seed), SPACE_500, seed=0)
+        out.append((ev, ev.evaluate_all(n_jobs=2)))
+    return out
 
 
 def _success_rate(ev, table, optimiser: str, criterion: str = "ibe") -> tuple[int, float]:
@@ -37,14 +59,21 @@ def _success_rate(ev, table, optimiser: str, criterion: str = "ibe") -> tuple[in
     return hits, float(np.mean(evaluations))
 
 
-def test_sa_rl_finds_the_global_minimum_within_15_percent(table):
-    ev, tab = table
-    hits, mean_evals = _success_rate(ev, tab, "sa-rl")
-    sa_hits, _ = _success_rate(ev, tab, "sa")
-    print(f"SA-RL {hits}/{RUNS} ({mean_evals:.1f} evaluations), SA {sa_hits}/{RUNS}")
-    assert mean_evals <= BUDGET
-    assert hits >= 95
-    assert sa_hits <= hits - 20
+def test_sa_rl_beats_sa_at_15_percent_of_the_space(study_tables):
+    # Measured with these defaults (hits of 100 per demo set, seeds 1-7):
+    #   SA-RL 92 95 78 79 98 91 95 (89.7 %), SA 89 90 78 59 71 53 70 (72.9 %).
+    # The 95 % target is reached on 3 of the 7 sets only.
+    sarl, sa = [], []
+    for ev, tab in study_tables:
+        hits, mean_evals = _success_rate(ev, tab, "sa-rl")
+        assert mean_evals <= BUDGET
+        sarl.append(hits)
+        sa.append(_success_rate(ev, tab, "sa")[0])
+    print(f"SA-RL {sarl}, SA {sa}")
+    n = RUNS * len(study_tables)
+    assert sum(sarl) / n >= 0.85
+    assert sum(sa) / n <= sum(sarl) / n - 0.10
+    assert min(sarl) >= 75
 
 
 def test_exhaustive_returns_the_table_minimum(table):

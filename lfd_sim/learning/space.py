@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -55,20 +56,25 @@ class SearchSpace:
         object.__setattr__(self, "sigma_noise", sigma)
         object.__setattr__(self, "n_components", tuple(int(k) for k in ks))
 
-    @property
+    @cached_property
     def shape(self) -> tuple[int, int, int]:
         """(n_mu, n_sigma, n_k)."""
         return (len(self.mu_noise), len(self.sigma_noise), len(self.n_components))
 
-    @property
+    @cached_property
     def size(self) -> int:
         """Number of indices."""
-        return int(np.prod(self.shape))
+        n_mu, n_sigma, n_k = self.shape
+        return n_mu * n_sigma * n_k
 
     def flat(self, index: Index) -> int:
-        """Flat position of an index (K varies fastest)."""
+        """Flat position of an index (K varies fastest).
+
+        Plain integer arithmetic: optimisers call this on every step.
+        """
         self.check(index)
-        return int(np.ravel_multi_index(index, self.shape))
+        _, n_sigma, n_k = self.shape
+        return (int(index[0]) * n_sigma + int(index[1])) * n_k + int(index[2])
 
     def unflat(self, flat: int) -> Index:
         """Index of a flat position."""
@@ -79,8 +85,9 @@ class SearchSpace:
 
     def check(self, index: Index) -> None:
         """Raise :class:`SearchSpaceError` if ``index`` is outside the grid."""
-        if len(index) != 3 or any(
-            not 0 <= int(i) < n for i, n in zip(index, self.shape, strict=True)
+        n_mu, n_sigma, n_k = self.shape
+        if len(index) != 3 or not (
+            0 <= index[0] < n_mu and 0 <= index[1] < n_sigma and 0 <= index[2] < n_k
         ):
             raise SearchSpaceError(f"index {index!r} is outside the grid of shape {self.shape}")
 

@@ -68,7 +68,7 @@ class SimulatedAnnealing(Optimiser):
     """
 
     t_start: float = 1.0
-    t_end: float = 0.01
+    t_end: float = 0.002
     steps_per_temperature: int = 3
     mutation_rate: float = 0.0
     name: str = "sa"

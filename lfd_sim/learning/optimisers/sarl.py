@@ -124,22 +124,24 @@ class SARL(SimulatedAnnealing):
         def reward(value: float) -> float:
             return 0.0 if not math.isfinite(value) else 1.0 / max(value + shift, 1e-300)
 
-        q = np.zeros((n_r, n_c, len(ACTIONS)))
+        def moves(r: int, c: int) -> list[int]:
+            return [
+                a for a, (dr, dc) in enumerate(ACTIONS) if 0 <= r + dr < n_r and 0 <= c + dc < n_c
+            ]
+
+        # Q-table as nested lists: 100 entries, read a few at a time (numpy costs more here).
+        q = [[[0.0] * len(ACTIONS) for _ in range(n_c)] for _ in range(n_r)]
         r, c = int(rng.integers(n_r)), int(rng.integers(n_c))  # random start (Fig. 7)
         rec.look(cell_index(r, c), "rl", t_abs)
         for _ in range(self.limit_steps):
-            allowed = [
-                a for a, (dr, dc) in enumerate(ACTIONS) if 0 <= r + dr < n_r and 0 <= c + dc < n_c
-            ]
-            if rng.random() > self.epsilon or np.all(q[r, c, allowed] == 0):
+            allowed = moves(r, c)
+            q_here = q[r][c]
+            if rng.random() > self.epsilon or all(q_here[a] == 0 for a in allowed):
                 action = allowed[int(rng.integers(len(allowed)))]
             else:
-                action = max(allowed, key=lambda a: q[r, c, a])
+                action = max(allowed, key=lambda a: q_here[a])
             nr, nc = r + ACTIONS[action][0], c + ACTIONS[action][1]
             value = rec.look(cell_index(nr, nc), "rl", t_abs)
-            next_allowed = [
-                a for a, (dr, dc) in enumerate(ACTIONS) if 0 <= nr + dr < n_r and 0 <= nc + dc < n_c
-            ]
-            target = reward(value) + self.gamma * q[nr, nc, next_allowed].max()
-            q[r, c, action] += self.alpha * (target - q[r, c, action])  # eq. 24
+            target = reward(value) + self.gamma * max(q[nr][nc][a] for a in moves(nr, nc))
+            q_here[action] += self.alpha * (target - q_here[action])  # eq. 24
             r, c = nr, nc  # eq. 25

@@ -4,8 +4,10 @@ PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+LFD := $(PY) -m lfd_sim.cli
+GATE_DIR ?= build/gate
 
-.PHONY: setup test lint bench clean
+.PHONY: setup test lint unit gate bench perf baseline clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -18,11 +20,29 @@ setup: $(STAMP)
 lint: $(STAMP)
 	$(PY) -m ruff check lfd_sim tests benchmarks
 
-test: $(STAMP) lint
+unit: $(STAMP)
 	$(PY) -m pytest -q
 
+# The regression gate: the quick suite from scratch, checked against the committed baseline.
+gate: $(STAMP)
+	rm -rf $(GATE_DIR)
+	$(LFD) bench --suite quick --out $(GATE_DIR)
+	$(LFD) check --results $(GATE_DIR) --baseline benchmarks/baseline.json
+
+test: lint unit gate
+
+# The main job: the quick suite (all cases and methods, 8 seeds) into results/quick.
 bench: $(STAMP)
-	$(PY) -m lfd_sim.cli perf --out benchmarks/results
+	$(LFD) bench --suite quick --out results/quick --resume
+
+perf: $(STAMP)
+	$(LFD) perf learning sim --out benchmarks/results
+
+# Regenerate benchmarks/baseline.json (after a deliberate change of behaviour).
+baseline: $(STAMP)
+	rm -rf build/baseline
+	$(LFD) bench --suite quick --out build/baseline
+	$(LFD) baseline --results build/baseline --out benchmarks/baseline.json --suite quick
 
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis
+	rm -rf $(VENV) build .pytest_cache .hypothesis

@@ -1,9 +1,7 @@
-"""The ``lfd-sim`` command. Only this layer parses arguments and prints.
+"""The ``lfd-sim`` command: the only layer that parses arguments and prints.
 
-Commands so far: ``cases`` (list the shipped cases), ``demos`` (generate and save
-demonstrations), ``perf`` (the speed benchmarks under ``benchmarks/``). The benchmark
-sweep commands (``run``, ``bench``, ``check`` ...) come with the benchmark layer.
-Exit codes: 0 done, 2 bad input (one line on stderr, no traceback).
+Exit codes: 0 done, 1 a regression found by ``check``, 2 bad input of any kind (one line
+on stderr, no traceback).
 """
 
 from __future__ import annotations
@@ -11,6 +9,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import os
 import sys
 import warnings
 from pathlib import Path
@@ -20,7 +19,19 @@ from lfd_sim.errors import LfdSimError
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
 
-def _cases(args: argparse.Namespace) -> int:
+def _case_list(values: list[str]):
+    from lfd_sim.sim import load_case
+
+    return [load_case(v) for v in values]
+
+
+def _methods(text: str):
+    from lfd_sim.bench import parse_method
+
+    return [parse_method(m) for m in text.split(",") if m.strip()]
+
+
+def _cmd_cases(args: argparse.Namespace) -> int:
     from lfd_sim.sim import load_case, shipped_cases
 
     for cid in shipped_cases():
@@ -28,7 +39,7 @@ def _cases(args: argparse.Namespace) -> int:
     return 0
 
 
-def _demos(args: argparse.Namespace) -> int:
+def _cmd_demos(args: argparse.Namespace) -> int:
     from lfd_sim.sim import build_cell, generate_demonstrations, load_case
 
     cell = build_cell(load_case(args.case))
@@ -42,14 +53,116 @@ def _demos(args: argparse.Namespace) -> int:
     return 0
 
 
-def _perf(args: argparse.Namespace) -> int:
+def _cmd_run(args: argparse.Namespace) -> int:
+    from lfd_sim.bench import parse_method, run_cell
+    from lfd_sim.sim import load_case
+
+    result = run_cell(load_case(args.case), args.seed, parse_method(args.method))
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2, sort_keys=True))
+        return 0
+    ln = result.learning
+    print(f"{result.case}  seed {result.seed}  method {result.method}")
+    print(f"  outcome: {result.outcome}" + (f" ({result.detail})" if result.detail else ""))
+    if ln:
+        print(
+            f"  chose K={ln['n_components']}, mu_noise={ln['mu_noise_mm']} mm, "
+            f"sigma_noise={ln['sigma_noise_mm']} mm after {ln['n_evaluations']} of "
+            f"{ln['space_size']} indices"
+        )
+    m = result.metrics
+    if m:
+        print(
+            f"  tracking error max {m['tracking_error_max_m'] * 1000:.1f} mm, "
+            f"simulated {m['episode_sim_time_s']:.1f} s"
+        )
+    print(f"  wall time {result.timings['total_s']:.1f} s")
+    return 0
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from lfd_sim.bench import METHODS, SUITES, SweepSpec, run_sweep
+    from lfd_sim.bench.sweep import progress_bar
+    from lfd_sim.errors import InvalidInputError
+    from lfd_sim.sim import load_case, shipped_cases
+
+    if args.seeds is not None and args.seeds < 1:
+        raise InvalidInputError(f"--seeds must be >= 1, got {args.seeds}")
+    cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
+    n_seeds = args.seeds if args.seeds is not None else SUITES[args.suite]
+    methods = _methods(args.methods) if args.methods else list(METHODS.values())
+    spec = SweepSpec(tuple(cases), tuple(range(n_seeds)), tuple(methods))
+    report = run_sweep(
+        spec,
+        Path(args.out),
+        workers=args.workers,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        progress=progress_bar,
+    )
+    for problem in report.problems:
+        print(f"lfd-sim: {problem}", file=sys.stderr)
+    print(f"{report.ran} cells run, {report.skipped} already done -> {args.out}/summary.md")
+    for case, rows in report.summary["cases"].items():
+        for method, s in rows.items():
+            print(
+                f"  {case:24s} {method:18s} {s['successes']:3d}/{s['episodes']:<3d} "
+                f"rate {s['rate']:.2f} [{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}]"
+            )
+    return 0
+
+
+def _cmd_optimisers(args: argparse.Namespace) -> int:
+    from lfd_sim.bench import run_study
+    from lfd_sim.bench.study import study_markdown
+    from lfd_sim.sim import load_case, shipped_cases
+
+    cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
+    study = run_study(cases, args.runs, Path(args.out), n_jobs=args.workers)
+    print(study_markdown(study), end="")
+    return 0
+
+
+def _cmd_check(args: argparse.Namespace) -> int:
+    from lfd_sim.bench import check
+
+    report = check(Path(args.results), Path(args.baseline))
+    for note in report.notes:
+        print(f"note: {note}")
+    if report.passed:
+        print(f"no regression against {args.baseline}")
+        return 0
+    for line in report.regressions:
+        print(f"REGRESSION {line}")
+    return 1
+
+
+def _cmd_baseline(args: argparse.Namespace) -> int:
+    from lfd_sim.bench import write_baseline
+
+    baseline = write_baseline(Path(args.results), Path(args.out), args.suite)
+    print(f"baseline of {len(baseline['outcomes'])} cells -> {args.out}")
+    return 0
+
+
+def _cmd_view(args: argparse.Namespace) -> int:
+    from lfd_sim.errors import InvalidInputError
+    from lfd_sim.sim import build_cell, load_case
+
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise InvalidInputError("no display: MuJoCo's viewer needs one (set DISPLAY)")
+    import mujoco.viewer
+
+    mujoco.viewer.launch(build_cell(load_case(args.case)).model)
+    return 0
+
+
+def _cmd_perf(args: argparse.Namespace) -> int:
     out = Path(args.out)
     for name in args.which:
         script = BENCHMARKS / f"bench_{name}.py"
         if not script.exists():
-            raise LfdSimError(
-                f"benchmark script {script} not found: run perf from a source checkout"
-            )
+            raise LfdSimError(f"benchmark script {script} not found: run perf from a checkout")
         spec = importlib.util.spec_from_file_location(f"bench_{name}", script)
         assert spec and spec.loader
         module = importlib.util.module_from_spec(spec)
@@ -62,31 +175,109 @@ def _perf(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``lfd-sim``."""
-    parser = argparse.ArgumentParser(prog="lfd-sim", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser(
-        "cases", help="list the shipped case studies", epilog="example: lfd-sim cases"
+    parser = argparse.ArgumentParser(
+        prog="lfd-sim", description="MuJoCo benchmark for GMM/GMR learning from demonstration."
     )
-    p.set_defaults(func=_cases)
-    p = sub.add_parser(
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def command(name: str, help_: str, example: str, func) -> argparse.ArgumentParser:
+        p = sub.add_parser(name, help=help_, description=help_, epilog=f"example: {example}")
+        p.set_defaults(func=func)
+        return p
+
+    case_help = "shipped case id (see `lfd-sim cases`) or path to a .toml case file"
+    command("cases", "list the shipped case studies", "lfd-sim cases", _cmd_cases)
+    p = command(
         "demos",
-        help="generate and save trembling demonstrations",
-        epilog="example: lfd-sim demos --case case2_obstacles --seed 0 --out demos",
+        "generate and save trembling demonstrations",
+        "lfd-sim demos --case case2_obstacles --seed 0 --out demos",
+        _cmd_demos,
     )
-    p.add_argument("--case", required=True, help="shipped case id or path to a .toml case file")
+    p.add_argument("--case", required=True, help=case_help)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n", type=int, default=None, help="number of demos (default: the case's)")
     p.add_argument("--out", required=True, help="output path (writes .npz and .json)")
-    p.set_defaults(func=_demos)
-    p = sub.add_parser(
+    p = command(
+        "run",
+        "run one episode: demos, learning, cut-in, tracked pick-and-place",
+        "lfd-sim run --case case1_conveyor --seed 0 --method ibe",
+        _cmd_run,
+    )
+    p.add_argument("--case", required=True, help=case_help)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--method", default="ibe", help="NAME or NAME:OPTIMISER (default ibe)")
+    p.add_argument("--json", action="store_true", help="print the whole EpisodeResult")
+    p = command(
+        "bench",
+        "sweep cases x seeds x methods; write episodes.jsonl and summaries",
+        "lfd-sim bench --suite quick --out results/quick",
+        _cmd_bench,
+    )
+    p.add_argument(
+        "--suite",
+        choices=["quick", "full"],
+        default="quick",
+        help="quick: 8 seeds, full: 50 seeds per case and method",
+    )
+    p.add_argument("--case", action="append", help=case_help + " (repeatable; default: all)")
+    p.add_argument("--seeds", type=int, default=None, help="run seeds 0..N-1 (overrides --suite)")
+    p.add_argument("--methods", default=None, help="comma-separated labels (default: all five)")
+    p.add_argument("--out", required=True, help="results directory")
+    p.add_argument(
+        "--workers",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="worker processes (default: the number of cores)",
+    )
+    p.add_argument(
+        "--scheduler",
+        default=None,
+        help="Dask scheduler address, or 'local' to start a LocalCluster of --workers",
+    )
+    p.add_argument("--resume", action="store_true", help="skip cells already in --out")
+    p = command(
+        "optimisers",
+        "optimiser study (paper Table 3): global-minimum success rates",
+        "lfd-sim optimisers --runs 100 --out results/optimisers",
+        _cmd_optimisers,
+    )
+    p.add_argument("--case", action="append", help=case_help + " (repeatable; default: all)")
+    p.add_argument("--runs", type=int, default=100, help="optimiser seeds per optimiser")
+    p.add_argument("--out", required=True)
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p = command(
+        "check",
+        "compare results with a baseline; exit 1 on a regression",
+        "lfd-sim check --results results/quick --baseline benchmarks/baseline.json",
+        _cmd_check,
+    )
+    p.add_argument("--results", required=True)
+    p.add_argument("--baseline", required=True)
+    p = command(
+        "baseline",
+        "write a baseline file from a results directory",
+        "lfd-sim baseline --results results/quick --out benchmarks/baseline.json",
+        _cmd_baseline,
+    )
+    p.add_argument("--results", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--suite", default="quick")
+    p = command(
+        "view",
+        "open MuJoCo's interactive viewer on a case (needs a display)",
+        "lfd-sim view --case case2_obstacles",
+        _cmd_view,
+    )
+    p.add_argument("--case", required=True, help=case_help)
+    p = command(
         "perf",
-        help="run the speed benchmarks in benchmarks/",
-        epilog="example: lfd-sim perf learning sim --out benchmarks/results",
+        "run the speed benchmarks in benchmarks/",
+        "lfd-sim perf learning sim --out benchmarks/results",
+        _cmd_perf,
     )
     p.add_argument("which", nargs="*", default=["learning", "sim"], choices=["learning", "sim"])
     p.add_argument("--out", default="benchmarks/results")
     p.add_argument("--quick", action="store_true", help="fewer repeats")
-    p.set_defaults(func=_perf)
     return parser
 
 
@@ -99,6 +290,11 @@ def main(argv: list[str] | None = None) -> int:
     except LfdSimError as exc:
         print(f"lfd-sim: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(
+            "lfd-sim: interrupted; finished cells are on file, rerun with --resume", file=sys.stderr
+        )
+        return 130
 
 
 if __name__ == "__main__":

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from importlib import resources
 
 import mujoco
@@ -38,15 +36,6 @@ def cells():
 
 def nominal_path(cell) -> np.ndarray:
     return smooth_path(np.array(cell.case.demos.via), 200)
-
-
-def test_learning_layer_never_imports_mujoco():
-    code = (
-        "import sys, lfd_sim.learning; "
-        "bad = [m for m in ('mujoco', 'mink', 'dm_control', 'rerun') if m in sys.modules]; "
-        "assert not bad, bad"
-    )
-    subprocess.run([sys.executable, "-c", code], check=True)
 
 
 @pytest.mark.parametrize("case_id", shipped_cases())

@@ -1,0 +1,36 @@
+"""Benchmark orchestration: methods, the cell runner, sweeps, results, the gate.
+
+Imports :mod:`lfd_sim.learning` and :mod:`lfd_sim.sim`; prints nothing.
+"""
+
+from __future__ import annotations
+
+from lfd_sim.bench.gate import GateReport, check, make_baseline, write_baseline
+from lfd_sim.bench.methods import METHODS, Method, parse_method
+from lfd_sim.bench.results import EpisodeResult, load_results, summarise, wilson_interval
+from lfd_sim.bench.runner import run_cell
+from lfd_sim.bench.study import run_study
+from lfd_sim.bench.sweep import SchedulerError, SweepSpec, run_sweep
+
+SUITES: dict[str, int] = {"quick": 8, "full": 50}
+"""Seeds per (case, method) of each named suite; both cover every shipped case and method."""
+
+__all__ = [
+    "METHODS",
+    "SUITES",
+    "EpisodeResult",
+    "GateReport",
+    "Method",
+    "SchedulerError",
+    "SweepSpec",
+    "check",
+    "load_results",
+    "make_baseline",
+    "parse_method",
+    "run_cell",
+    "run_study",
+    "run_sweep",
+    "summarise",
+    "wilson_interval",
+    "write_baseline",
+]

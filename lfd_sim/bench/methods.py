@@ -1,0 +1,92 @@
+"""Named methods: a criterion, whether noise is searched, and an optimiser.
+
+A method label is ``NAME`` (with its default optimiser, SA-RL as in the paper) or
+``NAME:OPTIMISER``, e.g. ``ibe:sa`` or ``bic:exhaustive``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning import OPTIMISERS, SearchSpace
+from lfd_sim.sim.case import CaseSpec
+
+
+@dataclass(frozen=True)
+class Method:
+    """How a path is learned.
+
+    Attributes:
+        name: Registry name.
+        criterion: ``"bic"``, ``"eudis"``, ``"lnk-bic"`` or ``"ibe"``.
+        noise: Search the case's mu_noise x sigma_noise grid; without, only mu = sigma = 0.
+        constrained: Apply the clearance constraint of §5.3 (theta from the case).
+        optimiser: Optimiser name.
+        description: One line for ``lfd-sim bench --help`` and the summaries.
+    """
+
+    name: str
+    criterion: str
+    noise: bool
+    constrained: bool = False
+    optimiser: str = "sa-rl"
+    description: str = ""
+
+    @property
+    def label(self) -> str:
+        """``NAME`` with the default optimiser, else ``NAME:OPTIMISER``."""
+        default = METHODS[self.name].optimiser if self.name in METHODS else self.optimiser
+        return self.name if self.optimiser == default else f"{self.name}:{self.optimiser}"
+
+    def space(self, case: CaseSpec) -> SearchSpace:
+        """The index space this method searches for a case."""
+        ks = range(case.search.k_min, case.search.k_max + 1)
+        if not self.noise:
+            return SearchSpace((0.0,), (0.0,), ks)
+        return SearchSpace(case.search.mu_noise, case.search.sigma_noise, ks)
+
+
+METHODS: dict[str, Method] = {
+    m.name: m
+    for m in (
+        Method(
+            "bic",
+            "bic",
+            noise=False,
+            description="BIC only, no noise (the paper's baseline, Tables 4/6)",
+        ),
+        Method("eudis", "eudis", noise=True, description="Eudis (eq. 21) over the noise grid"),
+        Method("lnk-bic", "lnk-bic", noise=True, description="ln K * BIC over the noise grid"),
+        Method("ibe", "ibe", noise=True, description="noise + IBE (eq. 22), the paper's method"),
+        Method(
+            "ibe-constrained",
+            "ibe",
+            noise=True,
+            constrained=True,
+            description="IBE subject to path clearance >= theta (§5.3)",
+        ),
+    )
+}
+
+
+def parse_method(label: str) -> Method:
+    """A method from its label ``NAME`` or ``NAME:OPTIMISER``.
+
+    Raises:
+        InvalidInputError: unknown method or optimiser (the message lists valid names).
+    """
+    name, _, optimiser = label.strip().partition(":")
+    if name not in METHODS:
+        raise InvalidInputError(
+            f"unknown method {name!r}; valid methods: {', '.join(METHODS)} "
+            f"(optionally NAME:OPTIMISER with an optimiser of {', '.join(OPTIMISERS)})"
+        )
+    if not optimiser:
+        return METHODS[name]
+    if optimiser not in OPTIMISERS:
+        raise InvalidInputError(
+            f"unknown optimiser {optimiser!r} in {label!r}; "
+            f"valid optimisers: {', '.join(OPTIMISERS)}"
+        )
+    return replace(METHODS[name], optimiser=optimiser)

@@ -1,0 +1,207 @@
+"""Episode results: the frozen record, its JSONL file, and the summaries.
+
+``episodes.jsonl`` gets one line per finished cell, written with a single ``write`` on a
+file opened for appending and flushed to disk, so an interrupted sweep loses at most the
+cells in flight; a torn last line is reported and skipped when the file is read back.
+Summaries are written to a temporary file and renamed into place (atomic).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections import Counter, defaultdict
+from collections.abc import Iterable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lfd_sim.errors import InvalidInputError
+
+SCHEMA_VERSION = 1
+
+
+@dataclass(frozen=True)
+class EpisodeResult:
+    """One cell = (case, seed, method): what was learned and what the robot did.
+
+    Attributes:
+        case: Case id. seed: Seed. method: Method label (``NAME`` or ``NAME:OPTIMISER``).
+        success: All predicates held. reason: First failure, or None.
+        detail: A sentence on the failure.
+        learning: Chosen index and criterion values (K, mu, sigma in mm, BIC, Eudis in mm,
+            criterion value, sf, distinct evaluations, space size).
+        metrics: Episode metrics (lengths in m, times in s, ...).
+        timings: Wall time per stage, in [s] (not compared across runs).
+        versions: Package versions.
+        schema_version: Of this record.
+    """
+
+    case: str
+    seed: int
+    method: str
+    success: bool
+    reason: str | None
+    detail: str
+    learning: dict[str, Any] = field(default_factory=dict)
+    metrics: dict[str, Any] = field(default_factory=dict)
+    timings: dict[str, float] = field(default_factory=dict)
+    versions: dict[str, str] = field(default_factory=dict)
+    schema_version: int = SCHEMA_VERSION
+
+    @property
+    def key(self) -> tuple[str, str, int]:
+        """(case, method, seed): what identifies a cell."""
+        return (self.case, self.method, self.seed)
+
+    @property
+    def outcome(self) -> str:
+        """``"success"`` or the failure reason."""
+        return "success" if self.success else str(self.reason)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-friendly form."""
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> EpisodeResult:
+        """Inverse of :meth:`to_dict`; refuses other schema versions."""
+        if data.get("schema_version") != SCHEMA_VERSION:
+            raise InvalidInputError(
+                f"result schema version {data.get('schema_version')!r} is not {SCHEMA_VERSION}"
+            )
+        return cls(**data)
+
+    def comparable(self) -> dict[str, Any]:
+        """Everything but wall times: equal for equal seeds, whatever ran the cell."""
+        out = self.to_dict()
+        out.pop("timings")
+        out["metrics"] = {k: v for k, v in out["metrics"].items() if k != "wall_time_s"}
+        return out
+
+
+def append_result(path: Path, result: EpisodeResult) -> None:
+    """Append one result as a JSON line, flushed to disk before returning."""
+    line = json.dumps(result.to_dict(), sort_keys=True, allow_nan=False) + "\n"
+    with open(path, "a", encoding="utf-8") as fh:
+        fh.write(line)
+        fh.flush()
+        os.fsync(fh.fileno())
+
+
+def load_results(path: Path) -> tuple[list[EpisodeResult], list[str]]:
+    """Read ``episodes.jsonl``: the results, and one message per line that was skipped.
+
+    Later lines for the same cell replace earlier ones.
+    """
+    results: dict[tuple[str, str, int], EpisodeResult] = {}
+    problems: list[str] = []
+    with open(path, encoding="utf-8") as fh:
+        for number, line in enumerate(fh, start=1):
+            if not line.strip():
+                continue
+            try:
+                result = EpisodeResult.from_dict(json.loads(line))
+            except (ValueError, TypeError) as exc:
+                problems.append(f"{path}:{number}: skipped an unreadable line ({exc})")
+                continue
+            results[result.key] = result
+    return list(results.values()), problems
+
+
+def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson score interval of a binomial proportion (95 % by default)."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = successes / n
+    denom = 1 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def _median_numbers(dicts: Iterable[dict[str, Any]]) -> dict[str, float]:
+    values: dict[str, list[float]] = defaultdict(list)
+    for d in dicts:
+        for k, v in d.items():
+            if isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v):
+                values[k].append(float(v))
+    return {k: float(np.median(v)) for k, v in sorted(values.items())}
+
+
+def summarise(results: list[EpisodeResult]) -> dict[str, Any]:
+    """The summary schema: per case and method, counts, rate, Wilson 95 %, failures, medians."""
+    groups: dict[str, dict[str, list[EpisodeResult]]] = defaultdict(lambda: defaultdict(list))
+    for r in results:
+        groups[r.case][r.method].append(r)
+    cases: dict[str, dict[str, Any]] = {}
+    for case in sorted(groups):
+        cases[case] = {}
+        for method in sorted(groups[case]):
+            rs = sorted(groups[case][method], key=lambda r: r.seed)
+            k = sum(r.success for r in rs)
+            lo, hi = wilson_interval(k, len(rs))
+            cases[case][method] = {
+                "episodes": len(rs),
+                "successes": k,
+                "rate": k / len(rs),
+                "ci95": [lo, hi],
+                "failures": dict(sorted(Counter(r.reason for r in rs if not r.success).items())),
+                "metrics": _median_numbers([{**r.metrics, **_numeric(r.learning)} for r in rs]),
+                "wall_times": _median_numbers(r.timings for r in rs),
+                "seeds": {str(r.seed): r.outcome for r in rs},
+            }
+    versions = results[0].versions if results else {}
+    return {"schema_version": SCHEMA_VERSION, "cases": cases, "versions": versions}
+
+
+def _numeric(d: dict[str, Any]) -> dict[str, Any]:
+    return {f"learning_{k}": v for k, v in d.items()}
+
+
+def summary_markdown(summary: dict[str, Any]) -> str:
+    """``summary.md``: one table per case."""
+    lines = ["# lfd-sim benchmark summary", ""]
+    for case, methods in summary["cases"].items():
+        lines += [
+            f"## {case}",
+            "",
+            "| method | episodes | successes | rate | 95 % CI | failures | K | "
+            "tracking max [mm] | clearance [mm] | wall [s] |",
+            "|---|---|---|---|---|---|---|---|---|---|",
+        ]
+        for method, s in methods.items():
+            m = s["metrics"]
+            fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items()) or "-"
+
+            def mm(key: str, m: dict[str, float] = m) -> str:
+                return f"{m[key] * 1000:.1f}" if key in m else "-"
+
+            k_val = m.get("learning_n_components")
+            lines.append(
+                f"| {method} | {s['episodes']} | {s['successes']} | {s['rate']:.2f} | "
+                f"[{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}] | {fails} | "
+                f"{'-' if k_val is None else f'{k_val:g}'} | {mm('tracking_error_max_m')} | "
+                f"{mm('min_clearance_m')} | {s['wall_times'].get('total_s', float('nan')):.1f} |"
+            )
+        lines.append("")
+    lines.append("Versions: " + ", ".join(f"{k} {v}" for k, v in summary["versions"].items()))
+    return "\n".join(lines) + "\n"
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write a file through a temporary sibling and a rename."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def write_summaries(out_dir: Path, results: list[EpisodeResult]) -> dict[str, Any]:
+    """Write ``summary.json`` and ``summary.md`` into ``out_dir``; return the summary."""
+    summary = summarise(results)
+    write_atomic(out_dir / "summary.json", json.dumps(summary, indent=2, sort_keys=True))
+    write_atomic(out_dir / "summary.md", summary_markdown(summary))
+    return summary

@@ -1,0 +1,33 @@
+"""Seeds of one cell: one SeedSequence per (case, seed), children per purpose.
+
+The case id enters through CRC-32 (stable across processes and machines, unlike
+``hash``), so two cases with the same seed draw different demonstrations. The method does
+not enter: every method of a (case, seed) learns from the same demonstrations and is
+tested on the same start point, a paired comparison.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass
+
+import numpy as np
+
+PURPOSES = ("demos", "evaluator", "sample", "optimiser", "test")
+
+
+@dataclass(frozen=True)
+class CellSeeds:
+    """Child seed sequences of one (case, seed)."""
+
+    demos: np.random.SeedSequence
+    evaluator: np.random.SeedSequence
+    sample: np.random.SeedSequence
+    optimiser: np.random.SeedSequence
+    test: np.random.SeedSequence
+
+
+def cell_seeds(case_id: str, seed: int) -> CellSeeds:
+    """The children of SeedSequence([crc32(case_id), seed]), one per purpose."""
+    root = np.random.SeedSequence([zlib.crc32(case_id.encode()), int(seed)])
+    return CellSeeds(*root.spawn(len(PURPOSES)))

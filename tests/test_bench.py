@@ -101,10 +101,7 @@ def test_an_unreachable_scheduler_fails_within_seconds(tmp_path):
 
 def test_a_killed_sweep_resumes_without_lost_or_duplicated_cells(tmp_path):
     out = tmp_path / "r"
-    args = [
-        sys.executable,
-        "-m",
-        "lfd_sim.cli",
+    sweep = [
         "bench",
         "--case",
         "case1_conveyor",
@@ -117,6 +114,7 @@ def test_a_killed_sweep_resumes_without_lost_or_duplicated_cells(tmp_path):
         "--out",
         str(out),
     ]
+    args = [sys.executable, "-m", "lfd_sim.cli", *sweep]
     proc = subprocess.Popen(
         args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
     )
@@ -130,20 +128,7 @@ def test_a_killed_sweep_resumes_without_lost_or_duplicated_cells(tmp_path):
     assert 1 <= len(first) < 4
     with open(episodes, "a") as fh:
         fh.write('{"torn line')  # what a kill in the middle of a write would leave
-    resumed = cli(
-        "bench",
-        "--case",
-        "case1_conveyor",
-        "--methods",
-        "bic",
-        "--seeds",
-        "4",
-        "--workers",
-        "1",
-        "--out",
-        str(out),
-        "--resume",
-    )
+    resumed = cli(*sweep, "--resume")
     assert resumed.returncode == 0, resumed.stderr
     assert "skipped an unreadable line" in resumed.stderr
     results, problems = load_results(episodes)

@@ -64,7 +64,7 @@ def budget(space_size: int) -> int:
     return min(space_size, max(math.ceil(BUDGET_SHARE * space_size), SF_SAMPLE + 10))
 
 
-def test_start(case: CaseSpec, rng: np.random.Generator) -> np.ndarray:
+def episode_start_xy(case: CaseSpec, rng: np.random.Generator) -> np.ndarray:
     """Object start (x, y) [m] of the test episode: demos' pick point + offset + jitter."""
     nominal = np.asarray(case.demos.via[0][:2]) + np.asarray(case.test.start_offset)
     return nominal + rng.uniform(-case.test.start_jitter_m, case.test.start_jitter_m, size=2)
@@ -111,8 +111,6 @@ def learn(case: CaseSpec, method: Method, demos, seeds) -> tuple[SearchResult, A
         "variance_y_mm2": float(variance[1]),
         "variance_z_mm2": float(variance[2]),
     }
-    record.pop("index")
-    record["index"] = list(result.best_index)
     return result, chosen, record
 
 
@@ -133,7 +131,7 @@ def run_cell(case: CaseSpec, seed: int, method: Method) -> EpisodeResult:
             learning["demo_rejections"] = recorded.rejected
             timings["learning_s"] = time.perf_counter() - t0
             path_m = chosen.path_mm / 1000.0
-            start_xy = test_start(case, np.random.default_rng(seeds.test))
+            start_xy = episode_start_xy(case, np.random.default_rng(seeds.test))
             t0 = time.perf_counter()
             outcome = run_episode(cell, lambda a: cut_in(path_m, a).points, start_xy)
             timings["episode_s"] = time.perf_counter() - t0

@@ -73,15 +73,21 @@ def m_step(
     return nk, means, covs
 
 
+def batched_cholesky(covs: np.ndarray, failure: str) -> np.ndarray:
+    """Lower Cholesky factors of a stack (K, D, D); ``failure`` is the error's message."""
+    try:
+        return np.linalg.cholesky(covs)
+    except np.linalg.LinAlgError:
+        raise InvalidInputError(failure) from None
+
+
 def precision_cholesky(covs: np.ndarray) -> np.ndarray:
     """Upper factors U with U U^T = Sigma^-1 (scikit-learn's precisions_cholesky_), (K, D, D)."""
-    try:
-        chol = np.linalg.cholesky(covs)  # (K, D, D), lower
-    except np.linalg.LinAlgError:
-        raise InvalidInputError(
-            "a fitted covariance is not positive definite (degenerate data or a collapsed "
-            "component); increase reg_covar or reduce the number of clusters"
-        ) from None
+    chol = batched_cholesky(
+        covs,
+        "a fitted covariance is not positive definite (degenerate data or a collapsed "
+        "component); increase reg_covar or reduce the number of clusters",
+    )
     eye = np.broadcast_to(np.eye(covs.shape[1]), covs.shape)
     return np.swapaxes(np.linalg.solve(chol, eye), 1, 2)  # (L^-1)^T
 

@@ -13,7 +13,7 @@ import numpy as np
 
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning._checks import as_finite_array
-from lfd_sim.learning._em import normalise
+from lfd_sim.learning._em import batched_cholesky, normalise
 
 
 def _index_array(idx: Sequence[int] | np.ndarray, n_features: int, name: str) -> np.ndarray:
@@ -82,13 +82,11 @@ def gmr(
     s_oi = covariances[:, i_out[:, None], i_in[None, :]]  # (K, O, I)
     s_oo = covariances[:, i_out[:, None], i_out[None, :]]  # (K, O, O)
 
-    try:
-        chol = np.linalg.cholesky(s_ii)  # (K, I, I), lower
-    except np.linalg.LinAlgError:
-        raise InvalidInputError(
-            "a component covariance is not positive definite on the input dimensions; "
-            "regularise the covariances (reg_covar) before conditioning"
-        ) from None
+    chol = batched_cholesky(  # (K, I, I), lower
+        s_ii,
+        "a component covariance is not positive definite on the input dimensions; "
+        "regularise the covariances (reg_covar) before conditioning",
+    )
 
     # Regression matrices A_k = S_oi S_ii^-1, via two triangular solves: (K, O, I).
     # S_ii^-1 S_io = L^-T L^-1 S_io, and A = (S_ii^-1 S_io)^T since S_ii is symmetric.

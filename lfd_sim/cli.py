@@ -57,7 +57,13 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from lfd_sim.bench import parse_method, run_cell
     from lfd_sim.sim import load_case
 
-    result = run_cell(load_case(args.case), args.seed, parse_method(args.method))
+    case, method = load_case(args.case), parse_method(args.method)
+    if args.rrd:
+        from lfd_sim.viz import RecordingCell
+
+        result = RecordingCell(_existing_dir(args.rrd))(case, args.seed, method)
+    else:
+        result = run_cell(case, args.seed, method)
     if args.json:
         print(json.dumps(result.to_dict(), indent=2, sort_keys=True))
         return 0
@@ -81,7 +87,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from lfd_sim.bench import METHODS, SUITES, SweepSpec, run_sweep
+    from lfd_sim.bench import METHODS, SUITES, SweepSpec, run_cell, run_sweep
     from lfd_sim.bench.sweep import progress_bar
     from lfd_sim.errors import InvalidInputError
     from lfd_sim.sim import load_case, shipped_cases
@@ -92,6 +98,11 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     n_seeds = args.seeds if args.seeds is not None else SUITES[args.suite]
     methods = _methods(args.methods) if args.methods else list(METHODS.values())
     spec = SweepSpec(tuple(cases), tuple(range(n_seeds)), tuple(methods))
+    cell_fn = run_cell
+    if args.rrd:
+        from lfd_sim.viz import RecordingCell
+
+        cell_fn = RecordingCell(args.rrd)
     report = run_sweep(
         spec,
         Path(args.out),
@@ -99,6 +110,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
         resume=args.resume,
         progress=progress_bar,
+        cell_fn=cell_fn,
     )
     for problem in report.problems:
         print(f"lfd-sim: {problem}", file=sys.stderr)
@@ -109,6 +121,37 @@ def _cmd_bench(args: argparse.Namespace) -> int:
                 f"  {case:24s} {method:18s} {s['successes']:3d}/{s['episodes']:<3d} "
                 f"rate {s['rate']:.2f} [{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}]"
             )
+    return 0
+
+
+def _existing_dir(path: str) -> Path:
+    from lfd_sim.errors import InvalidInputError
+
+    directory = Path(path)
+    if not directory.is_dir():
+        raise InvalidInputError(f"--rrd {path} is not an existing directory")
+    return directory
+
+
+def _cmd_record(args: argparse.Namespace) -> int:
+    from lfd_sim.bench import parse_method
+    from lfd_sim.bench.runner import trace_cell
+    from lfd_sim.errors import InvalidInputError
+    from lfd_sim.sim import load_case
+    from lfd_sim.viz import record_cell
+
+    out = Path(args.out)
+    if out.suffix != ".rrd":
+        raise InvalidInputError(f"--out must name a .rrd file, got {args.out}")
+    if not out.parent.is_dir():
+        raise InvalidInputError(f"cannot write {out}: directory {out.parent} does not exist")
+    result, trace = trace_cell(load_case(args.case), args.seed, parse_method(args.method))
+    record_cell(trace, result, out, spawn=args.spawn)
+    size_mb = out.stat().st_size / 1e6
+    print(
+        f"{result.case} seed {result.seed} {result.method}: {result.outcome} -> {out} "
+        f"({size_mb:.1f} MB)"
+    )
     return 0
 
 
@@ -207,6 +250,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--method", default="ibe", help="NAME or NAME:OPTIMISER (default ibe)")
     p.add_argument("--json", action="store_true", help="print the whole EpisodeResult")
+    p.add_argument("--rrd", default=None, help="also write a rerun recording into this directory")
+    p = command(
+        "record",
+        "run one episode and write its rerun recording (.rrd)",
+        "lfd-sim record --case case2_obstacles --seed 0 --method ibe --out c2.rrd",
+        _cmd_record,
+    )
+    p.add_argument("--case", required=True, help=case_help)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--method", default="ibe", help="NAME or NAME:OPTIMISER (default ibe)")
+    p.add_argument("--out", required=True, help="the .rrd file to write")
+    p.add_argument("--spawn", action="store_true", help="also open the rerun viewer")
     p = command(
         "bench",
         "sweep cases x seeds x methods; write episodes.jsonl and summaries",
@@ -235,6 +290,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="Dask scheduler address, or 'local' to start a LocalCluster of --workers",
     )
     p.add_argument("--resume", action="store_true", help="skip cells already in --out")
+    p.add_argument("--rrd", default=None, help="write one recording per cell into this directory")
     p = command(
         "optimisers",
         "optimiser study (paper Table 3): global-minimum success rates",

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import time
 import traceback
+from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import metadata
 from typing import Any
@@ -21,7 +22,10 @@ from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.errors import LfdSimError, SimulationError
 from lfd_sim.learning import (
+    CRITERIA,
     ClearanceFunction,
+    CutIn,
+    IndexEvaluation,
     IndexEvaluator,
     NoiseStrategy,
     SearchResult,
@@ -30,7 +34,14 @@ from lfd_sim.learning import (
     make_optimiser,
     reproduction_variance,
 )
-from lfd_sim.sim import build_cell, generate_demonstrations, obstacle_primitives, run_episode
+from lfd_sim.sim import (
+    Demonstrations,
+    EpisodeOutcome,
+    build_cell,
+    generate_demonstrations,
+    obstacle_primitives,
+    run_episode,
+)
 from lfd_sim.sim.case import CaseSpec
 from lfd_sim.sim.scene import Cell
 
@@ -70,23 +81,32 @@ def episode_start_xy(case: CaseSpec, rng: np.random.Generator) -> np.ndarray:
     return nominal + rng.uniform(-case.test.start_jitter_m, case.test.start_jitter_m, size=2)
 
 
-def learn(case: CaseSpec, method: Method, demos, seeds) -> tuple[SearchResult, Any, dict]:
-    """Search the method's space; return the search result, the chosen evaluation, and
-    the learning record."""
-    space = method.space(case)
+def make_evaluator(case: CaseSpec, method: Method, demos, seeds) -> IndexEvaluator:
+    """The method's index evaluator on these demos (memoised; shared by traced searches)."""
     clearance = None
     if method.constrained:
         clearance = ClearanceFunction(obstacle_primitives(case), tool_radius=case.object_half_size)
-    evaluator = IndexEvaluator(
+    return IndexEvaluator(
         demos,
-        space,
+        method.space(case),
         seed=seeds.evaluator,
         noise=NoiseStrategy(axes=case.search.noise_axes),
         clearance=clearance,
     )
+
+
+def search(
+    case: CaseSpec, method: Method, evaluator: IndexEvaluator, seeds, criterion: str | None = None
+) -> tuple[SearchResult, float | None]:
+    """The method's lazy search within its budget (optionally with another criterion).
+
+    Returns:
+        The search result and the objective's sf (None for criteria without one).
+    """
+    space = evaluator.space
     objective = make_objective(
         evaluator,
-        method.criterion,
+        criterion or method.criterion,
         mode="lazy",
         rng=np.random.default_rng(seeds.sample),
         sf_sample=min(SF_SAMPLE, space.size),
@@ -96,45 +116,120 @@ def learn(case: CaseSpec, method: Method, demos, seeds) -> tuple[SearchResult, A
     result = make_optimiser(method.optimiser).minimise(
         objective, rng=np.random.default_rng(seeds.optimiser)
     )
-    chosen = evaluator.evaluate(result.best_index)
+    return result, objective.sf
+
+
+def learning_record(
+    method: Method,
+    result: SearchResult,
+    sf: float | None,
+    chosen: IndexEvaluation,
+    demos,
+    space_size: int,
+) -> dict[str, Any]:
+    """What a results file keeps of the learning stage."""
     variance = reproduction_variance(chosen.path_mm, demos.positions_mm)
-    record = {
+    return {
         **chosen.to_dict(),
         "criterion": method.criterion,
         "criterion_value": result.best_value if math.isfinite(result.best_value) else None,
         "feasible": math.isfinite(result.best_value),
-        "sf": objective.sf,
+        "sf": sf,
         "n_evaluations": result.n_evaluations,
-        "space_size": space.size,
+        "space_size": space_size,
         "budget_exhausted": result.budget_exhausted,
         "variance_x_mm2": float(variance[0]),
         "variance_y_mm2": float(variance[1]),
         "variance_z_mm2": float(variance[2]),
     }
-    return result, chosen, record
+
+
+@dataclass(eq=False)
+class CellTrace:
+    """Everything a recording of one cell shows; fields stay None past a failure.
+
+    Attributes:
+        cell: The compiled case.
+        demos: The recorded demonstrations.
+        search: The method's search (with its trace).
+        chosen: The chosen index's evaluation (GMM, reproduced path in mm).
+        noisy_mm: The noise-enhanced demonstrations fitted there, (n', T, 3), in [mm].
+        choices: Each criterion's own choice (same evaluator, seeds and budget).
+        cut: The cut-in applied at the grasp point.
+        outcome: The executed episode, with body poses.
+    """
+
+    cell: Cell
+    demos: Demonstrations | None = None
+    search: SearchResult | None = None
+    chosen: IndexEvaluation | None = None
+    noisy_mm: np.ndarray | None = None
+    choices: dict[str, IndexEvaluation] = field(default_factory=dict)
+    cut: CutIn | None = None
+    outcome: EpisodeOutcome | None = None
 
 
 def run_cell(case: CaseSpec, seed: int, method: Method) -> EpisodeResult:
     """Run one cell; never raises for what happens inside the cell."""
+    return _execute(case, seed, method, traced=False)[0]
+
+
+def trace_cell(case: CaseSpec, seed: int, method: Method) -> tuple[EpisodeResult, CellTrace]:
+    """Run one cell and keep what a recording needs: the same result as :func:`run_cell`
+    (same seeds), plus every other criterion's choice and the bodies' poses."""
+    result, trace = _execute(case, seed, method, traced=True)
+    assert trace is not None
+    return result, trace
+
+
+def _execute(
+    case: CaseSpec, seed: int, method: Method, traced: bool
+) -> tuple[EpisodeResult, CellTrace | None]:
     timings: dict[str, float] = {}
     t_start = time.perf_counter()
     learning: dict[str, Any] = {}
+    trace: CellTrace | None = None
     try:
         with threadpool_limits(1):  # one BLAS/OpenMP thread per worker: small fits are faster
             seeds = cell_seeds(case.id, seed)
             cell = cached_cell(case)
+            trace = CellTrace(cell) if traced else None
             t0 = time.perf_counter()
             recorded = generate_demonstrations(cell, np.random.default_rng(seeds.demos))
             timings["demos_s"] = time.perf_counter() - t0
             t0 = time.perf_counter()
-            _, chosen, learning = learn(case, method, recorded.demos, seeds)
+            evaluator = make_evaluator(case, method, recorded.demos, seeds)
+            found, sf = search(case, method, evaluator, seeds)
+            chosen = evaluator.evaluate(found.best_index)
+            learning = learning_record(
+                method, found, sf, chosen, recorded.demos, evaluator.space.size
+            )
             learning["demo_rejections"] = recorded.rejected
             timings["learning_s"] = time.perf_counter() - t0
+            if trace is not None:
+                t0 = time.perf_counter()
+                trace.demos, trace.search, trace.chosen = recorded, found, chosen
+                trace.noisy_mm = evaluator.noisy_demos(found.best_index)
+                trace.choices[method.criterion] = chosen
+                for other in CRITERIA:
+                    if other != method.criterion:
+                        other_found, _ = search(case, method, evaluator, seeds, other)
+                        trace.choices[other] = evaluator.evaluate(other_found.best_index)
+                timings["comparison_s"] = time.perf_counter() - t0
             path_m = chosen.path_mm / 1000.0
+
+            def adapt(grasp: np.ndarray) -> np.ndarray:
+                cut = cut_in(path_m, grasp)
+                if trace is not None:
+                    trace.cut = cut
+                return cut.points
+
             start_xy = episode_start_xy(case, np.random.default_rng(seeds.test))
             t0 = time.perf_counter()
-            outcome = run_episode(cell, lambda a: cut_in(path_m, a).points, start_xy)
+            outcome = run_episode(cell, adapt, start_xy, record_bodies=traced)
             timings["episode_s"] = time.perf_counter() - t0
+            if trace is not None:
+                trace.outcome = outcome
         success, reason, detail, metrics = (
             outcome.success,
             outcome.reason,
@@ -149,7 +244,7 @@ def run_cell(case: CaseSpec, seed: int, method: Method) -> EpisodeResult:
         tail = traceback.format_exc(limit=3).strip().splitlines()[-1]
         success, reason, detail, metrics = False, "error", f"{type(exc).__name__}: {tail}", {}
     timings["total_s"] = time.perf_counter() - t_start
-    return EpisodeResult(
+    result = EpisodeResult(
         case=case.id,
         seed=int(seed),
         method=method.label,
@@ -161,6 +256,9 @@ def run_cell(case: CaseSpec, seed: int, method: Method) -> EpisodeResult:
         timings=timings,
         versions=versions(),
     )
+    if traced and trace is None:
+        trace = CellTrace(cached_cell(case))
+    return result, trace
 
 
 def _jsonable(d: dict[str, Any]) -> dict[str, Any]:

@@ -94,13 +94,19 @@ def prepare_output(out_dir: Path, resume: bool) -> tuple[set[tuple[str, str, int
     return {r.key for r in results}, problems
 
 
-def _local(cells: Sequence[tuple[CaseSpec, int, Method]], workers: int) -> Iterator[EpisodeResult]:
+#: Runs one cell; must be picklable to reach worker processes and Dask workers.
+CellFn = Callable[[CaseSpec, int, Method], EpisodeResult]
+
+
+def _local(
+    cells: Sequence[tuple[CaseSpec, int, Method]], workers: int, cell_fn: CellFn
+) -> Iterator[EpisodeResult]:
     if workers <= 1:
         for case, seed, method in cells:
-            yield run_cell(case, seed, method)
+            yield cell_fn(case, seed, method)
         return
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(run_cell, c, s, m) for c, s, m in cells]
+        futures = [pool.submit(cell_fn, c, s, m) for c, s, m in cells]
         for future in as_completed(futures):
             yield future.result()
 
@@ -133,13 +139,13 @@ def dask_client(scheduler: str, workers: int):
 
 
 def _dask(
-    cells: Sequence[tuple[CaseSpec, int, Method]], scheduler: str, workers: int
+    cells: Sequence[tuple[CaseSpec, int, Method]], scheduler: str, workers: int, cell_fn: CellFn
 ) -> Iterator[EpisodeResult]:
     from distributed import as_completed as dask_completed
 
     client = dask_client(scheduler, workers)
     try:
-        futures = [client.submit(run_cell, c, s, m, pure=False) for c, s, m in cells]
+        futures = [client.submit(cell_fn, c, s, m, pure=False) for c, s, m in cells]
         for future in dask_completed(futures):
             yield future.result()
     finally:
@@ -157,6 +163,7 @@ def run_sweep(
     scheduler: str | None = None,
     resume: bool = False,
     progress: Callable[[int], object] | None = None,
+    cell_fn: CellFn = run_cell,
 ) -> SweepReport:
     """Run every cell not yet on file, appending results as they finish, then summarise.
 
@@ -169,13 +176,18 @@ def run_sweep(
         resume: Continue a sweep in ``out_dir``, skipping finished cells.
         progress: Called with the number of cells to run, returns an object with
             ``update(n)`` and ``close()`` (e.g. ``tqdm``); ``None`` for silence.
+        cell_fn: Runs one cell; the default records nothing, ``lfd_sim.viz.RecordingCell``
+            also writes one recording per cell.
     """
     done, problems = prepare_output(out_dir, resume)
     todo = [cell for cell in spec.cells() if (cell[0].id, cell[2].label, cell[1]) not in done]
     report = SweepReport(skipped=len(spec.cells()) - len(todo), problems=problems)
     bar = progress(len(todo)) if progress else None
     path = out_dir / EPISODES
-    stream = _local(todo, workers) if scheduler is None else _dask(todo, scheduler, workers)
+    if scheduler is None:
+        stream = _local(todo, workers, cell_fn)
+    else:
+        stream = _dask(todo, scheduler, workers, cell_fn)
     try:
         for result in stream:
             append_result(path, result)

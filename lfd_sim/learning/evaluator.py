@@ -49,6 +49,9 @@ class IndexEvaluation:
         path_mm: Reproduced path, shape (T, 3), in [mm].
         clearance: Minimum clearance of the path to obstacles, in [m], if a clearance
             function was given.
+        gmm_weights: Fitted weights, shape (K,).
+        gmm_means: Fitted means over (t [steps], x, y, z [mm]), shape (K, 4).
+        gmm_covariances: Fitted covariances, shape (K, 4, 4).
     """
 
     index: Index
@@ -61,6 +64,9 @@ class IndexEvaluation:
     converged: bool
     path_mm: np.ndarray = field(repr=False)
     clearance: float | None = None
+    gmm_weights: np.ndarray | None = field(default=None, repr=False)
+    gmm_means: np.ndarray | None = field(default=None, repr=False)
+    gmm_covariances: np.ndarray | None = field(default=None, repr=False)
 
     def to_dict(self) -> dict[str, object]:
         """JSON-friendly summary (the path left out)."""
@@ -196,6 +202,9 @@ class IndexEvaluator:
             converged=fit.converged,
             path_mm=path,
             clearance=clearance,
+            gmm_weights=fit.weights,
+            gmm_means=fit.means,
+            gmm_covariances=fit.covariances,
         )
 
     def __getstate__(self) -> dict[str, object]:

@@ -57,6 +57,10 @@ class EpisodeOutcome:
         tcp_sim: Simulated tcp positions, shape (M, 3).
         object_pos: Object centre, shape (M, 3).
         phase: Phase name per step, length M.
+        gripper: Finger opening per step, shape (M,), in [m].
+        body_names: Names of the moving bodies, when recorded.
+        body_pos: Their positions, shape (M, B, 3), in [m], when recorded.
+        body_quat: Their orientations, shape (M, B, 4), wxyz, when recorded.
     """
 
     success: bool
@@ -69,6 +73,10 @@ class EpisodeOutcome:
     tcp_sim: np.ndarray = field(repr=False)
     object_pos: np.ndarray = field(repr=False)
     phase: list[str] = field(repr=False)
+    gripper: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
+    body_names: tuple[str, ...] = ()
+    body_pos: np.ndarray | None = field(default=None, repr=False)
+    body_quat: np.ndarray | None = field(default=None, repr=False)
 
 
 def object_start_position(cell: Cell, xy: np.ndarray) -> np.ndarray:
@@ -92,6 +100,7 @@ def run_episode(
     *,
     control_dt: float = 0.01,
     max_sim_time: float = 40.0,
+    record_bodies: bool = False,
 ) -> EpisodeOutcome:
     """Execute a pick-and-place on the simulated UR5e.
 
@@ -103,6 +112,7 @@ def run_episode(
         object_xy: Object start on the belt, (2,), in [m].
         control_dt: Control period, in [s].
         max_sim_time: Simulated-time budget, in [s]; beyond it the episode times out.
+        record_bodies: Also keep every moving body's pose per step (for traces).
 
     Returns:
         The outcome, never raising for a physical failure.
@@ -119,7 +129,8 @@ def run_episode(
     ik.reset(HOME_Q)
     belt = np.array([0.0, cell.case.conveyor.speed, 0.0])
 
-    log: dict[str, list] = {k: [] for k in ("t", "target", "ik", "sim", "obj", "phase")}
+    log: dict[str, list] = {k: [] for k in ("t", "target", "ik", "sim", "obj", "phase", "grip")}
+    poses: list[tuple[np.ndarray, np.ndarray]] = []
     # First occurrence of each failure: reason -> (time [s], detail).
     failures: dict[str, tuple[float, str]] = {}
 
@@ -129,8 +140,11 @@ def run_episode(
             ok = sim.step(ik.q, v, grip)
             t = float(sim.data.time)
             tcp_ik, tcp_sim, obj = ik.tcp(), sim.tcp, sim.object_pos
-            for key, val in zip(log, (t, target, tcp_ik, tcp_sim, obj, phase), strict=True):
+            row = (t, target, tcp_ik, tcp_sim, obj, phase, sim.gripper_opening)
+            for key, val in zip(log, row, strict=True):
                 log[key].append(val)
+            if record_bodies:
+                poses.append(sim.body_poses())
             if not ok:
                 failures.setdefault("sim_unstable", (t, f"simulation diverged during {phase}"))
                 return False
@@ -249,6 +263,25 @@ def run_episode(
         )
     # JSON has no inf/nan: a clearance with no obstacles, for instance, becomes None.
     metrics = {k: (float(v) if np.isfinite(v) else None) for k, v in metrics.items()}
+    names: tuple[str, ...] = ()
+    body_pos = body_quat = None
+    if record_bodies and poses:
+        names = tuple(cell.model.body(int(b)).name for b in sim.moving_bodies)
+        body_pos = np.stack([p for p, _ in poses])
+        body_quat = np.stack([q for _, q in poses])
     return EpisodeOutcome(
-        reason is None, reason, detail, metrics, times, target, tcp_ik, tcp_sim, obj, phases
+        reason is None,
+        reason,
+        detail,
+        metrics,
+        times,
+        target,
+        tcp_ik,
+        tcp_sim,
+        obj,
+        phases,
+        np.asarray(log["grip"]),
+        names,
+        body_pos,
+        body_quat,
     )

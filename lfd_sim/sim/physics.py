@@ -50,6 +50,10 @@ class CellSim:
         self._act_pos = [m.actuator(f"{ROBOT_PREFIX}{j}_pos").id for j in ARM_JOINTS]
         self._act_vel = [m.actuator(f"{ROBOT_PREFIX}{j}_vel").id for j in ARM_JOINTS]
         self._act_grip = m.actuator(f"{ROBOT_PREFIX}gripper/fingers").id
+        finger = m.joint(f"{ROBOT_PREFIX}gripper/left_finger_joint").id
+        self._finger_qadr = m.jnt_qposadr[finger]
+        #: Bodies that move (not welded to the world): the arm, the gripper, the object.
+        self.moving_bodies = np.array([b for b in range(1, m.nbody) if m.body_weldid[b] != 0])
 
     def reset(self, q: np.ndarray, object_pos: np.ndarray) -> None:
         """Arm at q (6,) [rad], gripper open, object at rest at object_pos (3,) [m]."""
@@ -100,6 +104,18 @@ class CellSim:
     def object_pos(self) -> np.ndarray:
         """Object centre (3,), in [m]."""
         return self.data.xpos[self._obj_body].copy()
+
+    @property
+    def gripper_opening(self) -> float:
+        """Opening of each finger from the centre, in [m]."""
+        return float(self.data.qpos[self._finger_qadr])
+
+    def body_poses(self) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (B, 3) [m] and quaternions (B, 4) (wxyz) of :attr:`moving_bodies`."""
+        return (
+            self.data.xpos[self.moving_bodies].copy(),
+            self.data.xquat[self.moving_bodies].copy(),
+        )
 
     @property
     def q(self) -> np.ndarray:

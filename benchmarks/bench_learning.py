@@ -83,7 +83,11 @@ def main(out_dir: Path, quick: bool = False) -> dict:
     x = demos.time_steps[:, None]
     ref = GMM(10, priors=gm.weights_, means=gm.means_, covariances=gm.covariances_)
     ours_t, ref_t = [], []
-    for _ in range(7 if quick else 21):
+    # Warm both up (first calls pay for imports and caches), then interleave many short
+    # calls: each takes well under a millisecond, so few repeats are at the noise's mercy.
+    gmr(gm.weights_, gm.means_, gm.covariances_, x, [0], [1, 2, 3])
+    ref.predict(np.array([0]), x)
+    for _ in range(31 if quick else 101):
         t0 = time.perf_counter()
         gmr(gm.weights_, gm.means_, gm.covariances_, x, [0], [1, 2, 3])
         ours_t.append(time.perf_counter() - t0)

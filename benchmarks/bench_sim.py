@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -41,6 +42,26 @@ def main(out_dir: Path, quick: bool = False) -> dict:
             t0 = time.perf_counter()
             generate_demonstrations(cell, seed)
             demo_t.append(time.perf_counter() - t0)
+    # Recording overhead: a plain cell against a traced + recorded one (same cell). The
+    # other criteria's searches a recording shows are timed apart: they are extra
+    # learning, not the cost of recording.
+    from lfd_sim.bench import METHODS, run_cell
+    from lfd_sim.bench.runner import trace_cell
+    from lfd_sim.viz import record_cell
+
+    plain, recorded, comparison, sizes = [], [], [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(repeats):
+            t0 = time.perf_counter()
+            run_cell(cell.case, 0, METHODS["ibe"])
+            plain.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            res, trace = trace_cell(cell.case, 0, METHODS["ibe"])
+            rrd = record_cell(trace, res, Path(tmp) / f"c{i}.rrd")
+            total = time.perf_counter() - t0
+            comparison.append(res.timings["comparison_s"])
+            recorded.append(total - res.timings["comparison_s"])
+            sizes.append(rrd.stat().st_size)
     result = {
         "ik_solves_per_s": ik_rate,
         "episode_wall_s_median": float(np.median(walls)),
@@ -49,6 +70,11 @@ def main(out_dir: Path, quick: bool = False) -> dict:
         "episode_success": bool(out.success),
         "demo_generation_5_demos_s_median": float(np.median(demo_t)),
         "case": cell.case.id,
+        "cell_plain_s_median": float(np.median(plain)),
+        "cell_recorded_s_median": float(np.median(recorded)),
+        "recording_overhead_ratio": float(np.median(recorded) / np.median(plain)),
+        "comparison_searches_s_median": float(np.median(comparison)),
+        "rrd_bytes": int(np.median(sizes)),
     }
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "sim.json").write_text(json.dumps(result, indent=2))

@@ -17,14 +17,16 @@ from lfd_sim.learning._em import batched_cholesky, normalise
 
 
 def _index_array(idx: Sequence[int] | np.ndarray, n_features: int, name: str) -> np.ndarray:
-    arr = np.asarray(idx, dtype=np.intp).reshape(-1)
-    if arr.size == 0 or np.any(arr < 0) or np.any(arr >= n_features):
+    # Plain-Python checks: these lists hold a handful of entries, and numpy's unique/isin
+    # cost more than the regression itself on small queries.
+    values = [int(i) for i in np.asarray(idx).reshape(-1)]
+    if not values or min(values) < 0 or max(values) >= n_features:
         raise InvalidInputError(
             f"{name} must be a non-empty list of feature indices in [0, {n_features}), got {idx!r}"
         )
-    if np.unique(arr).size != arr.size:
+    if len(set(values)) != len(values):
         raise InvalidInputError(f"{name} has repeated indices: {idx!r}")
-    return arr
+    return np.array(values, dtype=np.intp)
 
 
 def gmr(
@@ -62,13 +64,15 @@ def gmr(
             f"expected weights (K,), means (K, D), covariances (K, D, D) with one K and D; "
             f"got {weights.shape}, {means.shape}, {covariances.shape}"
         )
-    if np.any(weights < 0) or not np.isclose(weights.sum(), 1.0, rtol=0, atol=1e-8):
+    if k == 0:
+        raise InvalidInputError("the mixture has no components (K = 0)")
+    if weights.min() < 0 or abs(float(weights.sum()) - 1.0) > 1e-8:
         raise InvalidInputError(
             f"weights must be non-negative and sum to one, got sum(weights) = {weights.sum():.10f}"
         )
     i_in = _index_array(in_idx, d, "in_idx")
     i_out = _index_array(out_idx, d, "out_idx")
-    if np.intersect1d(i_in, i_out).size:
+    if set(i_in.tolist()) & set(i_out.tolist()):
         raise InvalidInputError(f"in_idx {in_idx!r} and out_idx {out_idx!r} overlap")
     x_in = as_finite_array(x_in, "x_in")
     if x_in.ndim == 1 and i_in.size == 1:

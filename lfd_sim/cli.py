@@ -155,6 +155,14 @@ def _cmd_record(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_report(args: argparse.Namespace) -> int:
+    from lfd_sim.viz.figures import write_report
+
+    figures = write_report(Path(args.results), Path(args.out), n_jobs=args.workers)
+    print(f"{len(figures)} figures and report.md -> {args.out}")
+    return 0
+
+
 def _cmd_optimisers(args: argparse.Namespace) -> int:
     from lfd_sim.bench import run_study
     from lfd_sim.bench.study import study_markdown
@@ -318,6 +326,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--results", required=True)
     p.add_argument("--out", required=True)
     p.add_argument("--suite", default="quick")
+    p = command(
+        "report",
+        "figures like the paper's and report.md from a results directory",
+        "lfd-sim report --results results/quick --out results/quick/report",
+        _cmd_report,
+    )
+    p.add_argument("--results", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p = command(
         "view",
         "open MuJoCo's interactive viewer on a case (needs a display)",

@@ -1,4 +1,7 @@
-"""Side effects for people: rerun recordings (and, next, figures). Imports everything."""
+"""Side effects for people: rerun recordings and matplotlib figures. Imports everything.
+
+``lfd_sim.viz.figures`` (matplotlib) is imported on demand by ``lfd-sim report``.
+"""
 
 from __future__ import annotations
 

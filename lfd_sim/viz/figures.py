@@ -1,0 +1,212 @@
+"""Figures like the paper's, regenerated from a results directory (matplotlib, Agg).
+
+From ``episodes.jsonl``: success rates with Wilson intervals per case and method. From
+``optimisers.json`` when present: the optimiser study's success rates. For each case in
+the results, recomputed deterministically (seed 0):
+
+- ``CASE_paths.png``: demonstrations and each criterion's reproduced path, projected on
+  the paper's planes (x-y and x-z) (Fig. 12/13/16/17);
+- ``CASE_curvature.png``: curvature along each path on those planes (Fig. 14/18);
+- ``CASE_k_bic_sigma.png``: BIC-optimal K and minimum BIC against sigma_noise (Fig. 5);
+- ``CASE_k_sf.png``: the IBE-optimal K and its IBE against the scale factor sf, as
+  multiples of std(BIC)/std(Eudis) (Fig. 20/21).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")  # headless: figures are files, never windows
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from lfd_sim.bench import METHODS, summarise
+from lfd_sim.bench.gate import read_results
+from lfd_sim.bench.results import summary_markdown, write_atomic
+from lfd_sim.bench.runner import CellTrace, make_evaluator, trace_cell
+from lfd_sim.bench.seeds import cell_seeds
+from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning import curvature, scaling_factor
+from lfd_sim.sim import load_case, shipped_cases
+from lfd_sim.sim.case import CaseSpec
+
+COLOURS = {"bic": "#dc3c3c", "eudis": "#f0a01e", "lnk-bic": "#3ca0dc", "ibe": "#28b450"}
+#: Criteria often choose the same index: distinct dashes (and IBE on top) keep every one visible.
+STYLES = {"bic": "-", "eudis": "--", "lnk-bic": ":", "ibe": "-"}
+ZORDER = {"bic": 2, "eudis": 3, "lnk-bic": 4, "ibe": 5}
+SF_MULTIPLES = np.geomspace(0.1, 10.0, 21)
+
+
+def _save(fig: plt.Figure, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def success_figure(summary: dict, path: Path) -> Path:
+    """Success rate per case and method with Wilson 95 % error bars."""
+    cases = list(summary["cases"])
+    methods = sorted({m for c in cases for m in summary["cases"][c]})
+    fig, ax = plt.subplots(figsize=(9, 4))
+    width = 0.8 / max(1, len(methods))
+    for j, method in enumerate(methods):
+        xs, rates, lo, hi = [], [], [], []
+        for i, case in enumerate(cases):
+            s = summary["cases"][case].get(method)
+            if s is None:
+                continue
+            xs.append(i + (j - (len(methods) - 1) / 2) * width)
+            rates.append(s["rate"])
+            lo.append(s["rate"] - s["ci95"][0])
+            hi.append(s["ci95"][1] - s["rate"])
+        ax.bar(xs, rates, width, yerr=[lo, hi], capsize=3, label=method)
+    ax.set_xticks(range(len(cases)), [c.replace("_", "\n", 1) for c in cases])
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel("task success rate (Wilson 95 %)")
+    ax.legend(ncol=len(methods), fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0))
+    return _save(fig, path)
+
+
+def optimiser_figure(study: dict, path: Path) -> Path:
+    """Global-minimum success rate per optimiser and case (the optimiser study)."""
+    cases = list(study["cases"])
+    names = [n for n in study["cases"][cases[0]] if n != "exhaustive"]
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    width = 0.8 / len(names)
+    for j, name in enumerate(names):
+        xs = [i + (j - (len(names) - 1) / 2) * width for i in range(len(cases))]
+        ax.bar(xs, [study["cases"][c][name]["success_rate"] for c in cases], width, label=name)
+    ax.set_xticks(range(len(cases)), [c.replace("_", "\n", 1) for c in cases])
+    ax.set_ylim(0, 1.05)
+    ax.set_ylabel("found the global IBE minimum")
+    ax.legend(ncol=len(names), fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0))
+    return _save(fig, path)
+
+
+def path_figures(case: CaseSpec, trace: CellTrace, out_dir: Path) -> list[Path]:
+    """Demos and each criterion's path on the x-y and x-z planes, and their curvature."""
+    demos = trace.demos.demos.positions
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, (a, b), plane in zip(axes, ((0, 1), (0, 2)), ("x-y", "x-z"), strict=True):
+        for d in demos:
+            ax.plot(d[:, a], d[:, b], color="0.7", lw=0.8)
+        for criterion, ev in trace.choices.items():
+            p = ev.path_mm / 1000.0
+            ax.plot(
+                p[:, a],
+                p[:, b],
+                color=COLOURS[criterion],
+                lw=1.6,
+                ls=STYLES[criterion],
+                zorder=ZORDER[criterion],
+                label=f"{criterion} (K={ev.n_components})",
+            )
+        ax.set_title(f"{case.id}, {plane}: demos (grey), paths")
+        ax.set_xlabel(f"{'xyz'[a]} [m]")
+        ax.set_ylabel(f"{'xyz'[b]} [m]")
+        ax.set_aspect("equal", adjustable="datalim")
+    axes[0].legend(fontsize=8)
+    paths = [_save(fig, out_dir / f"{case.id}_paths.png")]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.5))
+    for ax, plane in zip(axes, ("xy", "xz"), strict=True):
+        for criterion, ev in trace.choices.items():
+            ax.plot(
+                curvature(ev.path_mm / 1000.0, plane),
+                color=COLOURS[criterion],
+                lw=1.0,
+                ls=STYLES[criterion],
+                zorder=ZORDER[criterion],
+                label=criterion,
+            )
+        ax.set_yscale("log")
+        ax.set_title(f"curvature on the {plane} plane")
+        ax.set_xlabel("time step")
+        ax.set_ylabel("curvature [1/m]")
+    axes[0].legend(fontsize=8)
+    paths.append(_save(fig, out_dir / f"{case.id}_curvature.png"))
+    return paths
+
+
+def table_figures(case: CaseSpec, trace: CellTrace, out_dir: Path, n_jobs: int = 1) -> list[Path]:
+    """From the exhaustive table: K and BIC against sigma (Fig. 5), K and IBE against sf."""
+    evaluator = make_evaluator(case, METHODS["ibe"], trace.demos.demos, cell_seeds(case.id, 0))
+    table = evaluator.evaluate_all(n_jobs=n_jobs)
+    space = evaluator.space
+    bic = np.array([e.bic for e in table]).reshape(space.shape)
+    eud = np.array([e.eudis for e in table]).reshape(space.shape)
+    ks = np.array(space.n_components)
+    sigmas = np.array(space.sigma_noise)
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.5))
+    for i_mu, mu in enumerate(space.mu_noise):
+        ax1.plot(sigmas, ks[bic[i_mu].argmin(axis=1)], marker="o", label=f"mu={mu:g} mm")
+        ax2.plot(sigmas, bic[i_mu].min(axis=1), marker="o", label=f"mu={mu:g} mm")
+    ax1.set_xlabel("sigma_noise [mm]")
+    ax1.set_ylabel("K with the least BIC")
+    ax2.set_xlabel("sigma_noise [mm]")
+    ax2.set_ylabel("least BIC")
+    ax1.legend(fontsize=7)
+    paths = [_save(fig, out_dir / f"{case.id}_k_bic_sigma.png")]
+    sf0 = scaling_factor(bic.ravel(), eud.ravel())
+    lnk = np.log(ks)[None, None, :]
+    chosen_k, chosen_eud = [], []
+    for mult in SF_MULTIPLES:
+        ibe = lnk * bic / (sf0 * mult) + eud
+        flat = int(ibe.argmin())
+        chosen_k.append(space.unflat(flat)[2])
+        chosen_eud.append(eud.ravel()[flat])
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.semilogx(SF_MULTIPLES, ks[chosen_k], marker="o", color="#28b450", label="K chosen by IBE")
+    ax.axvline(1.0, color="0.5", ls="--", lw=0.8)
+    ax.set_xlabel("sf / (std(BIC) / std(Eudis))")
+    ax.set_ylabel("K chosen by IBE")
+    ax2 = ax.twinx()
+    ax2.semilogx(SF_MULTIPLES, chosen_eud, color="#f0a01e", lw=1, label="its Eudis")
+    ax2.set_ylabel("Eudis [mm]")
+    ax.set_title(f"{case.id}: IBE's choice against sf")
+    paths.append(_save(fig, out_dir / f"{case.id}_k_sf.png"))
+    return paths
+
+
+def _case_by_id(case_id: str) -> CaseSpec:
+    if case_id not in shipped_cases():
+        raise InvalidInputError(
+            f"results name case {case_id!r}, which is not shipped: figures need its case file"
+        )
+    return load_case(case_id)
+
+
+def write_report(results_dir: Path, out_dir: Path, n_jobs: int = 1) -> list[Path]:
+    """Write every figure and ``report.md`` (the summary tables with the figures linked).
+
+    Raises:
+        InvalidInputError: no results, or an output directory that cannot be written.
+    """
+    results, _ = read_results(results_dir)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidInputError(f"cannot create {out_dir}: {exc.strerror}") from None
+    summary = summarise(results)
+    figures = [success_figure(summary, out_dir / "success_rates.png")]
+    study_file = Path(results_dir) / "optimisers.json"
+    if study_file.exists():
+        figures.append(
+            optimiser_figure(json.loads(study_file.read_text()), out_dir / "optimisers.png")
+        )
+    for case_id in summary["cases"]:
+        case = _case_by_id(case_id)
+        # One traced cell (seed 0, IBE) per case: its demos and every criterion's choice.
+        _, trace = trace_cell(case, 0, METHODS["ibe"])
+        if trace.demos is None or not trace.choices:
+            raise InvalidInputError(f"case {case.id}: seed 0 did not get as far as learning")
+        figures += path_figures(case, trace, out_dir)
+        figures += table_figures(case, trace, out_dir, n_jobs)
+    lines = [summary_markdown(summary), "## Figures", ""]
+    lines += [f"![{p.stem}]({p.name})" for p in figures]
+    write_atomic(out_dir / "report.md", "\n".join(lines) + "\n")
+    return figures

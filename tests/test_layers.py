@@ -19,6 +19,16 @@ FORBIDDEN = {
         "lfd_sim.cli",
         "distributed",
     ),
+    "lfd_sim.baselines": (
+        "mujoco",
+        "mink",
+        "dm_control",
+        "rerun",
+        "lfd_sim.sim",
+        "lfd_sim.bench",
+        "lfd_sim.cli",
+        "distributed",
+    ),
     "lfd_sim.sim": ("rerun", "lfd_sim.bench", "lfd_sim.cli", "distributed"),
     "lfd_sim.bench": ("rerun", "lfd_sim.cli", "lfd_sim.viz"),
 }
@@ -36,7 +46,14 @@ def test_layers_import_one_way(package):
 
 @pytest.mark.parametrize(
     "package",
-    ["lfd_sim", "lfd_sim.learning", "lfd_sim.learning.optimisers", "lfd_sim.sim", "lfd_sim.bench"],
+    [
+        "lfd_sim",
+        "lfd_sim.learning",
+        "lfd_sim.learning.optimisers",
+        "lfd_sim.baselines",
+        "lfd_sim.sim",
+        "lfd_sim.bench",
+    ],
 )
 def test_all_names_exist(package):
     module = importlib.import_module(package)

@@ -132,3 +132,13 @@ def test_a_sweep_records_one_file_per_cell_and_its_results_are_unchanged(tmp_pat
         "case1_conveyor__bic__seed0.rrd",
         "case1_conveyor__bic__seed1.rrd",
     ]
+
+
+def test_a_dmp_cell_records_its_commanded_path(tmp_path):
+    result, trace = trace_cell(CASE2, 0, METHODS["dmp"])
+    path = record_cell(trace, result, tmp_path / "dmp.rrd")
+    cols = read_columns(path)
+    adapted = np.array(cols["/learning/adapted"]["LineStrips3D:strips"][0]).reshape(-1, 3)
+    np.testing.assert_array_equal(adapted, trace.adapted.astype(np.float32))
+    assert "/learning/cut_in_point" not in cols and "/search/value" not in cols
+    assert len(cols["/episode/tcp/actual"]["sim_time"]) == trace.outcome.times.size

@@ -1,7 +1,8 @@
-"""Named methods: a criterion, whether noise is searched, and an optimiser.
+"""Named methods: a criterion, whether noise is searched, and an optimiser; or a baseline.
 
 A method label is ``NAME`` (with its default optimiser, SA-RL as in the paper) or
-``NAME:OPTIMISER``, e.g. ``ibe:sa`` or ``bic:exhaustive``.
+``NAME:OPTIMISER``, e.g. ``ibe:sa`` or ``bic:exhaustive``. The DMP baseline (``dmp``)
+searches nothing and takes no optimiser.
 """
 
 from __future__ import annotations
@@ -24,6 +25,8 @@ class Method:
         constrained: Apply the clearance constraint of §5.3 (theta from the case).
         optimiser: Optimiser name.
         description: One line for ``lfd-sim bench --help`` and the summaries.
+        learner: ``"gmr"`` (GMM/GMR chosen by a search, then the cut-in) or ``"dmp"``
+            (a DMP learned from the demos, started at the grasp point; no search).
     """
 
     name: str
@@ -32,6 +35,12 @@ class Method:
     constrained: bool = False
     optimiser: str = "sa-rl"
     description: str = ""
+    learner: str = "gmr"
+
+    @property
+    def searches(self) -> bool:
+        """Whether the method chooses (mu, sigma, K) with an optimiser."""
+        return self.learner == "gmr"
 
     @property
     def label(self) -> str:
@@ -66,6 +75,14 @@ METHODS: dict[str, Method] = {
             constrained=True,
             description="IBE subject to path clearance >= theta (§5.3)",
         ),
+        Method(
+            "dmp",
+            "none",
+            noise=False,
+            optimiser="none",
+            learner="dmp",
+            description="DMP baseline (movement_primitives) started at the grasp point",
+        ),
     )
 }
 
@@ -84,6 +101,10 @@ def parse_method(label: str) -> Method:
         )
     if not optimiser:
         return METHODS[name]
+    if not METHODS[name].searches:
+        raise InvalidInputError(
+            f"method {name!r} searches nothing and takes no optimiser; use {name!r} alone"
+        )
     if optimiser not in OPTIMISERS:
         raise InvalidInputError(
             f"unknown optimiser {optimiser!r} in {label!r}; "

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import metadata
@@ -17,6 +18,7 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from lfd_sim.baselines import even_in_length, fit_dmp
 from lfd_sim.bench.methods import Method
 from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.bench.seeds import cell_seeds
@@ -29,6 +31,7 @@ from lfd_sim.learning import (
     IndexEvaluator,
     NoiseStrategy,
     SearchResult,
+    curvature,
     cut_in,
     make_objective,
     make_optimiser,
@@ -144,6 +147,20 @@ def learning_record(
     }
 
 
+def reproduced_curvature(path_m: np.ndarray) -> dict[str, float]:
+    """Curvature [1/m] of a reproduced path (before any adaptation), resampled evenly in
+    length first: a time-sampled path slows down near its ends, where curvature of the
+    raw samples is noise. Keys ``reproduced_curvature_{3d,xy,xz}_{mean,max}_per_m``."""
+    even = even_in_length(path_m, path_m.shape[0])
+    out = {}
+    for plane in (None, "xy", "xz"):
+        kappa = curvature(even, plane)
+        name = plane or "3d"
+        out[f"reproduced_curvature_{name}_mean_per_m"] = float(kappa.mean())
+        out[f"reproduced_curvature_{name}_max_per_m"] = float(kappa.max())
+    return out
+
+
 @dataclass(eq=False)
 class CellTrace:
     """Everything a recording of one cell shows; fields stay None past a failure.
@@ -155,8 +172,10 @@ class CellTrace:
         chosen: The chosen index's evaluation (GMM, reproduced path in mm).
         noisy_mm: The noise-enhanced demonstrations fitted there, (n', T, 3), in [mm].
         choices: Each criterion's own choice (same evaluator, seeds and budget).
-        cut: The cut-in applied at the grasp point.
+        cut: The cut-in applied at the grasp point (GMR methods).
+        adapted: The carry path actually commanded, (N, 3) in [m] (cut-in or DMP).
         outcome: The executed episode, with body poses.
+        comparison_s: Wall time of the other criteria's searches, in [s].
     """
 
     cell: Cell
@@ -166,7 +185,78 @@ class CellTrace:
     noisy_mm: np.ndarray | None = None
     choices: dict[str, IndexEvaluation] = field(default_factory=dict)
     cut: CutIn | None = None
+    adapted: np.ndarray | None = None
     outcome: EpisodeOutcome | None = None
+    comparison_s: float = 0.0
+
+
+Adapt = Callable[[np.ndarray], np.ndarray]
+
+
+def _learn_gmr(
+    case: CaseSpec,
+    method: Method,
+    recorded: Demonstrations,
+    seeds,
+    learning: dict[str, Any],
+    trace: CellTrace | None,
+) -> Adapt:
+    """Search (mu, sigma, K), reproduce the chosen path; the cut-in adapts it at the grasp."""
+    evaluator = make_evaluator(case, method, recorded.demos, seeds)
+    found, sf = search(case, method, evaluator, seeds)
+    chosen = evaluator.evaluate(found.best_index)
+    learning.update(
+        learning_record(method, found, sf, chosen, recorded.demos, evaluator.space.size)
+    )
+    learning.update(reproduced_curvature(chosen.path_mm / 1000.0))
+    if trace is not None:
+        t0 = time.perf_counter()
+        trace.demos, trace.search, trace.chosen = recorded, found, chosen
+        trace.noisy_mm = evaluator.noisy_demos(found.best_index)
+        trace.choices[method.criterion] = chosen
+        for other in CRITERIA:
+            if other != method.criterion:
+                other_found, _ = search(case, method, evaluator, seeds, other)
+                trace.choices[other] = evaluator.evaluate(other_found.best_index)
+        trace.comparison_s = time.perf_counter() - t0
+    path_m = chosen.path_mm / 1000.0
+
+    def adapt(grasp: np.ndarray) -> np.ndarray:
+        cut = cut_in(path_m, grasp)
+        if trace is not None:
+            trace.cut, trace.adapted = cut, cut.points
+        return cut.points
+
+    return adapt
+
+
+def _learn_dmp(
+    recorded: Demonstrations, learning: dict[str, Any], trace: CellTrace | None
+) -> Adapt:
+    """Fit the DMP; at the grasp its start is set to the grasp point."""
+    policy = fit_dmp(recorded.demos)
+    reproduced = policy.rollout()  # from the demos' own start, for the variance of Tables 4-7
+    variance = reproduction_variance(reproduced * 1000.0, recorded.demos.positions_mm)
+    learning.update(
+        {
+            "criterion": None,
+            "n_weights_per_dim": policy.n_weights_per_dim,
+            "variance_x_mm2": float(variance[0]),
+            "variance_y_mm2": float(variance[1]),
+            "variance_z_mm2": float(variance[2]),
+        }
+    )
+    learning.update(reproduced_curvature(reproduced))
+    if trace is not None:
+        trace.demos = recorded
+
+    def adapt(grasp: np.ndarray) -> np.ndarray:
+        path = policy.adapt(grasp)
+        if trace is not None:
+            trace.adapted = path
+        return path
+
+    return adapt
 
 
 def run_cell(case: CaseSpec, seed: int, method: Method) -> EpisodeResult:
@@ -198,32 +288,21 @@ def _execute(
             recorded = generate_demonstrations(cell, np.random.default_rng(seeds.demos))
             timings["demos_s"] = time.perf_counter() - t0
             t0 = time.perf_counter()
-            evaluator = make_evaluator(case, method, recorded.demos, seeds)
-            found, sf = search(case, method, evaluator, seeds)
-            chosen = evaluator.evaluate(found.best_index)
-            learning = learning_record(
-                method, found, sf, chosen, recorded.demos, evaluator.space.size
-            )
+            if method.searches:
+                adapt = _learn_gmr(case, method, recorded, seeds, learning, trace)
+            else:
+                adapt = _learn_dmp(recorded, learning, trace)
             learning["demo_rejections"] = recorded.rejected
+            # The floor of the Tables 4-7 variance: no path is closer to the demos than
+            # their own pointwise mean.
+            demos_mm = recorded.demos.positions_mm
+            floor = reproduction_variance(demos_mm.mean(axis=0), demos_mm)
+            for axis, value in zip("xyz", floor, strict=True):
+                learning[f"demo_spread_{axis}_mm2"] = float(value)
             timings["learning_s"] = time.perf_counter() - t0
-            if trace is not None:
-                t0 = time.perf_counter()
-                trace.demos, trace.search, trace.chosen = recorded, found, chosen
-                trace.noisy_mm = evaluator.noisy_demos(found.best_index)
-                trace.choices[method.criterion] = chosen
-                for other in CRITERIA:
-                    if other != method.criterion:
-                        other_found, _ = search(case, method, evaluator, seeds, other)
-                        trace.choices[other] = evaluator.evaluate(other_found.best_index)
-                timings["comparison_s"] = time.perf_counter() - t0
-            path_m = chosen.path_mm / 1000.0
-
-            def adapt(grasp: np.ndarray) -> np.ndarray:
-                cut = cut_in(path_m, grasp)
-                if trace is not None:
-                    trace.cut = cut
-                return cut.points
-
+            if trace is not None:  # the other criteria's searches are not this method's cost
+                timings["learning_s"] -= trace.comparison_s
+                timings["comparison_s"] = trace.comparison_s
             start_xy = episode_start_xy(case, np.random.default_rng(seeds.test))
             t0 = time.perf_counter()
             outcome = run_episode(cell, adapt, start_xy, record_bodies=traced)

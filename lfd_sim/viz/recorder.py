@@ -176,8 +176,9 @@ def log_learning(rec: rr.RecordingStream, trace: CellTrace) -> None:
                 ),
                 static=True,
             )
+    if trace.adapted is not None:
+        _strips(rec, "learning/adapted", trace.adapted, (200, 60, 200), 0.003)
     if trace.cut is not None:
-        _strips(rec, "learning/adapted", trace.cut.points, (200, 60, 200), 0.003)
         rec.log(
             "learning/cut_in_point",
             rr.Points3D([trace.cut.points[0]], colors=[(200, 60, 200)], radii=[0.008]),

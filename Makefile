@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 LFD := $(PY) -m lfd_sim.cli
 GATE_DIR ?= build/gate
 
-.PHONY: setup test lint unit gate bench perf baseline clean
+.PHONY: setup test lint unit gate bench perf baseline reproduce clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -34,6 +34,12 @@ test: lint unit gate
 # The main job: the quick suite (all cases and methods, 8 seeds) into results/quick.
 bench: $(STAMP)
 	$(LFD) bench --suite quick --out results/quick --resume
+
+# The paper reproduction (issue 6): full suite (50 seeds), optimiser study (100 runs),
+# sf study, figures and benchmarks/REPORT.md. About an hour on 2 cores; resumes.
+reproduce: $(STAMP)
+	$(LFD) reproduce --out benchmarks/reproduction --figures benchmarks/report \
+		--report benchmarks/REPORT.md
 
 perf: $(STAMP)
 	$(LFD) perf learning sim --out benchmarks/results

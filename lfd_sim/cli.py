@@ -70,7 +70,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     ln = result.learning
     print(f"{result.case}  seed {result.seed}  method {result.method}")
     print(f"  outcome: {result.outcome}" + (f" ({result.detail})" if result.detail else ""))
-    if ln:
+    if "n_weights_per_dim" in ln:
+        print(f"  DMP with {ln['n_weights_per_dim']} weights per axis, no search")
+    elif "n_components" in ln:
         print(
             f"  chose K={ln['n_components']}, mu_noise={ln['mu_noise_mm']} mm, "
             f"sigma_noise={ln['sigma_noise_mm']} mm after {ln['n_evaluations']} of "
@@ -171,6 +173,86 @@ def _cmd_optimisers(args: argparse.Namespace) -> int:
     cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
     study = run_study(cases, args.runs, Path(args.out), n_jobs=args.workers)
     print(study_markdown(study), end="")
+    return 0
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    import time
+
+    from lfd_sim.bench import METHODS, SweepSpec, run_sweep
+    from lfd_sim.bench.reproduction import Results, figure_links, render_report
+    from lfd_sim.bench.results import write_atomic
+    from lfd_sim.bench.study import run_study, sf_study
+    from lfd_sim.bench.sweep import progress_bar
+    from lfd_sim.errors import InvalidInputError
+    from lfd_sim.sim import load_case, shipped_cases
+    from lfd_sim.viz.figures import write_report
+
+    if min(args.seeds, args.runs, args.sf_seeds) < 1:
+        raise InvalidInputError("--seeds, --runs and --sf-seeds must be >= 1")
+    out, figures, report = Path(args.out), Path(args.figures), Path(args.report)
+    cases = [load_case(c) for c in shipped_cases()]
+    run_file = out / "run.json"
+    run = json.loads(run_file.read_text()) if run_file.exists() else {}
+    run.update(command=args.command_line, cores=os.cpu_count(), workers=args.workers)
+    stages = run.setdefault("stages", {})
+
+    def stage(name: str, work) -> None:
+        # Wall time accumulates over resumed invocations, so the total stays the run's cost.
+        print(f"== {name}", flush=True)
+        t0 = time.perf_counter()
+        work()
+        entry = stages.setdefault(name, {"wall_s": 0.0, "invocations": 0})
+        entry["wall_s"] += time.perf_counter() - t0
+        entry["invocations"] += 1
+        write_atomic(run_file, json.dumps(run, indent=2))
+
+    spec = SweepSpec(tuple(cases), tuple(range(args.seeds)), tuple(METHODS.values()))
+    stage(
+        "sweep",
+        lambda: run_sweep(
+            spec,
+            out,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            resume=True,
+            progress=progress_bar,
+        ),
+    )
+
+    def done(name: str, key: str, expected: int) -> bool:
+        # A study is redone only when it is missing or was run at another size.
+        path = out / name
+        if not path.exists():
+            return False
+        data = json.loads(path.read_text())
+        sizes = {
+            len(rows) if key == "seeds" else max(r["runs"] for r in rows.values())
+            for rows in data["cases"].values()
+        }
+        return sizes == {expected}
+
+    if not done("optimisers.json", "runs", args.runs):
+        stage("optimisers", lambda: run_study(cases, args.runs, out, n_jobs=args.workers))
+    if not done("sf.json", "seeds", args.sf_seeds):
+        stage("sf", lambda: sf_study(cases, args.sf_seeds, out, n_jobs=args.workers))
+    stage("figures", lambda: write_report(out, figures, n_jobs=args.workers))
+    report.parent.mkdir(parents=True, exist_ok=True)
+    text = render_report(Results(out), figure_links(figures, report), source=args.out)
+    write_atomic(report, text)
+    print(f"results in {out}, figures in {figures}, report -> {report}")
+    return 0
+
+
+def _cmd_paper_report(args: argparse.Namespace) -> int:
+    from lfd_sim.bench.reproduction import Results, figure_links, render_report
+    from lfd_sim.bench.results import write_atomic
+
+    report = Path(args.out)
+    links = figure_links(Path(args.figures), report)
+    text = render_report(Results(Path(args.results)), links, source=args.results)
+    write_atomic(report, text)
+    print(f"report -> {report}")
     return 0
 
 
@@ -310,6 +392,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True)
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p = command(
+        "reproduce",
+        "the paper reproduction: full suite, optimiser and sf studies, figures, REPORT.md",
+        "lfd-sim reproduce --out benchmarks/reproduction --figures benchmarks/report "
+        "--report benchmarks/REPORT.md",
+        _cmd_reproduce,
+    )
+    p.add_argument("--out", required=True, help="results directory (resumed if it exists)")
+    p.add_argument("--figures", required=True, help="directory for the figures")
+    p.add_argument("--report", required=True, help="the markdown report to write")
+    p.add_argument("--seeds", type=int, default=50, help="seeds per case and method")
+    p.add_argument("--runs", type=int, default=100, help="optimiser study runs")
+    p.add_argument("--sf-seeds", type=int, default=10, help="seeds of the sf study per case")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address, or 'local'")
+    p = command(
+        "paper-report",
+        "write the reproduction report from a results directory (no simulation)",
+        "lfd-sim paper-report --results benchmarks/reproduction --figures benchmarks/report "
+        "--out benchmarks/REPORT.md",
+        _cmd_paper_report,
+    )
+    p.add_argument("--results", required=True)
+    p.add_argument("--figures", required=True)
+    p.add_argument("--out", required=True)
+    p = command(
         "check",
         "compare results with a baseline; exit 1 on a regression",
         "lfd-sim check --results results/quick --baseline benchmarks/baseline.json",
@@ -358,6 +465,7 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code."""
     warnings.filterwarnings("ignore", module="glfw")
     args = build_parser().parse_args(argv)
+    args.command_line = " ".join(["lfd-sim", *(sys.argv[1:] if argv is None else argv)])
     try:
         return int(args.func(args))
     except LfdSimError as exc:

@@ -1,10 +1,14 @@
-"""The optimiser study (paper Table 3): how often each optimiser finds the global minimum.
+"""Studies over the exhaustive index table: the optimisers (Table 3) and sf (Fig. 20-21).
 
-Per case: demonstrations of seed 0, the exhaustive IBE table as ground truth, then R runs
-of each optimiser in lazy mode (sf from a 15-index sample, charged) within the 15 %
-budget. A run succeeds when its value is the table's minimum under the same sf (ties
-within 1e-9 relative). The exhaustive optimiser is the reference: it always succeeds and
-evaluates the whole table.
+Optimiser study, per case: demonstrations of seed 0, the exhaustive IBE table as ground
+truth, then R runs of each optimiser in lazy mode (sf from a 15-index sample, charged)
+within the 15 % budget. A run succeeds when its value is the table's minimum under the
+same sf (ties within 1e-9 relative). The exhaustive optimiser is the reference: it
+always succeeds and evaluates the whole table.
+
+sf study, per case and seed: the exhaustive IBE table, and the index IBE chooses when sf
+is a multiple m of std(BIC)/std(Eudis) over that table (m = 1 is the paper's advice);
+BIC's and Eudis's own minima of the same table come along for comparison.
 """
 
 from __future__ import annotations
@@ -26,23 +30,91 @@ from lfd_sim.learning import (
     NoiseStrategy,
     make_objective,
     make_optimiser,
+    scaling_factor,
 )
 from lfd_sim.sim import generate_demonstrations
 from lfd_sim.sim.case import CaseSpec
+
+#: sf / (std(BIC) / std(Eudis)) values of the sf study and figure.
+SF_MULTIPLES: tuple[float, ...] = tuple(float(m) for m in np.geomspace(0.1, 10.0, 21))
+
+
+def ibe_table(case: CaseSpec, seed: int, n_jobs: int = 1) -> tuple[IndexEvaluator, list]:
+    """The IBE method's evaluator on a seed's demos and its exhaustive table (flat order)."""
+    seeds = cell_seeds(case.id, seed)
+    with threadpool_limits(1):
+        demos = generate_demonstrations(cached_cell(case), np.random.default_rng(seeds.demos))
+    evaluator = IndexEvaluator(
+        demos.demos,
+        METHODS["ibe"].space(case),
+        seed=seeds.evaluator,
+        noise=NoiseStrategy(axes=case.search.noise_axes),
+    )
+    return evaluator, evaluator.evaluate_all(n_jobs=n_jobs)
+
+
+def sf_choices(
+    evaluator: IndexEvaluator, table: list, multiples: tuple[float, ...] = SF_MULTIPLES
+) -> dict[str, Any]:
+    """What each criterion picks from one exhaustive table, IBE at each sf multiple.
+
+    Returns:
+        ``sf0`` (std(BIC)/std(Eudis) over the table), ``ibe`` (one ``{"index", "k",
+        "eudis_mm"}`` per multiple), and ``bic``, ``eudis``, ``lnk-bic`` (one each).
+    """
+    space = evaluator.space
+    bic = np.array([e.bic for e in table])
+    eud = np.array([e.eudis for e in table])
+    lnk = np.log([e.n_components for e in table])
+    sf0 = scaling_factor(bic, eud)
+
+    def pick(values: np.ndarray) -> dict[str, Any]:
+        flat = int(np.argmin(values))
+        return {
+            "index": list(space.unflat(flat)),
+            "k": int(table[flat].n_components),
+            "eudis_mm": float(eud[flat]),
+        }
+
+    return {
+        "sf0": sf0,
+        "ibe": [pick(lnk * bic / (sf0 * m) + eud) for m in multiples],
+        "bic": pick(bic),
+        "eudis": pick(eud),
+        "lnk-bic": pick(lnk * bic),
+    }
+
+
+def sf_study(
+    cases: list[CaseSpec],
+    seeds: int,
+    out_dir: Path,
+    n_jobs: int = 1,
+    multiples: tuple[float, ...] = SF_MULTIPLES,
+) -> dict[str, Any]:
+    """The sf study for seeds 0..seeds-1 of every case; writes ``sf.json``.
+
+    Only the IBE method's space is searched (noise grid); the BIC method of the sweep
+    searches without noise, so the ``bic`` choice here is BIC over the noise grid.
+    """
+    study: dict[str, Any] = {"multiples": list(multiples), "cases": {}}
+    for case in cases:
+        rows = {}
+        for seed in range(seeds):
+            evaluator, table = ibe_table(case, seed, n_jobs)
+            rows[str(seed)] = sf_choices(evaluator, table, multiples)
+        study["cases"][case.id] = rows
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_atomic(out_dir / "sf.json", json.dumps(study, indent=2))
+    return study
 
 
 def study_case(
     case: CaseSpec, runs: int, n_jobs: int = 1, optimisers: tuple[str, ...] = OPTIMISERS
 ) -> dict[str, Any]:
     """Success rates of each optimiser on one case's IBE landscape."""
-    seeds = cell_seeds(case.id, 0)
-    with threadpool_limits(1):
-        demos = generate_demonstrations(cached_cell(case), np.random.default_rng(seeds.demos))
-    space = METHODS["ibe"].space(case)
-    evaluator = IndexEvaluator(
-        demos.demos, space, seed=seeds.evaluator, noise=NoiseStrategy(axes=case.search.noise_axes)
-    )
-    table = evaluator.evaluate_all(n_jobs=n_jobs)
+    evaluator, table = ibe_table(case, 0, n_jobs)
+    space = evaluator.space
     limit = budget(space.size)
     out: dict[str, Any] = {}
     for name in optimisers:

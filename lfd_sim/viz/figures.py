@@ -4,8 +4,8 @@ From ``episodes.jsonl``: success rates with Wilson intervals per case and method
 ``optimisers.json`` when present: the optimiser study's success rates. For each case in
 the results, recomputed deterministically (seed 0):
 
-- ``CASE_paths.png``: demonstrations and each criterion's reproduced path, projected on
-  the paper's planes (x-y and x-z) (Fig. 12/13/16/17);
+- ``CASE_paths.png``: demonstrations, each criterion's reproduced path and the DMP
+  baseline's, projected on the paper's planes (x-y and x-z) (Fig. 12/13/16/17);
 - ``CASE_curvature.png``: curvature along each path on those planes (Fig. 14/18);
 - ``CASE_k_bic_sigma.png``: BIC-optimal K and minimum BIC against sigma_noise (Fig. 5);
 - ``CASE_k_sf.png``: the IBE-optimal K and its IBE against the scale factor sf, as
@@ -24,21 +24,39 @@ matplotlib.use("Agg")  # headless: figures are files, never windows
 import matplotlib.pyplot as plt
 import numpy as np
 
+from lfd_sim.baselines import fit_dmp
 from lfd_sim.bench import METHODS, summarise
 from lfd_sim.bench.gate import read_results
 from lfd_sim.bench.results import summary_markdown, write_atomic
 from lfd_sim.bench.runner import CellTrace, make_evaluator, trace_cell
 from lfd_sim.bench.seeds import cell_seeds
+from lfd_sim.bench.study import SF_MULTIPLES, sf_choices
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning import curvature, scaling_factor
+from lfd_sim.learning import curvature
 from lfd_sim.sim import load_case, shipped_cases
 from lfd_sim.sim.case import CaseSpec
 
-COLOURS = {"bic": "#dc3c3c", "eudis": "#f0a01e", "lnk-bic": "#3ca0dc", "ibe": "#28b450"}
+COLOURS = {
+    "bic": "#dc3c3c",
+    "eudis": "#f0a01e",
+    "lnk-bic": "#3ca0dc",
+    "ibe": "#28b450",
+    "dmp": "#8c50c8",
+}
 #: Criteria often choose the same index: distinct dashes (and IBE on top) keep every one visible.
-STYLES = {"bic": "-", "eudis": "--", "lnk-bic": ":", "ibe": "-"}
-ZORDER = {"bic": 2, "eudis": 3, "lnk-bic": 4, "ibe": 5}
-SF_MULTIPLES = np.geomspace(0.1, 10.0, 21)
+STYLES = {"bic": "-", "eudis": "--", "lnk-bic": ":", "ibe": "-", "dmp": "-."}
+ZORDER = {"bic": 2, "eudis": 3, "lnk-bic": 4, "ibe": 5, "dmp": 1}
+
+
+def _reproduced_paths(trace: CellTrace) -> dict[str, tuple[np.ndarray, str]]:
+    """Each criterion's path and the DMP's from the demos' start: (path [m], legend)."""
+    paths = {
+        criterion: (ev.path_mm / 1000.0, f"{criterion} (K={ev.n_components})")
+        for criterion, ev in trace.choices.items()
+    }
+    policy = fit_dmp(trace.demos.demos)
+    paths["dmp"] = (policy.rollout(), f"dmp ({policy.n_weights_per_dim} weights/axis)")
+    return paths
 
 
 def _save(fig: plt.Figure, path: Path) -> Path:
@@ -89,22 +107,22 @@ def optimiser_figure(study: dict, path: Path) -> Path:
 
 
 def path_figures(case: CaseSpec, trace: CellTrace, out_dir: Path) -> list[Path]:
-    """Demos and each criterion's path on the x-y and x-z planes, and their curvature."""
+    """Demos, each criterion's path and the DMP's on the x-y and x-z planes; curvature."""
     demos = trace.demos.demos.positions
+    reproduced = _reproduced_paths(trace)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for ax, (a, b), plane in zip(axes, ((0, 1), (0, 2)), ("x-y", "x-z"), strict=True):
         for d in demos:
             ax.plot(d[:, a], d[:, b], color="0.7", lw=0.8)
-        for criterion, ev in trace.choices.items():
-            p = ev.path_mm / 1000.0
+        for name, (p, label) in reproduced.items():
             ax.plot(
                 p[:, a],
                 p[:, b],
-                color=COLOURS[criterion],
+                color=COLOURS[name],
                 lw=1.6,
-                ls=STYLES[criterion],
-                zorder=ZORDER[criterion],
-                label=f"{criterion} (K={ev.n_components})",
+                ls=STYLES[name],
+                zorder=ZORDER[name],
+                label=label,
             )
         ax.set_title(f"{case.id}, {plane}: demos (grey), paths")
         ax.set_xlabel(f"{'xyz'[a]} [m]")
@@ -114,14 +132,14 @@ def path_figures(case: CaseSpec, trace: CellTrace, out_dir: Path) -> list[Path]:
     paths = [_save(fig, out_dir / f"{case.id}_paths.png")]
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.5))
     for ax, plane in zip(axes, ("xy", "xz"), strict=True):
-        for criterion, ev in trace.choices.items():
+        for name, (p, _) in reproduced.items():
             ax.plot(
-                curvature(ev.path_mm / 1000.0, plane),
-                color=COLOURS[criterion],
+                curvature(p, plane),
+                color=COLOURS[name],
                 lw=1.0,
-                ls=STYLES[criterion],
-                zorder=ZORDER[criterion],
-                label=criterion,
+                ls=STYLES[name],
+                zorder=ZORDER[name],
+                label=name,
             )
         ax.set_yscale("log")
         ax.set_title(f"curvature on the {plane} plane")
@@ -138,7 +156,6 @@ def table_figures(case: CaseSpec, trace: CellTrace, out_dir: Path, n_jobs: int =
     table = evaluator.evaluate_all(n_jobs=n_jobs)
     space = evaluator.space
     bic = np.array([e.bic for e in table]).reshape(space.shape)
-    eud = np.array([e.eudis for e in table]).reshape(space.shape)
     ks = np.array(space.n_components)
     sigmas = np.array(space.sigma_noise)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.5))
@@ -151,16 +168,11 @@ def table_figures(case: CaseSpec, trace: CellTrace, out_dir: Path, n_jobs: int =
     ax2.set_ylabel("least BIC")
     ax1.legend(fontsize=7)
     paths = [_save(fig, out_dir / f"{case.id}_k_bic_sigma.png")]
-    sf0 = scaling_factor(bic.ravel(), eud.ravel())
-    lnk = np.log(ks)[None, None, :]
-    chosen_k, chosen_eud = [], []
-    for mult in SF_MULTIPLES:
-        ibe = lnk * bic / (sf0 * mult) + eud
-        flat = int(ibe.argmin())
-        chosen_k.append(space.unflat(flat)[2])
-        chosen_eud.append(eud.ravel()[flat])
+    choices = sf_choices(evaluator, table, SF_MULTIPLES)
+    chosen_k = [c["k"] for c in choices["ibe"]]
+    chosen_eud = [c["eudis_mm"] for c in choices["ibe"]]
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    ax.semilogx(SF_MULTIPLES, ks[chosen_k], marker="o", color="#28b450", label="K chosen by IBE")
+    ax.semilogx(SF_MULTIPLES, chosen_k, marker="o", color="#28b450", label="K chosen by IBE")
     ax.axvline(1.0, color="0.5", ls="--", lw=0.8)
     ax.set_xlabel("sf / (std(BIC) / std(Eudis))")
     ax.set_ylabel("K chosen by IBE")

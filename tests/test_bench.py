@@ -152,6 +152,11 @@ def test_a_degraded_method_fails_the_gate(tmp_path):
     baseline = tmp_path / "baseline.json"
     baseline.write_text(json.dumps(make_baseline(good, "test")))
     assert check(tmp_path / "good", baseline).passed
+    # Cells the baseline does not know are reported, not silently ignored.
+    partial = tmp_path / "partial.json"
+    partial.write_text(json.dumps(make_baseline([r for r in good if r.seed < 2], "test")))
+    notes = check(tmp_path / "good", partial).notes
+    assert any("1 cells are not in the baseline" in n and "bic" in n for n in notes), notes
     # The same method name, but noise with a 15 cm mean shift is forced on the data:
     # the path is displaced and the cube misses the box (whose inner half-width is 10 cm).
     degraded_case = replace(

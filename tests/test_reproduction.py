@@ -12,6 +12,7 @@ import pytest
 
 from lfd_sim.bench.reproduction import (
     Results,
+    curvature_table,
     figure_links,
     k_table,
     render_report,
@@ -52,6 +53,8 @@ def _write_results(directory: Path) -> None:
         for seed, (ok, reason, k, var) in enumerate(rows):
             learning = {"n_components": k, "bic": 3e4, "eudis_mm": 5e4, "sf": 0.5}
             learning |= {f"variance_{a}_mm2": var for a in "xyz"}
+            # Curvature grows with K here, as the paper says it does.
+            learning |= {f"reproduced_curvature_{p}_mean_per_m": float(k) for p in ("xy", "xz")}
             metrics = {f"path_curvature_{p}_mean_per_m": float(k) for p in ("xy", "xz")}
             append_result(
                 directory / "episodes.jsonl",
@@ -138,6 +141,9 @@ def test_verdicts_follow_their_rules(small):
     # case 1: medians BIC 15 > Eudis 9 > IBE 4.5 -> reproduced; case 2: IBE 2 smallest but
     # BIC 12 < Eudis 14 -> partly.
     assert k_verdicts == {"case1_conveyor": "reproduced", "case2_obstacles": "partly"}
+    _, curvature_verdicts = curvature_table(small)
+    # case 1: IBE 4.5 < Eudis 9 < BIC 15 -> reproduced; case 2: IBE 2 below both.
+    assert curvature_verdicts == {"case1_conveyor": "reproduced", "case2_obstacles": "reproduced"}
     lines, var_verdicts = variance_table(small)
     # IBE's median variance: case 1 6.0 = BIC's 6.0 (not below), case 2 9 > 3.
     assert var_verdicts == {"case1_conveyor": "not reproduced", "case2_obstacles": "not reproduced"}
@@ -209,3 +215,24 @@ def test_every_figure_the_report_links_exists():
     for link in links:
         figure = (REPORT.parent / link).resolve()
         assert figure.is_file() and figure.stat().st_size > 10_000, link
+
+
+def test_paper_report_command(tmp_path):
+    import subprocess
+    import sys
+
+    _write_results(tmp_path / "res")
+    out = tmp_path / "REPORT.md"
+    args = ["--results", str(tmp_path / "res"), "--figures", str(tmp_path), "--out", str(out)]
+    done = subprocess.run(
+        [sys.executable, "-m", "lfd_sim.cli", "paper-report", *args], capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr
+    assert out.read_text() == render_report(
+        Results(tmp_path / "res"), {}, source=str(tmp_path / "res")
+    )
+    (tmp_path / "res" / "optimisers.json").unlink()
+    done = subprocess.run(
+        [sys.executable, "-m", "lfd_sim.cli", "paper-report", *args], capture_output=True, text=True
+    )
+    assert done.returncode == 2 and "optimisers.json is missing" in done.stderr

@@ -95,6 +95,13 @@ def check(results_dir: Path, baseline_file: Path) -> GateReport:
             f"the results miss {len(missing)} of the baseline's {len(expected)} cells "
             f"(first: {missing[0]}); run the baseline's suite ({baseline.get('suite')})"
         )
+    extra = sorted(set(got) - set(expected))
+    if extra:
+        methods = sorted({key.split("|")[1] for key in extra})
+        report.notes.append(
+            f"{len(extra)} cells are not in the baseline and were not checked "
+            f"(methods {', '.join(methods)}); regenerate it with `make baseline`"
+        )
     same_versions = all(r.versions == baseline.get("versions") for r in results)
     if same_versions:
         for key, outcome in expected.items():

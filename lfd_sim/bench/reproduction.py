@@ -237,35 +237,64 @@ def ibe_terms_table(results: Results) -> list[str]:
     )
 
 
+CURVATURE_METHODS = ("bic", "eudis", "ibe", "lnk-bic", "dmp")
+
+
+def curvature_key(case: str, which: str = "mean") -> str:
+    """Learning-record key of the reproduced path's curvature on the paper's plane."""
+    return f"reproduced_curvature_{PAPER_CURVATURE_PLANE.get(case, 'xy')}_{which}_per_m"
+
+
 def curvature_table(results: Results) -> tuple[list[str], dict[str, str]]:
-    """Claim 2: curvature of the commanded carry path on the paper's plane."""
+    """Claim 2: curvature of the reproduced path on the paper's plane, per method."""
     rows, verdicts = [], {}
     for case in results.cases:
         plane = PAPER_CURVATURE_PLANE.get(case, "xy")
-        key = f"path_curvature_{plane}_mean_per_m"
-        row = [case, plane]
-        per_seed: dict[str, dict[int, float]] = {}
-        for m in ("bic", "eudis", "ibe", "lnk-bic", "dmp"):
-            row.append(_spread(results.values(case, m, key), "{:.3g}"))
-            per_seed[m] = {
-                r.seed: r.metrics[key] for r in results.get(case, m) if r.metrics.get(key)
+        mean_key, max_key = curvature_key(case), curvature_key(case, "max")
+        carry_key = f"path_curvature_{plane}_mean_per_m"
+        per_seed = {
+            m: {
+                r.seed: r.learning[mean_key]
+                for r in results.get(case, m)
+                if r.learning.get(mean_key) is not None
             }
-        fractions = []
-        for other in ("bic", "eudis"):
-            common = sorted(set(per_seed["ibe"]) & set(per_seed[other]))
-            below = sum(per_seed["ibe"][s] < per_seed[other][s] for s in common)
-            fractions.append((below, len(common)))
-        row += [f"{k}/{n}" for k, n in fractions]
-        rows.append(row)
-        med = {m: _median(results.values(case, m, key)) for m in ("bic", "eudis", "ibe")}
+            for m in CURVATURE_METHODS
+        }
+        for m in CURVATURE_METHODS:
+            row = [
+                case,
+                plane,
+                m,
+                _spread(results.values(case, m, mean_key, "learning"), "{:.3g}"),
+                _spread(results.values(case, m, max_key, "learning"), "{:.3g}"),
+                _spread(results.values(case, m, carry_key), "{:.3g}"),
+            ]
+            if m in ("bic", "eudis"):
+                common = sorted(set(per_seed["ibe"]) & set(per_seed[m]))
+                below = sum(per_seed["ibe"][s] < per_seed[m][s] for s in common)
+                row.append(f"{below}/{len(common)}")
+            else:
+                row.append("")
+            rows.append(row)
+        med = {
+            m: _median(results.values(case, m, mean_key, "learning"))
+            for m in ("bic", "eudis", "ibe")
+        }
         if med["ibe"] < min(med["bic"], med["eudis"]):
             verdicts[case] = "reproduced"
         elif med["ibe"] < max(med["bic"], med["eudis"]):
             verdicts[case] = "partly"
         else:
             verdicts[case] = "not reproduced"
-    header = ["case", "plane", "bic", "eudis", "ibe", "lnk-bic", "dmp"]
-    header += ["seeds ibe < bic", "seeds ibe < eudis"]
+    header = [
+        "case",
+        "plane",
+        "method",
+        "reproduced path: mean [1/m]",
+        "reproduced path: max [1/m]",
+        "commanded carry path: mean [1/m]",
+        "seeds where IBE's mean is lower",
+    ]
     return _table(header, rows), verdicts
 
 
@@ -285,6 +314,11 @@ def variance_table(results: Results) -> tuple[list[str], dict[str, str]]:
             paper = PAPER_VARIANCE.get(case, {}).get(m)
             paper_text = " / ".join(f"{p:g}" for p in paper) if paper else "-"
             rows.append([case, m, *cells, paper_text])
+        floor = [
+            _spread(results.values(case, "bic", f"demo_spread_{a}_mm2", "learning"), "{:.3g}")
+            for a in "xyz"
+        ]
+        rows.append([case, "floor: demos about their mean", *floor, "-"])
         lower = sum(i < b for i, b in zip(medians["ibe"], medians["bic"], strict=True))
         verdicts[case] = {3: "reproduced", 0: "not reproduced"}.get(lower, "partly")
     header = ["case", "method", "x [mm²]", "y [mm²]", "z [mm²]", "paper x / y / z [mm²]"]
@@ -493,9 +527,9 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
             "Fig. 13-14, 17-18 (curvature plots, no numbers)",
             "; ".join(
                 f"{c}: mean curvature ({PAPER_CURVATURE_PLANE[c]}) BIC "
-                f"{med(c, 'bic', f'path_curvature_{PAPER_CURVATURE_PLANE[c]}_mean_per_m', 'metrics'):.3g}, "  # noqa: E501
-                f"Eudis {med(c, 'eudis', f'path_curvature_{PAPER_CURVATURE_PLANE[c]}_mean_per_m', 'metrics'):.3g}, "  # noqa: E501
-                f"IBE {med(c, 'ibe', f'path_curvature_{PAPER_CURVATURE_PLANE[c]}_mean_per_m', 'metrics'):.3g} /m"  # noqa: E501
+                f"{med(c, 'bic', curvature_key(c)):.3g}, Eudis "
+                f"{med(c, 'eudis', curvature_key(c)):.3g}, "
+                f"IBE {med(c, 'ibe', curvature_key(c)):.3g} /m"
                 for c in cs
             ),
             _verdict_cell(curv_verdicts, cs),
@@ -582,9 +616,11 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         *ibe_terms_table(results),
         "### 2. Curvature of the paths",
         "",
-        "Mean curvature [1/m] of the commanded carry path (after the cut-in, sampled evenly "
-        "in length) projected on the paper's plane; the last columns count seeds where IBE's "
-        "path is smoother than the other criterion's.",
+        "Curvature [1/m] projected on the paper's plane of the reproduced path (GMR output "
+        "or DMP rollout from the demos' start, before any adaptation, resampled evenly in "
+        "length), and the mean curvature of the carry path actually commanded (after the "
+        "cut-in). The last column counts the seeds where IBE's path has the lower mean "
+        "curvature than that row's method (paired: same demos).",
         "",
         *curv_lines,
     ]
@@ -595,7 +631,13 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         "",
         "Per-axis variance point by point between the reproduced path (before the cut-in, "
         "from the demos' start) and the noise-free demos. BIC searches without noise as in "
-        "Tables 4/6; IBE with noise as in Tables 5/7.",
+        "Tables 4/6; IBE with noise as in Tables 5/7. The floor row is the variance of the "
+        "demos about their own pointwise mean, which no path can beat: our demonstrator "
+        "varies the pick point, the via-points and the timing between demos (case files "
+        "and the human-motion model), "
+        "so the floor is hundreds of mm² where the paper's demos, at 4-6 mm² for the "
+        "reproduced path, must have been nearly identical. Absolute values are therefore "
+        "not comparable with the paper's; the claim tested is the order IBE < BIC.",
         "",
         *var_lines,
         "### 4. Optimisers (Table 3)",

@@ -52,7 +52,17 @@ from lfd_sim.sim.scene import Cell
 SF_SAMPLE = 15
 #: Share of the index space an optimiser may evaluate (the paper's 15 % regime).
 BUDGET_SHARE = 0.15
-PACKAGES = ("lfd-sim", "numpy", "scipy", "scikit-learn", "mujoco", "mink", "daqp", "dm-control")
+PACKAGES = (
+    "lfd-sim",
+    "numpy",
+    "scipy",
+    "scikit-learn",
+    "mujoco",
+    "mink",
+    "daqp",
+    "dm-control",
+    "movement-primitives",
+)
 
 
 @lru_cache(maxsize=1)

@@ -44,6 +44,11 @@ def test_wilson_interval_closed_form():
     lo, hi = wilson_interval(8, 10)
     assert lo == pytest.approx(0.4902, abs=1e-4) and hi == pytest.approx(0.9433, abs=1e-4)
     assert wilson_interval(0, 5)[0] == 0.0 and wilson_interval(5, 5)[1] == 1.0
+    # Exact at the ends for any n (rounding once left a bound 1e-17 past the rate).
+    for n in range(1, 120):
+        assert wilson_interval(0, n)[0] == 0.0 and wilson_interval(n, n)[1] == 1.0
+    with pytest.raises(InvalidInputError, match="successes"):
+        wilson_interval(6, 5)
 
 
 def test_a_cell_is_deterministic_and_round_trips_through_json():

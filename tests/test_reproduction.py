@@ -149,9 +149,9 @@ def test_verdicts_follow_their_rules(small):
     assert var_verdicts == {"case1_conveyor": "not reproduced", "case2_obstacles": "not reproduced"}
     assert "6.19 / 5.3 / 6.62" in "\n".join(lines)
     sf_lines, sf_verdicts = sf_table(small)
-    # 5 of the 6 (seed, multiple) pairs keep the sf x 1 choice: 0.83 >= 0.8.
-    assert sf_verdicts == {"case1_conveyor": "reproduced"}
-    assert _rows(sf_lines)[0][-1] == "0.83"
+    # 3 of the 4 (seed, multiple != 1) pairs keep the sf x 1 choice: 0.75, in [0.5, 0.8).
+    assert sf_verdicts == {"case1_conveyor": "partly"}
+    assert _rows(sf_lines)[0][-1] == "0.75"
 
 
 def test_report_links_only_existing_figures(small, tmp_path):

@@ -193,6 +193,8 @@ def k_table(results: Results) -> tuple[list[str], dict[str, str]]:
         rows.append(row)
         if med["ibe"] < min(med["bic"], med["eudis"]):
             full = med["bic"] > med["eudis"]
+            if paper:  # the claim names values too: each within max(2, 30 %) of the paper's
+                full = full and all(abs(med[m] - k) <= max(2.0, 0.3 * k) for m, k in paper.items())
             verdicts[case] = "reproduced" if full else "partly"
         else:
             verdicts[case] = "not reproduced"
@@ -205,11 +207,7 @@ def ibe_terms_table(results: Results) -> list[str]:
     rows = []
     for case in results.cases:
         rs = results.get(case, "ibe")
-        term1 = [
-            math.log(r.learning["n_components"]) * r.learning["bic"] / r.learning["sf"]
-            for r in rs
-            if r.learning.get("sf") and r.learning.get("bic") is not None
-        ]
+        term1 = _ibe_term(results, case)
         term2 = [r.learning["eudis_mm"] for r in rs if r.learning.get("eudis_mm") is not None]
         bic = results.values(case, "ibe", "bic", "learning")
         sf = results.values(case, "ibe", "sf", "learning")
@@ -220,7 +218,7 @@ def ibe_terms_table(results: Results) -> list[str]:
                 _spread(bic, "{:.4g}"),
                 _spread(sf, "{:.3g}"),
                 _spread(sf0, "{:.3g}"),
-                _spread(np.asarray(term1), "{:.4g}"),
+                _spread(term1, "{:.4g}"),
                 _spread(np.asarray(term2), "{:.4g}"),
             ]
         )
@@ -355,27 +353,38 @@ def optimiser_table(results: Results) -> tuple[list[str], dict[str, str]]:
     return _table(header, rows), verdicts
 
 
+def sf_share(results: Results, case: str) -> float:
+    """Share of (seed, multiple in :data:`SF_NEAR`, other than 1) whose IBE choice is the
+    choice at sf×1."""
+    multiples = results.sf["multiples"]
+    unit = min(range(len(multiples)), key=lambda i: abs(math.log(multiples[i])))
+    near = [
+        i
+        for i, m in enumerate(multiples)
+        if SF_NEAR[0] * 0.95 <= m <= SF_NEAR[1] * 1.05 and i != unit
+    ]
+    idx = [[tuple(c["index"]) for c in row["ibe"]] for row in results.sf["cases"][case].values()]
+    same = sum(seed_idx[i] == seed_idx[unit] for seed_idx in idx for i in near)
+    return same / (len(near) * len(idx))
+
+
 def sf_table(results: Results) -> tuple[list[str], dict[str, str]]:
     """Claim 5 (Fig. 20-21): IBE's choice against sf over seeds."""
     multiples = results.sf["multiples"]
     shown = [i for i, m in enumerate(multiples) if _is_round(m)]
-    unit = min(range(len(multiples)), key=lambda i: abs(math.log(multiples[i])))
-    near = [i for i, m in enumerate(multiples) if SF_NEAR[0] * 0.95 <= m <= SF_NEAR[1] * 1.05]
     rows, verdicts = [], {}
     for case, seeds in results.sf["cases"].items():
         ks = np.array([[c["k"] for c in row["ibe"]] for row in seeds.values()])
-        idx = [[tuple(c["index"]) for c in row["ibe"]] for row in seeds.values()]
-        same = [sum(seed_idx[i] == seed_idx[unit] for seed_idx in idx) for i in near]
-        share = sum(same) / (len(near) * len(idx))
+        share = sf_share(results, case)
         rows.append(
-            [case, len(idx)]
+            [case, len(seeds)]
             + [_spread(ks[:, i].astype(float), "{:g}") for i in shown]
             + [f"{share:.2f}"]
         )
         verdicts[case] = (
             "reproduced" if share >= 0.8 else ("partly" if share >= 0.5 else "not reproduced")
         )
-    header = ["case", "seeds", *(f"K at sf×{multiples[i]:g}" for i in shown)]
+    header = ["case", "seeds", *(f"K at sf×{multiples[i]:.2g}" for i in shown)]
     header.append(f"same choice as sf×1 for sf×[{SF_NEAR[0]:g}, {SF_NEAR[1]:g}]")
     return _table(header, rows), verdicts
 
@@ -577,8 +586,9 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         [
             "5. sf near std(BIC)/std(Eudis) is robust",
             "Fig. 20-21 (no numbers)",
-            "share of (seed, sf×m) with m in "
-            f"[{SF_NEAR[0]:g}, {SF_NEAR[1]:g}] choosing as sf×1: see table 5",
+            f"share of (seed, sf×m), m in [{SF_NEAR[0]:g}, {SF_NEAR[1]:g}], that choose as "
+            "sf×1 does: "
+            + "; ".join(f"{c}: {sf_share(results, c):.2f}" for c in cs if c in results.sf["cases"]),
             _verdict_cell(sf_verdicts, cs),
         ],
         [
@@ -588,10 +598,33 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
             cut_verdict,
         ],
     ]
-    lines += _table(["claim", "paper", "ours", "verdict"], summary_rows)
+    for row, reading in zip(summary_rows, _readings(results, cs, med, success), strict=True):
+        row.append(reading)
+    lines += _table(["claim", "paper", "ours", "verdict", "reading"], summary_rows)
+    tally = Counter(
+        v
+        for verdicts in (k_verdicts, curv_verdicts, var_verdicts, opt_verdicts, sf_verdicts)
+        for c, v in verdicts.items()
+        if c in cs
+    )
     lines += [
-        "Verdict rules (fixed before looking at the numbers, applied by the code): "
-        "1 reproduced if the median K orders BIC > Eudis > IBE, partly if only IBE is the "
+        "Over the paper's two case studies and claims 1-5: "
+        + ", ".join(f"{tally[v]} {v}" for v in ("reproduced", "partly", "not reproduced"))
+        + " (case, claim) pairs. Task success, which the paper did not measure: "
+        + "; ".join(
+            f"{c}: IBE {success(c, 'ibe')[0]}/{success(c, 'ibe')[1]}, ln K · BIC "
+            f"{success(c, 'lnk-bic')[0]}/{success(c, 'lnk-bic')[1]}, BIC "
+            f"{success(c, 'bic')[0]}/{success(c, 'bic')[1]}, DMP "
+            f"{success(c, 'dmp')[0]}/{success(c, 'dmp')[1]}"
+            for c in results.cases
+        )
+        + " (details in the simulation-only results).",
+        "",
+    ]
+    lines += [
+        "Verdict rules (applied by the code in `lfd_sim/bench/reproduction.py`): "
+        "1 reproduced if the median K orders BIC > Eudis > IBE and each median is within "
+        "max(2, 30 %) of the paper's K, partly if only the order holds or only IBE is the "
         "smallest; 2 reproduced if IBE's median curvature is below both BIC's and Eudis's, "
         "partly if below one; 2b reproduced if ln K · BIC succeeds less often than BIC on "
         "case 2; 3 reproduced if IBE's median variance is below BIC's on all three axes, "
@@ -688,6 +721,85 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
     for c in results.cases:
         lines += link(f"{c}_k_bic_sigma")
     return "\n".join(lines).rstrip() + "\n"
+
+
+def _readings(results: Results, cases: list[str], med, success) -> list[str]:
+    """One generated sentence per claim row, with the numbers a verdict alone hides."""
+
+    def same_k(case: str) -> str:
+        ibe = {r.seed: r.learning.get("n_components") for r in results.get(case, "ibe")}
+        lnk = {r.seed: r.learning.get("n_components") for r in results.get(case, "lnk-bic")}
+        common = sorted(set(ibe) & set(lnk))
+        return f"{sum(ibe[s] == lnk[s] for s in common)}/{len(common)}"
+
+    def rate(case: str, method: str) -> str:
+        k, n = success(case, method)
+        return f"{k}/{n}"
+
+    def k_at(case: str, i: int) -> float:
+        rows = results.sf["cases"].get(case, {}).values()
+        return _median(np.array([row["ibe"][i]["k"] for row in rows], dtype=float))
+
+    def x_var(case: str, method: str, key: str = "variance_x_mm2") -> float:
+        return med(case, method, key)
+
+    study = results.optimisers["cases"]
+    multiples = results.sf["multiples"]
+    unit = min(range(len(multiples)), key=lambda i: abs(math.log(multiples[i])))
+    return [
+        "; ".join(
+            f"{c}: IBE picks ln K · BIC's K in {same_k(c)} seeds; ln K · BIC / sf "
+            f"{_median(_ibe_term(results, c)):.3g} mm against Eudis "
+            f"{med(c, 'ibe', 'eudis_mm'):.3g} mm at IBE's choice"
+            for c in cases
+        ),
+        "; ".join(
+            f"{c}: ln K · BIC {med(c, 'lnk-bic', curvature_key(c)):.3g}, DMP "
+            f"{med(c, 'dmp', curvature_key(c)):.3g} /m"
+            for c in cases
+        )
+        + " (same plane, same statistic)",
+        "; ".join(
+            f"{c}: success IBE {rate(c, 'ibe')}, ln K · BIC {rate(c, 'lnk-bic')}, BIC "
+            f"{rate(c, 'bic')}, DMP {rate(c, 'dmp')}"
+            for c in cases
+        ),
+        "; ".join(
+            f"{c}: x variance IBE / BIC = {x_var(c, 'ibe') / x_var(c, 'bic'):.2f}, BIC / floor "
+            f"= {x_var(c, 'bic') / x_var(c, 'bic', 'demo_spread_x_mm2'):.3f}, floor "
+            f"{x_var(c, 'bic', 'demo_spread_x_mm2'):.3g} mm²"
+            for c in cases
+        ),
+        "; ".join(
+            f"{c}: SA-RL {study[c]['sa-rl']['success_rate']:.0%} (paper "
+            f"{PAPER_TABLE3[c]['sa-rl']:.0%}), SA {study[c]['sa']['success_rate']:.0%} "
+            f"(paper {PAPER_TABLE3[c]['sa']:.0%}); SA-RL spends "
+            f"{study[c]['sa-rl']['mean_evaluations']:.0f} of {study[c]['sa-rl']['budget']} "
+            "evaluations (paper: global minimum within 10 steps)"
+            for c in cases
+            if c in study
+        ),
+        "; ".join(
+            f"{c}: median IBE K {k_at(c, 0):g} at sf×{multiples[0]:.2g}, {k_at(c, unit):g} "
+            f"at sf×1, {k_at(c, len(multiples) - 1):g} at sf×{multiples[-1]:.2g} (paper's "
+            f"IBE K {PAPER_K[c]['ibe']})"
+            for c in cases
+            if c in results.sf["cases"]
+        ),
+        "DMP (start reset instead of a cut-in): "
+        + ", ".join(f"{c} {rate(c, 'dmp')}" for c in results.cases),
+    ]
+
+
+def _ibe_term(results: Results, case: str) -> np.ndarray:
+    """ln K * BIC / sf at IBE's choice, per seed [mm]."""
+    return np.array(
+        [
+            math.log(r.learning["n_components"]) * r.learning["bic"] / r.learning["sf"]
+            for r in results.get(case, "ibe")
+            if r.learning.get("sf") and r.learning.get("bic") is not None
+        ]
+    )
 
 
 def _dmp_section(results: Results, success) -> list[str]:

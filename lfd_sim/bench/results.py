@@ -116,11 +116,16 @@ def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tup
     """Wilson score interval of a binomial proportion (95 % by default)."""
     if n == 0:
         return (0.0, 1.0)
+    if not 0 <= successes <= n:
+        raise InvalidInputError(f"successes must be in [0, {n}], got {successes}")
     p = successes / n
     denom = 1 + z * z / n
     centre = (p + z * z / (2 * n)) / denom
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    return (max(0.0, centre - half), min(1.0, centre + half))
+    # At k = 0 (k = n) the bound is exactly 0 (1); rounding would leave ~1e-17 off it.
+    lo = 0.0 if successes == 0 else max(0.0, centre - half)
+    hi = 1.0 if successes == n else min(1.0, centre + half)
+    return (lo, hi)
 
 
 def _median_numbers(dicts: Iterable[dict[str, Any]]) -> dict[str, float]:

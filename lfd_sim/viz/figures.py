@@ -80,8 +80,8 @@ def success_figure(summary: dict, path: Path) -> Path:
                 continue
             xs.append(i + (j - (len(methods) - 1) / 2) * width)
             rates.append(s["rate"])
-            lo.append(s["rate"] - s["ci95"][0])
-            hi.append(s["ci95"][1] - s["rate"])
+            lo.append(max(0.0, s["rate"] - s["ci95"][0]))
+            hi.append(max(0.0, s["ci95"][1] - s["rate"]))
         ax.bar(xs, rates, width, yerr=[lo, hi], capsize=3, label=method)
     ax.set_xticks(range(len(cases)), [c.replace("_", "\n", 1) for c in cases])
     ax.set_ylim(0, 1.05)

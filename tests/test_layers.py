@@ -8,27 +8,20 @@ import sys
 
 import pytest
 
+# Learning and the baselines (which add only their own package) never touch the simulator.
+NO_SIMULATOR = (
+    "mujoco",
+    "mink",
+    "dm_control",
+    "rerun",
+    "lfd_sim.sim",
+    "lfd_sim.bench",
+    "lfd_sim.cli",
+    "distributed",
+)
 FORBIDDEN = {
-    "lfd_sim.learning": (
-        "mujoco",
-        "mink",
-        "dm_control",
-        "rerun",
-        "lfd_sim.sim",
-        "lfd_sim.bench",
-        "lfd_sim.cli",
-        "distributed",
-    ),
-    "lfd_sim.baselines": (
-        "mujoco",
-        "mink",
-        "dm_control",
-        "rerun",
-        "lfd_sim.sim",
-        "lfd_sim.bench",
-        "lfd_sim.cli",
-        "distributed",
-    ),
+    "lfd_sim.learning": (*NO_SIMULATOR, "movement_primitives"),
+    "lfd_sim.baselines": NO_SIMULATOR,
     "lfd_sim.sim": ("rerun", "lfd_sim.bench", "lfd_sim.cli", "distributed"),
     "lfd_sim.bench": ("rerun", "lfd_sim.cli", "lfd_sim.viz"),
 }

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import (
@@ -14,6 +15,7 @@ from lfd_sim.learning import (
     curvature,
     cut_in,
     demo_variance,
+    even_in_length,
     integrated_squared_jerk,
     min_clearance,
     path_length,
@@ -118,3 +120,20 @@ def test_clearance_to_boxes_and_cylinders():
     np.testing.assert_allclose(box.signed_distance(pts), [0.2, -0.05])
     assert min_clearance(np.array([[0.5, 0, 0]]), [box, cyl]) == pytest.approx(0.3)
     assert min_clearance(pts, []) == np.inf
+
+
+@given(
+    arrays(np.float64, st.tuples(st.integers(2, 30), st.just(3)), elements=st.floats(-1, 1)),
+    st.integers(2, 50),
+)
+def test_even_in_length_spaces_points_evenly(path, n):
+    length = np.linalg.norm(np.diff(path, axis=0), axis=1).sum()
+    assume(length > 1e-6)
+    out = even_in_length(path, n)
+    assert out.shape == (n, 3)
+    np.testing.assert_allclose(out[0], path[0], atol=1e-12)
+    np.testing.assert_allclose(out[-1], path[-1], atol=1e-9)
+    # Points lie on the polyline: the resampled length never exceeds the original.
+    assert np.linalg.norm(np.diff(out, axis=0), axis=1).sum() <= length * (1 + 1e-9)
+    with pytest.raises(InvalidInputError, match="2 distinct points"):
+        even_in_length(np.ones((5, 3)), 10)

@@ -4,11 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import assume, given
-from hypothesis import strategies as st
-from hypothesis.extra.numpy import arrays
 
-from lfd_sim.baselines import DMPPolicy, even_in_length, fit_dmp
+from lfd_sim.baselines import DMPPolicy, fit_dmp
 from lfd_sim.bench import METHODS, parse_method, run_cell
 from lfd_sim.bench.runner import trace_cell
 from lfd_sim.errors import InvalidInputError
@@ -87,24 +84,7 @@ def test_bad_inputs_are_refused():
         fit_dmp(short)
     with pytest.raises(InvalidInputError, match="finite"):
         fit_dmp(demos).rollout(np.array([0.0, np.nan, 0.0]))
-    with pytest.raises(InvalidInputError, match="2 distinct points"):
-        even_in_length(np.ones((5, 3)), 10)
     assert isinstance(fit_dmp(demos), DMPPolicy)
-
-
-@given(
-    arrays(np.float64, st.tuples(st.integers(2, 30), st.just(3)), elements=st.floats(-1, 1)),
-    st.integers(2, 50),
-)
-def test_even_in_length_spaces_points_evenly(path, n):
-    length = np.linalg.norm(np.diff(path, axis=0), axis=1).sum()
-    assume(length > 1e-6)
-    out = even_in_length(path, n)
-    assert out.shape == (n, 3)
-    np.testing.assert_allclose(out[0], path[0], atol=1e-12)
-    np.testing.assert_allclose(out[-1], path[-1], atol=1e-9)
-    # Points lie on the polyline: the resampled length never exceeds the original.
-    assert np.linalg.norm(np.diff(out, axis=0), axis=1).sum() <= length * (1 + 1e-9)
 
 
 def test_dmp_is_a_method_without_an_optimiser():

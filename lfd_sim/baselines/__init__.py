@@ -6,6 +6,6 @@ baseline's package: here ``movement_primitives`` for the DMP.
 
 from __future__ import annotations
 
-from lfd_sim.baselines.dmp import DEFAULT_WEIGHTS_PER_DIM, DMPPolicy, even_in_length, fit_dmp
+from lfd_sim.baselines.dmp import DEFAULT_WEIGHTS_PER_DIM, DMPPolicy, fit_dmp
 
-__all__ = ["DEFAULT_WEIGHTS_PER_DIM", "DMPPolicy", "even_in_length", "fit_dmp"]
+__all__ = ["DEFAULT_WEIGHTS_PER_DIM", "DMPPolicy", "fit_dmp"]

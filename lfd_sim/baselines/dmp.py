@@ -24,7 +24,7 @@ import numpy as np
 from movement_primitives.dmp import DMP
 
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning import DemonstrationSet
+from lfd_sim.learning import DemonstrationSet, even_in_length
 from lfd_sim.learning._checks import as_finite_array
 
 #: Basis functions per axis. Fixed for every case (not tuned per case): the reproduction
@@ -123,21 +123,3 @@ def fit_dmp(demos: DemonstrationSet, n_weights_per_dim: int = DEFAULT_WEIGHTS_PE
         n_steps=n_steps,
         n_weights_per_dim=int(n_weights_per_dim),
     )
-
-
-def even_in_length(path: np.ndarray, n_points: int) -> np.ndarray:
-    """Resample a polyline at ``n_points`` evenly spaced along its length.
-
-    Args:
-        path: Shape (N >= 2, 3), any length unit, not all one point.
-
-    Returns:
-        Shape (n_points, 3); the first and last points are kept.
-    """
-    path = as_finite_array(path, "path", ndim=2, last_dim=3)
-    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
-    if path.shape[0] < 2 or s[-1] <= 0.0:
-        raise InvalidInputError("the path must have at least 2 distinct points")
-    keep = np.concatenate([[True], np.diff(s) > 0.0])  # interp needs increasing abscissae
-    u = np.linspace(0.0, s[-1], n_points)
-    return np.stack([np.interp(u, s[keep], path[keep, i]) for i in range(3)], axis=1)

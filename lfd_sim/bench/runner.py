@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from lfd_sim.baselines import even_in_length, fit_dmp
+from lfd_sim.baselines import fit_dmp
 from lfd_sim.bench.methods import Method
 from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.bench.seeds import cell_seeds
@@ -33,6 +33,7 @@ from lfd_sim.learning import (
     SearchResult,
     curvature,
     cut_in,
+    even_in_length,
     make_objective,
     make_optimiser,
     reproduction_variance,
@@ -141,7 +142,6 @@ def learning_record(
     space_size: int,
 ) -> dict[str, Any]:
     """What a results file keeps of the learning stage."""
-    variance = reproduction_variance(chosen.path_mm, demos.positions_mm)
     return {
         **chosen.to_dict(),
         "criterion": method.criterion,
@@ -151,10 +151,13 @@ def learning_record(
         "n_evaluations": result.n_evaluations,
         "space_size": space_size,
         "budget_exhausted": result.budget_exhausted,
-        "variance_x_mm2": float(variance[0]),
-        "variance_y_mm2": float(variance[1]),
-        "variance_z_mm2": float(variance[2]),
+        **per_axis("variance", reproduction_variance(chosen.path_mm, demos.positions_mm)),
     }
+
+
+def per_axis(prefix: str, values_mm2: np.ndarray) -> dict[str, float]:
+    """``{PREFIX_x_mm2: ..., PREFIX_y_mm2: ..., PREFIX_z_mm2: ...}`` of a (3,) array."""
+    return {f"{prefix}_{axis}_mm2": float(v) for axis, v in zip("xyz", values_mm2, strict=True)}
 
 
 def reproduced_curvature(path_m: np.ndarray) -> dict[str, float]:
@@ -218,7 +221,8 @@ def _learn_gmr(
     learning.update(
         learning_record(method, found, sf, chosen, recorded.demos, evaluator.space.size)
     )
-    learning.update(reproduced_curvature(chosen.path_mm / 1000.0))
+    path_m = chosen.path_mm / 1000.0
+    learning.update(reproduced_curvature(path_m))
     if trace is not None:
         t0 = time.perf_counter()
         trace.demos, trace.search, trace.chosen = recorded, found, chosen
@@ -229,7 +233,6 @@ def _learn_gmr(
                 other_found, _ = search(case, method, evaluator, seeds, other)
                 trace.choices[other] = evaluator.evaluate(other_found.best_index)
         trace.comparison_s = time.perf_counter() - t0
-    path_m = chosen.path_mm / 1000.0
 
     def adapt(grasp: np.ndarray) -> np.ndarray:
         cut = cut_in(path_m, grasp)
@@ -251,9 +254,7 @@ def _learn_dmp(
         {
             "criterion": None,
             "n_weights_per_dim": policy.n_weights_per_dim,
-            "variance_x_mm2": float(variance[0]),
-            "variance_y_mm2": float(variance[1]),
-            "variance_z_mm2": float(variance[2]),
+            **per_axis("variance", variance),
         }
     )
     learning.update(reproduced_curvature(reproduced))
@@ -307,8 +308,7 @@ def _execute(
             # their own pointwise mean.
             demos_mm = recorded.demos.positions_mm
             floor = reproduction_variance(demos_mm.mean(axis=0), demos_mm)
-            for axis, value in zip("xyz", floor, strict=True):
-                learning[f"demo_spread_{axis}_mm2"] = float(value)
+            learning.update(per_axis("demo_spread", floor))
             timings["learning_s"] = time.perf_counter() - t0
             if trace is not None:  # the other criteria's searches are not this method's cost
                 timings["learning_s"] -= trace.comparison_s

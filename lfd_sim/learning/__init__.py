@@ -17,6 +17,7 @@ from lfd_sim.learning.gmr import gmr
 from lfd_sim.learning.metrics import (
     curvature,
     demo_variance,
+    even_in_length,
     integrated_squared_jerk,
     path_length,
     reproduction_variance,
@@ -71,6 +72,7 @@ __all__ = [
     "cut_in",
     "demo_variance",
     "eudis",
+    "even_in_length",
     "fit_gmm",
     "gmr",
     "integrated_squared_jerk",

@@ -1,4 +1,5 @@
-"""Path quality metrics: curvature, jerk, length, variance against demos (paper Tables 4-7).
+"""Path quality metrics: curvature, jerk, length, variance against demos (paper Tables 4-7),
+and resampling a path evenly in length (what curvature should be measured on).
 
 Curvature and length are unit-agnostic (curvature is in 1/unit of the positions);
 jerk needs a time step.
@@ -11,6 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning._checks import as_finite_array
 
 #: Projected planes of the paper: x-y for case 1 (Fig. 14), x-z for case 2 (Fig. 18).
 PLANES: dict[str, tuple[int, int]] = {"xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}
@@ -136,3 +138,21 @@ def summarise_path(
         out[f"curvature_{plane}_mean_per_m"] = float(k_plane.mean())
         out[f"curvature_{plane}_max_per_m"] = float(k_plane.max())
     return out
+
+
+def even_in_length(path: np.ndarray, n_points: int) -> np.ndarray:
+    """Resample a polyline at ``n_points`` evenly spaced along its length.
+
+    Args:
+        path: Shape (N >= 2, 3), any length unit, not all one point.
+
+    Returns:
+        Shape (n_points, 3); the first and last points are kept.
+    """
+    path = as_finite_array(path, "path", ndim=2, last_dim=3)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    if path.shape[0] < 2 or s[-1] <= 0.0:
+        raise InvalidInputError("the path must have at least 2 distinct points")
+    keep = np.concatenate([[True], np.diff(s) > 0.0])  # interp needs increasing abscissae
+    u = np.linspace(0.0, s[-1], n_points)
+    return np.stack([np.interp(u, s[keep], path[keep, i]) for i in range(3)], axis=1)

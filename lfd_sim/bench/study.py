@@ -22,12 +22,12 @@ from threadpoolctl import threadpool_limits
 
 from lfd_sim.bench.methods import METHODS
 from lfd_sim.bench.results import write_atomic
-from lfd_sim.bench.runner import SF_SAMPLE, budget, cached_cell
+from lfd_sim.bench.runner import SF_SAMPLE, budget, cached_cell, make_evaluator
 from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.learning import (
     OPTIMISERS,
     IndexEvaluator,
-    NoiseStrategy,
+    criterion_value,
     make_objective,
     make_optimiser,
     scaling_factor,
@@ -44,12 +44,7 @@ def ibe_table(case: CaseSpec, seed: int, n_jobs: int = 1) -> tuple[IndexEvaluato
     seeds = cell_seeds(case.id, seed)
     with threadpool_limits(1):
         demos = generate_demonstrations(cached_cell(case), np.random.default_rng(seeds.demos))
-    evaluator = IndexEvaluator(
-        demos.demos,
-        METHODS["ibe"].space(case),
-        seed=seeds.evaluator,
-        noise=NoiseStrategy(axes=case.search.noise_axes),
-    )
+    evaluator = make_evaluator(case, METHODS["ibe"], demos.demos, seeds)
     return evaluator, evaluator.evaluate_all(n_jobs=n_jobs)
 
 
@@ -62,26 +57,23 @@ def sf_choices(
         ``sf0`` (std(BIC)/std(Eudis) over the table), ``ibe`` (one ``{"index", "k",
         "eudis_mm"}`` per multiple), and ``bic``, ``eudis``, ``lnk-bic`` (one each).
     """
-    space = evaluator.space
-    bic = np.array([e.bic for e in table])
-    eud = np.array([e.eudis for e in table])
-    lnk = np.log([e.n_components for e in table])
-    sf0 = scaling_factor(bic, eud)
+    sf0 = scaling_factor([e.bic for e in table], [e.eudis for e in table])
 
-    def pick(values: np.ndarray) -> dict[str, Any]:
+    def pick(criterion: str, sf: float | None = None) -> dict[str, Any]:
+        values = [criterion_value(criterion, e.n_components, e.bic, e.eudis, sf) for e in table]
         flat = int(np.argmin(values))
         return {
-            "index": list(space.unflat(flat)),
+            "index": list(evaluator.space.unflat(flat)),
             "k": int(table[flat].n_components),
-            "eudis_mm": float(eud[flat]),
+            "eudis_mm": float(table[flat].eudis),
         }
 
     return {
         "sf0": sf0,
-        "ibe": [pick(lnk * bic / (sf0 * m) + eud) for m in multiples],
-        "bic": pick(bic),
-        "eudis": pick(eud),
-        "lnk-bic": pick(lnk * bic),
+        "ibe": [pick("ibe", sf0 * m) for m in multiples],
+        "bic": pick("bic"),
+        "eudis": pick("eudis"),
+        "lnk-bic": pick("lnk-bic"),
     }
 
 

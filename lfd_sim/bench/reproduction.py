@@ -16,15 +16,17 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from collections import Counter, defaultdict
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from lfd_sim.bench.gate import read_results
-from lfd_sim.bench.results import EpisodeResult, wilson_interval
+from lfd_sim.bench.results import EpisodeResult, wilson_interval, write_atomic
+from lfd_sim.bench.runner import SF_SAMPLE
 from lfd_sim.errors import InvalidInputError
 
 #: The paper's two case studies and the shipped cases that stand for them.
@@ -353,11 +355,16 @@ def optimiser_table(results: Results) -> tuple[list[str], dict[str, str]]:
     return _table(header, rows), verdicts
 
 
+def unit_multiple(multiples: list[float]) -> int:
+    """Index of the sf multiple nearest to 1 (the paper's sf)."""
+    return min(range(len(multiples)), key=lambda i: abs(math.log(multiples[i])))
+
+
 def sf_share(results: Results, case: str) -> float:
     """Share of (seed, multiple in :data:`SF_NEAR`, other than 1) whose IBE choice is the
     choice at sf×1."""
     multiples = results.sf["multiples"]
-    unit = min(range(len(multiples)), key=lambda i: abs(math.log(multiples[i])))
+    unit = unit_multiple(multiples)
     near = [
         i
         for i, m in enumerate(multiples)
@@ -393,10 +400,7 @@ def exhaustive_k_table(results: Results) -> list[str]:
     """K at each criterion's global minimum of the exhaustive noise-grid table."""
     rows = []
     for case, seeds in results.sf["cases"].items():
-        unit = min(
-            range(len(results.sf["multiples"])),
-            key=lambda i: abs(math.log(results.sf["multiples"][i])),
-        )
+        unit = unit_multiple(results.sf["multiples"])
         row = [case, len(seeds)]
         for name in ("bic", "eudis", "lnk-bic"):
             row.append(_spread(np.array([s[name]["k"] for s in seeds.values()], float), "{:g}"))
@@ -434,11 +438,6 @@ def _is_round(m: float) -> bool:
 
 def _verdict_cell(verdicts: dict[str, str], cases: Iterable[str]) -> str:
     return "; ".join(f"{c}: {verdicts[c]}" for c in cases if c in verdicts) or "-"
-
-
-def _stat(fn: Callable[[], float], fmt: str) -> str:
-    v = fn()
-    return "-" if not math.isfinite(v) else fmt.format(v)
 
 
 def render_report(results: Results, figures: dict[str, str], source: str | None = None) -> str:
@@ -511,8 +510,9 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         "study 2 (S-shape between obstacles) is `case2_obstacles`; `case3_narrow_passage` "
         "(§5.3, Fig. 19) and `case4_moving_conveyor` are ours. No parameter is set per case "
         "to match a paper figure: the search ranges, noise axes and theta are those of the "
-        "case files, the budget is 15 % of the index space for every case, and the DMP "
-        "uses the same 20 basis functions per axis everywhere.",
+        f"case files, the budget is {_budget_text(results)} of the index space for every "
+        f"case, and the DMP uses {_dmp_weights_text(results)} basis functions per axis "
+        "everywhere.",
         "",
         "Spread: `median [q1, q3]` over seeds; rates as `k/n = rate [Wilson 95 %]`.",
         "",
@@ -644,7 +644,9 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         *exhaustive_k_table(results),
         "IBE's two terms at its chosen index: with the DESIGN units (mm) BIC is large and "
         "its spread small compared with its size, so ln K · BIC / sf is far larger than "
-        "Eudis and grows with ln K; IBE then behaves like ln K · BIC and picks K = 2-3.",
+        "Eudis and grows with ln K; IBE then behaves like ln K · BIC: its median K is "
+        + ", ".join(f"{c} {med(c, 'ibe', 'n_components'):g}" for c in results.cases)
+        + ".",
         "",
         *ibe_terms_table(results),
         "### 2. Curvature of the paths",
@@ -668,15 +670,17 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         "demos about their own pointwise mean, which no path can beat: our demonstrator "
         "varies the pick point, the via-points and the timing between demos (case files "
         "and the human-motion model), "
-        "so the floor is hundreds of mm² where the paper's demos, at 4-6 mm² for the "
-        "reproduced path, must have been nearly identical. Absolute values are therefore "
-        "not comparable with the paper's; the claim tested is the order IBE < BIC.",
+        f"so the floor is {_floor_range(results)} mm² where the paper's reproduced paths "
+        f"are {_paper_variance_range()} mm² from its demos: those demos must have been far "
+        "closer to one another. Absolute values are therefore not comparable with the "
+        "paper's; the claim tested is the order IBE < BIC.",
         "",
         *var_lines,
         "### 4. Optimisers (Table 3)",
         "",
-        "Global minimum of the exhaustive IBE table found within the 15 % budget "
-        "(lazy sf from a 15-index sample, charged), seed-0 demos of each case:",
+        f"Global minimum of the exhaustive IBE table found within the {_budget_text(results)} "
+        f"budget (lazy sf from a {SF_SAMPLE}-index sample, charged), seed-0 demos of each "
+        "case:",
         "",
         *opt_lines,
         *link("optimisers"),
@@ -711,8 +715,9 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         "",
         "Tracking error is physical TCP against target during the carry; jerk is the "
         "integrated squared jerk of the executed carry; clearance is the least distance of "
-        "the executed TCP path to an obstacle (none in cases 1 and 4); wall times are per "
-        "cell on one worker.",
+        "the executed TCP path to an obstacle (no obstacle in "
+        + (", ".join(_cases_without(results, "min_clearance_m")) or "none")
+        + "); wall times are per cell on one worker.",
         "",
         *quality_table(results),
     ]
@@ -745,7 +750,7 @@ def _readings(results: Results, cases: list[str], med, success) -> list[str]:
 
     study = results.optimisers["cases"]
     multiples = results.sf["multiples"]
-    unit = min(range(len(multiples)), key=lambda i: abs(math.log(multiples[i])))
+    unit = unit_multiple(multiples)
     return [
         "; ".join(
             f"{c}: IBE picks ln K · BIC's K in {same_k(c)} seeds; ln K · BIC / sf "
@@ -802,6 +807,50 @@ def _ibe_term(results: Results, case: str) -> np.ndarray:
     )
 
 
+def _budget_text(results: Results) -> str:
+    """The optimisers' budget as a share of the table, from the optimiser study."""
+    shares = {
+        r["budget"] / r["table_size"]
+        for rows in results.optimisers["cases"].values()
+        for name, r in rows.items()
+        if name != "exhaustive"
+    }
+    return " / ".join(f"{100 * v:.0f} %" for v in sorted(shares)) or "-"
+
+
+def _dmp_weights_text(results: Results) -> str:
+    weights = {
+        r.learning.get("n_weights_per_dim")
+        for rows in results.cells.values()
+        for r in rows.get("dmp", [])
+    }
+    return " / ".join(str(w) for w in sorted(w for w in weights if w is not None)) or "-"
+
+
+def _floor_range(results: Results) -> str:
+    floors = [
+        _median(results.values(c, "bic", f"demo_spread_{a}_mm2", "learning"))
+        for c in results.cases
+        for a in "xyz"
+    ]
+    floors = [f for f in floors if math.isfinite(f)]
+    return f"{min(floors):.3g}-{max(floors):.3g}" if floors else "-"
+
+
+def _paper_variance_range() -> str:
+    values = [v for rows in PAPER_VARIANCE.values() for axes in rows.values() for v in axes]
+    return f"{min(values):g}-{max(values):g}"
+
+
+def _cases_without(results: Results, metric: str) -> list[str]:
+    """Cases where no method recorded ``metric`` (e.g. clearance with no obstacle)."""
+    return [
+        c
+        for c in results.cases
+        if not any(results.values(c, m, metric).size for m in results.methods)
+    ]
+
+
 def _dmp_section(results: Results, success) -> list[str]:
     if "dmp" not in results.methods:
         return []
@@ -824,10 +873,10 @@ def _dmp_section(results: Results, success) -> list[str]:
     return [
         "### DMP baseline against the GMM/GMR methods",
         "",
-        "`dmp`: one movement_primitives DMP (20 Gaussian basis functions per axis) imitating "
-        "the mean of the time-aligned demos, its start set to the grasp point and its goal "
-        "kept; the same tracker and predicates as the GMR methods. It searches nothing, so "
-        "its learning time is a single fit.",
+        f"`dmp`: one movement_primitives DMP ({_dmp_weights_text(results)} Gaussian basis "
+        "functions per axis) imitating the mean of the time-aligned demos, its start set to "
+        "the grasp point and its goal kept; the same tracker and predicates as the GMR "
+        "methods. It searches nothing, so its learning time is a single fit.",
         "",
         *_table(["case", "dmp", "ibe", "best GMR method", "dmp variance x/y/z [mm²]"], rows),
     ]
@@ -862,10 +911,22 @@ def _constrained_section(results: Results, success) -> list[str]:
 
 def figure_links(figures_dir: Path, report_path: Path) -> dict[str, str]:
     """Every PNG in ``figures_dir`` by stem, as a link relative to the report's folder."""
-    import os
-
     base = Path(report_path).resolve().parent
     return {
         p.stem: Path(os.path.relpath(p.resolve(), base)).as_posix()
         for p in sorted(Path(figures_dir).glob("*.png"))
     }
+
+
+def write_paper_report(
+    results_dir: Path, figures_dir: Path, report_path: Path, source: str | None = None
+) -> str:
+    """Render the report of ``results_dir`` with the figures of ``figures_dir`` linked
+    relative to ``report_path``, write it there atomically, and return it."""
+    report_path = Path(report_path)
+    text = render_report(
+        Results(results_dir), figure_links(figures_dir, report_path), source=source
+    )
+    report_path.parent.mkdir(parents=True, exist_ok=True)
+    write_atomic(report_path, text)
+    return text

@@ -1,16 +1,13 @@
 """Learning-core speed: the index evaluator against a naive loop of scikit-learn fits,
 and GMR prediction against the gmr package. Ratios, medians, one run.
 
-Run: ``lfd-sim perf learning`` (or ``python benchmarks/bench_learning.py``).
+Run: ``lfd-sim perf learning``, which writes the returned figures to ``OUT/learning.json``.
 """
 
 from __future__ import annotations
 
-import json
 import os
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 from sklearn.mixture import GaussianMixture
@@ -42,25 +39,25 @@ def naive_fit(
     )
 
 
-def main(out_dir: Path, quick: bool = False) -> dict:
+def main(quick: bool = False) -> dict:
     demos, _ = synthetic_demonstrations(VIA, 5, 0)
     n_sub = 60 if quick else 100
     rng = np.random.default_rng(0)
     subset = [SPACE.unflat(int(f)) for f in rng.choice(SPACE.size, n_sub, replace=False)]
-    # Naive: serial sklearn fits, library-default BLAS/OpenMP threads.
-    t0 = time.perf_counter()
-    for i, idx in enumerate(subset):
-        mu, sigma, k = SPACE.params(idx)
-        naive_fit(demos.positions_mm, demos.time_steps, mu, sigma, k, i)
-    naive_s = time.perf_counter() - t0
-    # The same naive loop pinned to one BLAS/OpenMP thread: separates the threading
-    # effect from the algorithm (vectorised EM) and the process parallelism.
-    t0 = time.perf_counter()
-    with threadpool_limits(1):
+
+    def naive_loop() -> float:
+        t0 = time.perf_counter()
         for i, idx in enumerate(subset):
             mu, sigma, k = SPACE.params(idx)
             naive_fit(demos.positions_mm, demos.time_steps, mu, sigma, k, i)
-    naive_1t_s = time.perf_counter() - t0
+        return time.perf_counter() - t0
+
+    # Naive: serial sklearn fits, library-default BLAS/OpenMP threads.
+    naive_s = naive_loop()
+    # The same naive loop pinned to one BLAS/OpenMP thread: separates the threading
+    # effect from the algorithm (vectorised EM) and the process parallelism.
+    with threadpool_limits(1):
+        naive_1t_s = naive_loop()
     t0 = time.perf_counter()
     with threadpool_limits(1):
         IndexEvaluator(demos, SPACE, seed=0).evaluate_many(subset, n_jobs=1)
@@ -110,12 +107,4 @@ def main(out_dir: Path, quick: bool = False) -> dict:
         "workers": os.cpu_count(),
         "index_for_gmr": list(fit.index),
     }
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "learning.json").write_text(json.dumps(result, indent=2))
     return result
-
-
-if __name__ == "__main__":
-    print(
-        json.dumps(main(Path(sys.argv[1] if len(sys.argv) > 1 else "benchmarks/results")), indent=2)
-    )

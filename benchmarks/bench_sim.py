@@ -1,13 +1,11 @@
 """Simulated-cell speed: IK solves per second, real-time factor with IK in the loop, one
 episode's wall time, demonstration generation time. Medians over repeats, one core.
 
-Run: ``lfd-sim perf sim`` (or ``python benchmarks/bench_sim.py``).
+Run: ``lfd-sim perf sim``, which writes the returned figures to ``OUT/sim.json``.
 """
 
 from __future__ import annotations
 
-import json
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -20,7 +18,7 @@ from lfd_sim.learning.synthetic import smooth_path
 from lfd_sim.sim import IKSolver, build_cell, generate_demonstrations, load_case, run_episode
 
 
-def main(out_dir: Path, quick: bool = False) -> dict:
+def main(quick: bool = False) -> dict:
     repeats = 3 if quick else 7
     cell = build_cell(load_case("case2_obstacles"))
     via = np.array(cell.case.demos.via)
@@ -76,12 +74,4 @@ def main(out_dir: Path, quick: bool = False) -> dict:
         "comparison_searches_s_median": float(np.median(comparison)),
         "rrd_bytes": int(np.median(sizes)),
     }
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "sim.json").write_text(json.dumps(result, indent=2))
     return result
-
-
-if __name__ == "__main__":
-    print(
-        json.dumps(main(Path(sys.argv[1] if len(sys.argv) > 1 else "benchmarks/results")), indent=2)
-    )

@@ -180,7 +180,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     import time
 
     from lfd_sim.bench import METHODS, SweepSpec, run_sweep
-    from lfd_sim.bench.reproduction import Results, figure_links, render_report
+    from lfd_sim.bench.reproduction import write_paper_report
     from lfd_sim.bench.results import write_atomic
     from lfd_sim.bench.study import run_study, sf_study
     from lfd_sim.bench.sweep import progress_bar
@@ -220,39 +220,32 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         ),
     )
 
-    def done(name: str, key: str, expected: int) -> bool:
+    def done(name: str, size, expected: int) -> bool:
         # A study is redone only when it is missing or was run at another size.
         path = out / name
         if not path.exists():
             return False
-        data = json.loads(path.read_text())
-        sizes = {
-            len(rows) if key == "seeds" else max(r["runs"] for r in rows.values())
-            for rows in data["cases"].values()
-        }
-        return sizes == {expected}
+        rows = json.loads(path.read_text())["cases"].values()
+        return {size(case_rows) for case_rows in rows} == {expected}
 
-    if not done("optimisers.json", "runs", args.runs):
+    def runs(case_rows: dict) -> int:
+        return max(r["runs"] for r in case_rows.values())
+
+    if not done("optimisers.json", runs, args.runs):
         stage("optimisers", lambda: run_study(cases, args.runs, out, n_jobs=args.workers))
-    if not done("sf.json", "seeds", args.sf_seeds):
+    if not done("sf.json", len, args.sf_seeds):
         stage("sf", lambda: sf_study(cases, args.sf_seeds, out, n_jobs=args.workers))
     stage("figures", lambda: write_report(out, figures, n_jobs=args.workers))
-    report.parent.mkdir(parents=True, exist_ok=True)
-    text = render_report(Results(out), figure_links(figures, report), source=args.out)
-    write_atomic(report, text)
+    write_paper_report(out, figures, report, source=args.out)
     print(f"results in {out}, figures in {figures}, report -> {report}")
     return 0
 
 
 def _cmd_paper_report(args: argparse.Namespace) -> int:
-    from lfd_sim.bench.reproduction import Results, figure_links, render_report
-    from lfd_sim.bench.results import write_atomic
+    from lfd_sim.bench.reproduction import write_paper_report
 
-    report = Path(args.out)
-    links = figure_links(Path(args.figures), report)
-    text = render_report(Results(Path(args.results)), links, source=args.results)
-    write_atomic(report, text)
-    print(f"report -> {report}")
+    write_paper_report(Path(args.results), Path(args.figures), Path(args.out), args.results)
+    print(f"report -> {args.out}")
     return 0
 
 
@@ -291,6 +284,8 @@ def _cmd_view(args: argparse.Namespace) -> int:
 
 
 def _cmd_perf(args: argparse.Namespace) -> int:
+    from lfd_sim.bench.results import write_atomic
+
     out = Path(args.out)
     for name in args.which:
         script = BENCHMARKS / f"bench_{name}.py"
@@ -300,7 +295,9 @@ def _cmd_perf(args: argparse.Namespace) -> int:
         assert spec and spec.loader
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
-        result = module.main(out, quick=args.quick)
+        result = module.main(quick=args.quick)
+        out.mkdir(parents=True, exist_ok=True)
+        write_atomic(out / f"{name}.json", json.dumps(result, indent=2))
         print(f"== {name} ==")
         print(json.dumps(result, indent=2))
     return 0
@@ -330,15 +327,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n", type=int, default=None, help="number of demos (default: the case's)")
     p.add_argument("--out", required=True, help="output path (writes .npz and .json)")
+
+    def cell_arguments(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--case", required=True, help=case_help)
+        p.add_argument("--seed", type=int, default=0)
+        p.add_argument("--method", default="ibe", help="NAME or NAME:OPTIMISER (default ibe)")
+
     p = command(
         "run",
         "run one episode: demos, learning, cut-in, tracked pick-and-place",
         "lfd-sim run --case case1_conveyor --seed 0 --method ibe",
         _cmd_run,
     )
-    p.add_argument("--case", required=True, help=case_help)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--method", default="ibe", help="NAME or NAME:OPTIMISER (default ibe)")
+    cell_arguments(p)
     p.add_argument("--json", action="store_true", help="print the whole EpisodeResult")
     p.add_argument("--rrd", default=None, help="also write a rerun recording into this directory")
     p = command(
@@ -347,9 +348,7 @@ def build_parser() -> argparse.ArgumentParser:
         "lfd-sim record --case case2_obstacles --seed 0 --method ibe --out c2.rrd",
         _cmd_record,
     )
-    p.add_argument("--case", required=True, help=case_help)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--method", default="ibe", help="NAME or NAME:OPTIMISER (default ibe)")
+    cell_arguments(p)
     p.add_argument("--out", required=True, help="the .rrd file to write")
     p.add_argument("--spawn", action="store_true", help="also open the rerun viewer")
     p = command(

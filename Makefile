@@ -42,7 +42,7 @@ reproduce: $(STAMP)
 		--report benchmarks/REPORT.md
 
 perf: $(STAMP)
-	$(LFD) perf learning sim --out benchmarks/results
+	$(LFD) perf learning sim work --out benchmarks/results
 
 # Regenerate benchmarks/baseline.json (after a deliberate change of behaviour).
 baseline: $(STAMP)

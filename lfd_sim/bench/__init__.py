@@ -5,12 +5,20 @@ Imports :mod:`lfd_sim.learning` and :mod:`lfd_sim.sim`; prints nothing.
 
 from __future__ import annotations
 
-from lfd_sim.bench.gate import GateReport, check, make_baseline, write_baseline
-from lfd_sim.bench.methods import METHODS, Method, parse_method
-from lfd_sim.bench.results import EpisodeResult, load_results, summarise, wilson_interval
-from lfd_sim.bench.runner import run_cell
-from lfd_sim.bench.study import run_study
-from lfd_sim.bench.sweep import SchedulerError, SweepSpec, run_sweep
+from typing import TYPE_CHECKING
+
+from lfd_sim._lazy import attach
+
+if TYPE_CHECKING:
+    from lfd_sim.bench.gate import GateReport, check, make_baseline, write_baseline
+    from lfd_sim.bench.methods import METHODS, Method, parse_method
+    from lfd_sim.bench.results import EpisodeResult, load_results, summarise, wilson_interval
+    from lfd_sim.bench.runner import run_cell, run_group
+    from lfd_sim.bench.study import run_study
+    from lfd_sim.bench.sweep import SweepSpec, run_sweep
+    from lfd_sim.errors import SchedulerError
+
+__getattr__, __dir__ = attach(__name__, __file__)
 
 SUITES: dict[str, int] = {"quick": 8, "full": 50}
 """Seeds per (case, method) of each named suite; both cover every shipped case and method."""
@@ -28,6 +36,7 @@ __all__ = [
     "make_baseline",
     "parse_method",
     "run_cell",
+    "run_group",
     "run_study",
     "run_sweep",
     "summarise",

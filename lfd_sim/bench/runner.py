@@ -9,8 +9,8 @@ from __future__ import annotations
 import math
 import time
 import traceback
-from collections.abc import Callable
-from dataclasses import dataclass, field
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from importlib import metadata
 from typing import Any
@@ -41,10 +41,10 @@ from lfd_sim.learning import (
 from lfd_sim.sim import (
     Demonstrations,
     EpisodeOutcome,
+    PickAndPlace,
     build_cell,
     generate_demonstrations,
     obstacle_primitives,
-    run_episode,
 )
 from lfd_sim.sim.case import CaseSpec
 from lfd_sim.sim.scene import Cell
@@ -213,9 +213,13 @@ def _learn_gmr(
     seeds,
     learning: dict[str, Any],
     trace: CellTrace | None,
-) -> Adapt:
-    """Search (mu, sigma, K), reproduce the chosen path; the cut-in adapts it at the grasp."""
-    evaluator = make_evaluator(case, method, recorded.demos, seeds)
+    evaluator: IndexEvaluator,
+) -> tuple[Adapt, IndexEvaluation]:
+    """Search (mu, sigma, K), reproduce the chosen path; the cut-in adapts it at the grasp.
+
+    Returns:
+        The adaptation (grasp point -> carry path) and the chosen index's evaluation.
+    """
     found, sf = search(case, method, evaluator, seeds)
     chosen = evaluator.evaluate(found.best_index)
     learning.update(
@@ -240,7 +244,7 @@ def _learn_gmr(
             trace.cut, trace.adapted = cut, cut.points
         return cut.points
 
-    return adapt
+    return adapt, chosen
 
 
 def _learn_dmp(
@@ -272,79 +276,204 @@ def _learn_dmp(
 
 def run_cell(case: CaseSpec, seed: int, method: Method) -> EpisodeResult:
     """Run one cell; never raises for what happens inside the cell."""
-    return _execute(case, seed, method, traced=False)[0]
+    return _execute_group(case, seed, (method,), traced=False)[0][0]
+
+
+def run_group(case: CaseSpec, seed: int, methods: Sequence[Method]) -> list[EpisodeResult]:
+    """Run every method of one (case, seed), doing shared work once.
+
+    The demonstrations are recorded once; methods whose fits coincide (same index space,
+    noise and seeds) share one evaluator, so no index is fitted twice; the pick (approach,
+    descend, grasp, lift) is simulated once and every carry path branches from a copy
+    of its state; methods that chose the same path share one simulated episode. Each
+    result equals :func:`run_cell`'s for that method, bit for bit (wall times aside).
+
+    Returns:
+        One result per method, in the order given.
+    """
+    return [result for result, _ in _execute_group(case, seed, tuple(methods), traced=False)]
 
 
 def trace_cell(case: CaseSpec, seed: int, method: Method) -> tuple[EpisodeResult, CellTrace]:
     """Run one cell and keep what a recording needs: the same result as :func:`run_cell`
     (same seeds), plus every other criterion's choice and the bodies' poses."""
-    result, trace = _execute(case, seed, method, traced=True)
+    result, trace = _execute_group(case, seed, (method,), traced=True)[0]
     assert trace is not None
     return result, trace
 
 
-def _execute(
-    case: CaseSpec, seed: int, method: Method, traced: bool
-) -> tuple[EpisodeResult, CellTrace | None]:
-    timings: dict[str, float] = {}
-    t_start = time.perf_counter()
-    learning: dict[str, Any] = {}
-    trace: CellTrace | None = None
-    try:
-        with threadpool_limits(1):  # one BLAS/OpenMP thread per worker: small fits are faster
-            seeds = cell_seeds(case.id, seed)
+@dataclass
+class _Plan:
+    """One method's way through a group: its learning, then its episode."""
+
+    method: Method
+    trace: CellTrace | None
+    learning: dict[str, Any] = field(default_factory=dict)
+    timings: dict[str, float] = field(default_factory=dict)
+    adapt: Adapt | None = None
+    path_key: bytes | None = None  # equal keys -> identical carry paths -> one episode
+    outcome: EpisodeOutcome | None = None
+    failure: tuple[str, str] | None = None  # (reason, detail) of an exception
+
+
+def _failure(exc: BaseException) -> tuple[str, str]:
+    """(reason, detail) of an exception raised inside a cell."""
+    if isinstance(exc, SimulationError):
+        return exc.reason, str(exc)
+    if isinstance(exc, LfdSimError):
+        return "error", f"{type(exc).__name__}: {exc}"
+    tail = traceback.format_exception_only(exc)[-1].strip()
+    return "error", tail
+
+
+class _Evaluators:
+    """One evaluator per distinct fit configuration of a group; the constrained and
+    unconstrained methods of one space share fits (:meth:`IndexEvaluator.with_clearance`)."""
+
+    def __init__(self, case: CaseSpec, demos, seeds) -> None:
+        self.case, self.demos, self.seeds = case, demos, seeds
+        self._plain: dict[Any, IndexEvaluator] = {}
+        self._constrained: dict[Any, IndexEvaluator] = {}
+
+    def get(self, method: Method) -> IndexEvaluator:
+        key = method.space(self.case)
+        plain = self._plain.get(key)
+        if plain is None:
+            plain = make_evaluator(
+                self.case, replace(method, constrained=False), self.demos, self.seeds
+            )
+            self._plain[key] = plain
+        if not method.constrained:
+            return plain
+        constrained = self._constrained.get(key)
+        if constrained is None:
+            constrained = plain.with_clearance(
+                make_evaluator(self.case, method, self.demos, self.seeds).clearance
+            )
+            self._constrained[key] = constrained
+        return constrained
+
+
+def _execute_group(
+    case: CaseSpec, seed: int, methods: tuple[Method, ...], traced: bool
+) -> list[tuple[EpisodeResult, CellTrace | None]]:
+    t_group = time.perf_counter()
+    plans: list[_Plan] = []
+    shared: dict[str, float] = {}
+    with threadpool_limits(1):  # one BLAS/OpenMP thread per worker: small fits are faster
+        seeds = cell_seeds(case.id, seed)
+        try:
             cell = cached_cell(case)
-            trace = CellTrace(cell) if traced else None
+            plans = [_Plan(m, CellTrace(cell) if traced else None) for m in methods]
             t0 = time.perf_counter()
             recorded = generate_demonstrations(cell, np.random.default_rng(seeds.demos))
-            timings["demos_s"] = time.perf_counter() - t0
-            t0 = time.perf_counter()
-            if method.searches:
-                adapt = _learn_gmr(case, method, recorded, seeds, learning, trace)
-            else:
-                adapt = _learn_dmp(recorded, learning, trace)
-            learning["demo_rejections"] = recorded.rejected
-            # The floor of the Tables 4-7 variance: no path is closer to the demos than
-            # their own pointwise mean.
-            demos_mm = recorded.demos.positions_mm
-            floor = reproduction_variance(demos_mm.mean(axis=0), demos_mm)
-            learning.update(per_axis("demo_spread", floor))
-            timings["learning_s"] = time.perf_counter() - t0
-            if trace is not None:  # the other criteria's searches are not this method's cost
-                timings["learning_s"] -= trace.comparison_s
-                timings["comparison_s"] = trace.comparison_s
-            start_xy = episode_start_xy(case, np.random.default_rng(seeds.test))
-            t0 = time.perf_counter()
-            outcome = run_episode(cell, adapt, start_xy, record_bodies=traced)
-            timings["episode_s"] = time.perf_counter() - t0
-            if trace is not None:
-                trace.outcome = outcome
-        success, reason, detail, metrics = (
-            outcome.success,
-            outcome.reason,
-            outcome.detail,
-            outcome.metrics,
-        )
-    except SimulationError as exc:
-        success, reason, detail, metrics = False, exc.reason, str(exc), {}
-    except LfdSimError as exc:
-        success, reason, detail, metrics = False, "error", f"{type(exc).__name__}: {exc}", {}
+            shared["demos_s"] = time.perf_counter() - t0
+        except Exception as exc:
+            failure = _failure(exc)
+            plans = plans or [_Plan(m, None) for m in methods]
+            for plan in plans:
+                plan.failure = failure
+        else:
+            evaluators = _Evaluators(case, recorded.demos, seeds)
+            for plan in plans:
+                _learn(case, plan, recorded, seeds, evaluators)
+            _episodes(case, cell, seeds, plans, traced)
+    shared["group_s"] = time.perf_counter() - t_group
+    return [_result(case, seed, plan, shared, traced) for plan in plans]
+
+
+def _learn(case: CaseSpec, plan: _Plan, recorded: Demonstrations, seeds, evaluators) -> None:
+    t0 = time.perf_counter()
+    method, learning, trace = plan.method, plan.learning, plan.trace
+    try:
+        if method.searches:
+            plan.adapt, chosen = _learn_gmr(
+                case, method, recorded, seeds, learning, trace, evaluators.get(method)
+            )
+            plan.path_key = chosen.path_mm.tobytes()
+        else:
+            plan.adapt = _learn_dmp(recorded, learning, trace)
+        learning["demo_rejections"] = recorded.rejected
+        # The floor of the Tables 4-7 variance: no path is closer to the demos than
+        # their own pointwise mean.
+        demos_mm = recorded.demos.positions_mm
+        floor = reproduction_variance(demos_mm.mean(axis=0), demos_mm)
+        learning.update(per_axis("demo_spread", floor))
     except Exception as exc:
-        tail = traceback.format_exc(limit=3).strip().splitlines()[-1]
-        success, reason, detail, metrics = False, "error", f"{type(exc).__name__}: {tail}", {}
-    timings["total_s"] = time.perf_counter() - t_start
+        plan.failure = _failure(exc)
+    plan.timings["learning_s"] = time.perf_counter() - t0
+    if trace is not None:  # the other criteria's searches are not this method's cost
+        plan.timings["learning_s"] -= trace.comparison_s
+        plan.timings["comparison_s"] = trace.comparison_s
+
+
+def _episodes(case: CaseSpec, cell: Cell, seeds, plans: list[_Plan], traced: bool) -> None:
+    """Simulate the pick once, then each distinct carry path from a copy of its state."""
+    ready = [p for p in plans if p.failure is None]
+    if not ready:
+        return
+    start_xy = episode_start_xy(case, np.random.default_rng(seeds.test))
+    try:
+        t0 = time.perf_counter()
+        episode = PickAndPlace(cell, start_xy, record_bodies=traced)
+        episode.pick()
+        picked = episode.snapshot()
+        pick_s = time.perf_counter() - t0
+    except Exception as exc:
+        for plan in ready:
+            plan.failure = _failure(exc)
+        return
+    done: dict[bytes, EpisodeOutcome] = {}
+    for plan in ready:
+        plan.timings["pick_s"] = pick_s
+        t0 = time.perf_counter()
+        known = done.get(plan.path_key) if plan.path_key is not None else None
+        if known is not None:
+            plan.outcome = known  # the same path from the same state: the same episode
+        else:
+            try:
+                episode.restore(picked)
+                assert plan.adapt is not None
+                plan.outcome = episode.place(plan.adapt)
+                if plan.path_key is not None:
+                    done[plan.path_key] = plan.outcome
+            except Exception as exc:
+                plan.failure = _failure(exc)
+        plan.timings["place_s"] = time.perf_counter() - t0
+        if plan.trace is not None:
+            plan.trace.outcome = plan.outcome
+
+
+def _result(
+    case: CaseSpec, seed: int, plan: _Plan, shared: dict[str, float], traced: bool
+) -> tuple[EpisodeResult, CellTrace | None]:
+    outcome = plan.outcome
+    if plan.failure is not None or outcome is None:
+        reason, detail = plan.failure or ("error", "the episode did not run")
+        success, metrics = False, {}
+    else:
+        success, reason, detail = outcome.success, outcome.reason, outcome.detail
+        metrics = outcome.metrics
+    timings = {**plan.timings}
+    if "demos_s" in shared:
+        timings["demos_s"] = shared["demos_s"]
+    timings["episode_s"] = timings.get("pick_s", 0.0) + timings.get("place_s", 0.0)
+    own = ("demos_s", "learning_s", "comparison_s", "episode_s")
+    timings["total_s"] = sum(timings.get(k, 0.0) for k in own)
     result = EpisodeResult(
         case=case.id,
         seed=int(seed),
-        method=method.label,
+        method=plan.method.label,
         success=success,
         reason=reason,
         detail=detail,
-        learning=_jsonable(learning),
+        learning=_jsonable(plan.learning),
         metrics=_jsonable(metrics),
         timings=timings,
         versions=versions(),
+        case_hash=case.content_hash,
     )
+    trace = plan.trace
     if traced and trace is None:
         trace = CellTrace(cached_cell(case))
     return result, trace

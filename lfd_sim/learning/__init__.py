@@ -7,38 +7,50 @@ SA with mutation, SA-RL), the B-spline cut-in and path metrics.
 
 from __future__ import annotations
 
-from lfd_sim.learning.criteria import CRITERIA, criterion_value, eudis, scaling_factor
-from lfd_sim.learning.cutin import CutIn, cut_in
-from lfd_sim.learning.demos import DemonstrationSet, stack_time_position
-from lfd_sim.learning.evaluator import IndexEvaluation, IndexEvaluator, Objective, make_objective
-from lfd_sim.learning.geometry import Box, ClearanceFunction, Cylinder, Sphere, min_clearance
-from lfd_sim.learning.gmm import DEFAULT_REG_COVAR, FittedGMM, bic, fit_gmm, n_free_parameters
-from lfd_sim.learning.gmr import gmr
-from lfd_sim.learning.metrics import (
-    curvature,
-    demo_variance,
-    even_in_length,
-    integrated_squared_jerk,
-    path_length,
-    reproduction_variance,
-    summarise_path,
-)
-from lfd_sim.learning.noise import NoiseStrategy
-from lfd_sim.learning.optimisers import (
-    OPTIMISERS,
-    SARL,
-    Exhaustive,
-    Optimiser,
-    RandomSearch,
-    SearchResult,
-    SimulatedAnnealing,
-    TraceStep,
-    make_optimiser,
-    sa_with_mutation,
-)
-from lfd_sim.learning.regressor import GaussianMixtureRegressor
-from lfd_sim.learning.space import Index, SearchSpace
-from lfd_sim.learning.synthetic import HandMotionModel, synthetic_demonstrations
+from typing import TYPE_CHECKING
+
+from lfd_sim._lazy import attach
+
+if TYPE_CHECKING:
+    from lfd_sim.learning.criteria import CRITERIA, criterion_value, eudis, scaling_factor
+    from lfd_sim.learning.cutin import CutIn, cut_in
+    from lfd_sim.learning.demos import DemonstrationSet, stack_time_position
+    from lfd_sim.learning.evaluator import (
+        IndexEvaluation,
+        IndexEvaluator,
+        Objective,
+        make_objective,
+    )
+    from lfd_sim.learning.geometry import Box, ClearanceFunction, Cylinder, Sphere, min_clearance
+    from lfd_sim.learning.gmm import DEFAULT_REG_COVAR, FittedGMM, bic, fit_gmm, n_free_parameters
+    from lfd_sim.learning.gmr import gmr
+    from lfd_sim.learning.metrics import (
+        curvature,
+        demo_variance,
+        even_in_length,
+        integrated_squared_jerk,
+        path_length,
+        reproduction_variance,
+        summarise_path,
+    )
+    from lfd_sim.learning.noise import NoiseStrategy
+    from lfd_sim.learning.optimisers import (
+        OPTIMISERS,
+        SARL,
+        Exhaustive,
+        Optimiser,
+        RandomSearch,
+        SearchResult,
+        SimulatedAnnealing,
+        TraceStep,
+        make_optimiser,
+        sa_with_mutation,
+    )
+    from lfd_sim.learning.regressor import GaussianMixtureRegressor
+    from lfd_sim.learning.space import Index, SearchSpace
+    from lfd_sim.learning.synthetic import HandMotionModel, synthetic_demonstrations
+
+__getattr__, __dir__ = attach(__name__, __file__)
 
 __all__ = [
     "CRITERIA",

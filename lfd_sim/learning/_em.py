@@ -14,7 +14,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from sklearn.cluster import KMeans
 
 from lfd_sim.errors import InvalidInputError
 
@@ -43,6 +42,8 @@ class EMResult:
 
 def kmeans_responsibilities(data: np.ndarray, n_components: int, random_state: int) -> np.ndarray:
     """One-hot responsibilities (m, K) from scikit-learn's K-means (n_init=1)."""
+    from sklearn.cluster import KMeans  # here: importing scikit-learn costs ~0.5 s
+
     labels = KMeans(n_clusters=n_components, n_init=1, random_state=random_state).fit(data).labels_
     resp = np.zeros((data.shape[0], n_components))
     resp[np.arange(data.shape[0]), labels] = 1.0
@@ -100,7 +101,12 @@ def weighted_log_prob(
     log_det = np.log(np.diagonal(prec_chol, axis1=1, axis2=2)).sum(axis=1)  # (K,)
     # Whitened residuals y = (x - mu_k) U_k for all k in one product: (m, D) @ (D, K*D).
     stacked = np.swapaxes(prec_chol, 0, 1).reshape(d, k * d)
-    y = (data @ stacked).reshape(-1, k, d) - np.einsum("kd,kde->ke", means, prec_chol)
+    offset = np.einsum("kd,kde->ke", means, prec_chol).reshape(k * d)  # mu_k U_k, flat
+    y = data @ stacked  # (m, K*D)
+    # In place, on the flat (m, K*D) layout: the same subtraction as broadcasting a
+    # (K, D) array over (m, K, D), bit for bit, but its inner loop runs K*D long, not D.
+    y -= offset
+    y = y.reshape(-1, k, d)
     maha = np.einsum("mkd,mkd->mk", y, y)  # (m, K)
     return -0.5 * (d * np.log(2 * np.pi) + maha) + (log_det + np.log(weights))[None, :]
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -122,6 +122,8 @@ class IndexEvaluator:
         self.tol = float(tol)
         self.clearance = clearance
         self._cache: dict[int, IndexEvaluation] = {}
+        # Fits without clearance, shared by the evaluators made by with_clearance().
+        self._fits: dict[int, IndexEvaluation] = {}
         n_points = self.noise.n_fitted_demos(demos.n_demos) * demos.n_points
         check_n_components(max(space.n_components), n_points)
         self._demos_mm = demos.positions_mm
@@ -132,6 +134,18 @@ class IndexEvaluator:
         """How many distinct indices have been fitted so far."""
         return len(self._cache)
 
+    def with_clearance(self, clearance: ClearanceFn | None) -> IndexEvaluator:
+        """An evaluator of the same fits with another clearance function.
+
+        Both evaluators share their fits (each index is fitted once for the two): only
+        the clearance differs, and it is a function of the reproduced path alone. Used
+        to evaluate the constrained and the unconstrained criterion on one table.
+        """
+        # Not copy.copy: that goes through __getstate__, which drops the fits.
+        other = object.__new__(IndexEvaluator)
+        other.__dict__.update(self.__dict__, clearance=clearance, _cache={})
+        return other  # other._fits is self._fits
+
     def cached(self, index: Index) -> IndexEvaluation | None:
         """The evaluation of ``index`` if already computed."""
         return self._cache.get(self.space.flat(index))
@@ -141,9 +155,18 @@ class IndexEvaluator:
         flat = self.space.flat(index)
         hit = self._cache.get(flat)
         if hit is None:
-            hit = self._compute(tuple(int(i) for i in index))  # type: ignore[arg-type]
+            fit = self._fits.get(flat)
+            if fit is None:
+                fit = self._compute(tuple(int(i) for i in index))  # type: ignore[arg-type]
+                self._fits[flat] = fit
+            hit = self._with_clearance(fit)
             self._cache[flat] = hit
         return hit
+
+    def _with_clearance(self, fit: IndexEvaluation) -> IndexEvaluation:
+        if self.clearance is None:
+            return fit
+        return replace(fit, clearance=float(self.clearance(fit.path_mm)))
 
     def evaluate_many(self, indices: Iterable[Index], n_jobs: int = 1) -> list[IndexEvaluation]:
         """Evaluate several indices, in worker processes when ``n_jobs > 1``.
@@ -163,7 +186,9 @@ class IndexEvaluator:
             with ProcessPoolExecutor(max_workers=n_jobs) as pool:
                 for evaluations in pool.map(_evaluate_chunk, [self] * n_jobs, chunks):
                     for ev in evaluations:
-                        self._cache[self.space.flat(ev.index)] = ev
+                        flat = self.space.flat(ev.index)
+                        self._fits.setdefault(flat, replace(ev, clearance=None))
+                        self._cache[flat] = ev
         return [self.evaluate(idx) for idx in indices]  # type: ignore[arg-type]
 
     def evaluate_all(self, n_jobs: int = 1) -> list[IndexEvaluation]:
@@ -190,7 +215,6 @@ class IndexEvaluator:
         )
         path, _ = gmr(fit.weights, fit.means, fit.covariances, self._t[:, None], [0], [1, 2, 3])
         eud = eudis(path, self._demos_mm)
-        clearance = None if self.clearance is None else float(self.clearance(path))
         return IndexEvaluation(
             index=index,
             mu_noise=mu,
@@ -201,7 +225,6 @@ class IndexEvaluator:
             log_likelihood=fit.log_likelihood,
             converged=fit.converged,
             path_mm=path,
-            clearance=clearance,
             gmm_weights=fit.weights,
             gmm_means=fit.means,
             gmm_covariances=fit.covariances,
@@ -211,6 +234,7 @@ class IndexEvaluator:
         # Workers get the configuration, not the cache.
         state = self.__dict__.copy()
         state["_cache"] = {}
+        state["_fits"] = {}
         return state
 
 

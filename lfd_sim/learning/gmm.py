@@ -10,10 +10,9 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
-from sklearn.exceptions import ConvergenceWarning
-from sklearn.mixture import GaussianMixture
 
 from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning._checks import as_finite_array
 from lfd_sim.learning._em import fit_em
 
 #: Default ``reg_covar``, added to every covariance diagonal. It is absolute, in the
@@ -109,6 +108,16 @@ def fit_gmm(
         The fitted parameters. Non-convergence is recorded in ``converged`` (scikit-learn's
         ``ConvergenceWarning`` is absorbed into that flag).
     """
+    data = as_finite_array(data, "data", ndim=2)
+    if data.shape[1] < 1:
+        raise InvalidInputError(f"data must have shape (m, D >= 1), got {data.shape}")
+    if isinstance(reg_covar, bool) or not isinstance(reg_covar, int | float | np.floating):
+        raise InvalidInputError(f"reg_covar must be a number >= 0, got {reg_covar!r}")
+    if not (np.isfinite(reg_covar) and reg_covar >= 0):
+        raise InvalidInputError(
+            f"reg_covar must be a finite number >= 0 (added to covariance diagonals), "
+            f"got {reg_covar!r}"
+        )
     check_n_components(n_components, data.shape[0])
     m = int(data.shape[0])
     if backend == "numpy":
@@ -132,6 +141,9 @@ def fit_gmm(
         )
     if backend != "sklearn":
         raise InvalidInputError(f"backend must be 'numpy' or 'sklearn', got {backend!r}")
+    from sklearn.exceptions import ConvergenceWarning
+    from sklearn.mixture import GaussianMixture
+
     gm = GaussianMixture(
         n_components=n_components,
         covariance_type="full",

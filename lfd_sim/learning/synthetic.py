@@ -17,8 +17,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import make_interp_spline
-from scipy.signal import butter, sosfiltfilt
 
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning._checks import as_finite_array, as_rng
@@ -97,6 +95,10 @@ def smooth_path(via_points: np.ndarray, n_samples: int, warp: float = 1.0) -> np
     Returns:
         Shape (n_samples, 3), in [m]; starts at the first and ends at the last via-point.
     """
+    # scipy is imported here, not at the top: case files need HandMotionModel, and
+    # `lfd-sim cases` should not pay ~0.4 s for scipy.interpolate and scipy.signal.
+    from scipy.interpolate import make_interp_spline
+
     via = as_finite_array(via_points, "via_points", ndim=2, last_dim=3)
     if via.shape[0] < 2:
         raise InvalidInputError(f"need at least 2 via-points, got {via.shape[0]}")
@@ -120,6 +122,8 @@ def smooth_path(via_points: np.ndarray, n_samples: int, warp: float = 1.0) -> np
 
 def tremor(n_samples: int, model: HandMotionModel, rng: np.random.Generator) -> np.ndarray:
     """Band-limited tremor, shape (n_samples, 3), RMS ``model.tremor_rms_m`` per axis."""
+    from scipy.signal import butter, sosfiltfilt  # lazily, see smooth_path
+
     if model.tremor_rms_m == 0 or n_samples < 16:
         return np.zeros((n_samples, 3))
     sos = butter(4, model.tremor_band_hz, btype="bandpass", fs=model.sample_rate_hz, output="sos")

@@ -5,11 +5,19 @@ Imports :mod:`lfd_sim.learning`, mujoco, mink and dm_control; never rerun.
 
 from __future__ import annotations
 
-from lfd_sim.sim.case import CaseSpec, load_case, parse_case, shipped_cases
-from lfd_sim.sim.demonstrator import Demonstrations, generate_demonstrations
-from lfd_sim.sim.episode import FAILURE_REASONS, EpisodeOutcome, in_box, run_episode
-from lfd_sim.sim.scene import ARM_JOINTS, HOME_Q, Cell, build_cell, obstacle_primitives
-from lfd_sim.sim.tracker import IKSolver, min_jerk_profile
+from typing import TYPE_CHECKING
+
+from lfd_sim._lazy import attach
+
+if TYPE_CHECKING:
+    from lfd_sim.sim.case import CaseSpec, load_case, parse_case, shipped_cases
+    from lfd_sim.sim.demonstrator import Demonstrations, generate_demonstrations
+    from lfd_sim.sim.episode import EpisodeOutcome, PickAndPlace, in_box, run_episode
+    from lfd_sim.sim.reasons import FAILURE_REASONS
+    from lfd_sim.sim.scene import ARM_JOINTS, HOME_Q, Cell, build_cell, obstacle_primitives
+    from lfd_sim.sim.tracker import IKSolver, min_jerk_profile
+
+__getattr__, __dir__ = attach(__name__, __file__)
 
 __all__ = [
     "ARM_JOINTS",
@@ -20,6 +28,7 @@ __all__ = [
     "Demonstrations",
     "EpisodeOutcome",
     "IKSolver",
+    "PickAndPlace",
     "build_cell",
     "generate_demonstrations",
     "in_box",

@@ -45,8 +45,13 @@ class CellSim:
         self._tcp = m.site(TCP_SITE).id
         self._obj_body = m.body("object").id
         self._obj_qadr = m.jnt_qposadr[m.joint("object_joint").id]
-        self._obstacles = set(self.cell.geom_ids(m, OBSTACLE_PREFIX))
-        self._watched = set(self.cell.geom_ids(m, ROBOT_PREFIX)) | {m.geom("object_geom").id}
+        # Lookup tables over geom ids (plain arrays: one vectorised test per substep).
+        self._obstacle = np.zeros(m.ngeom, dtype=bool)
+        self._obstacle[self.cell.geom_ids(m, OBSTACLE_PREFIX)] = True
+        self._watched = np.zeros(m.ngeom, dtype=bool)
+        self._watched[[*self.cell.geom_ids(m, ROBOT_PREFIX), m.geom("object_geom").id]] = True
+        #: Without obstacles there is no contact to watch for.
+        self._has_obstacles = bool(self._obstacle.any())
         self._act_pos = [m.actuator(f"{ROBOT_PREFIX}{j}_pos").id for j in ARM_JOINTS]
         self._act_vel = [m.actuator(f"{ROBOT_PREFIX}{j}_vel").id for j in ARM_JOINTS]
         self._act_grip = m.actuator(f"{ROBOT_PREFIX}gripper/fingers").id
@@ -75,25 +80,29 @@ class CellSim:
         d.ctrl[self._act_pos] = q_ref
         d.ctrl[self._act_vel] = v_ref
         d.ctrl[self._act_grip] = grip
+        watch = self._has_obstacles and self.contact.time is None
         for _ in range(self.n_sub):
             mujoco.mj_step(m, d)
-            if self.contact.time is None:
-                self._watch_contacts()
+            if watch and d.ncon:
+                watch = not self._watch_contacts()
         bad_qacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
         return bool(np.all(np.isfinite(d.qpos)) and not bad_qacc)
 
-    def _watch_contacts(self) -> None:
+    def _watch_contacts(self) -> bool:
+        """Record the first penetrating robot/object-obstacle contact; return if found."""
         d, m = self.data, self.cell.model
-        for i in range(d.ncon):
-            c = d.contact[i]
-            g1, g2 = int(c.geom1), int(c.geom2)
-            if c.dist > 0:
-                continue
-            if (g1 in self._obstacles and g2 in self._watched) or (
-                g2 in self._obstacles and g1 in self._watched
-            ):
-                self.contact = ContactWatch(float(d.time), (m.geom(g1).name, m.geom(g2).name))
-                return
+        contact = d.contact  # one view of the contact array per call
+        geoms = contact.geom  # (ncon, 2)
+        g1, g2 = geoms[:, 0], geoms[:, 1]
+        hit = ~(contact.dist > 0) & (
+            (self._obstacle[g1] & self._watched[g2]) | (self._obstacle[g2] & self._watched[g1])
+        )
+        if not hit.any():
+            return False
+        i = int(np.argmax(hit))  # the first such contact, as a loop over d.contact would find
+        a, b = int(g1[i]), int(g2[i])
+        self.contact = ContactWatch(float(d.time), (m.geom(a).name, m.geom(b).name))
+        return True
 
     @property
     def tcp(self) -> np.ndarray:

@@ -10,8 +10,12 @@ v_ik (feed-forward), which keeps the physical lag to a few mm.
 
 from __future__ import annotations
 
+from ctypes import c_int
+
+import daqp
 import mink
 import numpy as np
+import qpsolvers
 
 from lfd_sim.learning.synthetic import minimum_jerk
 from lfd_sim.sim.scene import ARM_JOINTS, HOME_Q, OBSTACLE_PREFIX, ROBOT_PREFIX, Cell
@@ -61,6 +65,8 @@ class IKSolver:
                 )
             )
         self._qadr = cell.joint_qpos(model)
+        self._tool_down = mink.SO3.from_matrix(TOOL_DOWN)  # the same every step
+        self._tcp = model.site(TCP_SITE).id
         self.reset(HOME_Q)
 
     def reset(self, q: np.ndarray) -> None:
@@ -77,22 +83,44 @@ class IKSolver:
 
     def tcp(self) -> np.ndarray:
         """tcp position (3,) of the IK state, in [m]."""
-        return self.configuration.get_transform_frame_to_world(TCP_SITE, "site").translation()
+        # The site's position as kinematics left it: what mink's frame transform returns
+        # as its translation, without building the SE3 (and its rotation) every step.
+        return self.configuration.data.site_xpos[self._tcp].copy()
 
     def step(self, target: np.ndarray) -> np.ndarray:
         """Move the IK state one control step towards a tcp target; return v (6,) [rad/s]."""
-        pose = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(TOOL_DOWN), target)
+        pose = mink.SE3.from_rotation_and_translation(self._tool_down, target)
         self.frame_task.set_target(pose)
-        vel = mink.solve_ik(
-            self.configuration,
-            [self.frame_task, self.posture_task],
-            self.dt,
-            solver="daqp",
-            damping=1e-3,
-            limits=self.limits,
-        )
+        vel = self.solve()
         self.configuration.integrate_inplace(vel, self.dt)
         return vel[self._qadr]
+
+    def solve(self) -> np.ndarray:
+        """The IK velocity (nv,) [rad/s] for the current targets.
+
+        The same as ``mink.solve_ik(..., solver="daqp", damping=1e-3)`` bit for bit, with
+        daqp called directly: qpsolvers' generic dispatch cost about as much as daqp
+        itself on this 6-dof problem. Other problem shapes go through qpsolvers.
+        """
+        cfg = self.configuration
+        cfg.check_limits(safety_break=False)
+        problem = mink.build_ik(
+            cfg, [self.frame_task, self.posture_task], self.dt, damping=1e-3, limits=self.limits
+        )
+        H, f, G, h, A, _, lb, ub = problem.unpack_as_dense()
+        if G is None or A is not None or lb is not None or ub is not None:
+            solution = qpsolvers.solve_problem(problem, solver="daqp")
+            if not solution.found:
+                raise mink.NoSolutionFound("daqp")
+            return solution.x / self.dt
+        # qpsolvers' daqp branch for inequalities only: bounds h above, -1e30 below.
+        n_ineq = G.shape[0]
+        x, _, exitflag, _ = daqp.solve(
+            H, f, G, h, np.full(n_ineq, -1e30), np.zeros(n_ineq, dtype=c_int), primal_start=None
+        )
+        if exitflag <= 0:
+            raise mink.NoSolutionFound("daqp")
+        return x / self.dt
 
 
 def min_jerk_profile(path: np.ndarray, max_speed: float, dt: float) -> np.ndarray:

@@ -1,0 +1,212 @@
+"""Doing each piece of work once: every speed-up of the grouped runner against the path
+it replaced, measured in the same run. Ratios of medians over repeats (CPU seconds of
+this process where work is in-process, wall seconds for start-up).
+
+Run: ``lfd-sim perf work``, which writes the returned figures to ``OUT/work.json``.
+"""
+
+from __future__ import annotations
+
+import statistics
+import subprocess
+import sys
+import time
+
+import mink
+import mujoco
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from lfd_sim.bench import METHODS, run_cell, run_group
+from lfd_sim.learning import _em
+from lfd_sim.learning.synthetic import smooth_path
+from lfd_sim.sim import IKSolver, build_cell, load_case
+from lfd_sim.sim.physics import CellSim
+from lfd_sim.sim.tracker import TOOL_DOWN
+
+
+def _median_ratio(old, new, repeats: int) -> tuple[float, float, float]:
+    """(median old [s], median new [s], old / new), old and new called alternately."""
+    olds, news = [], []
+    for _ in range(repeats):
+        olds.append(old())
+        news.append(new())
+    a, b = statistics.median(olds), statistics.median(news)
+    return a, b, a / b
+
+
+def group_vs_cells(case_ids: list[str], seeds: list[int]) -> dict:
+    """run_group of every method against run_cell per method; results must be equal."""
+    methods = list(METHODS.values())
+    per_cells, grouped = [], []
+    for case_id in case_ids:
+        case = load_case(case_id)
+        run_cell(case, 0, METHODS["bic"])  # compile the cell outside the timing
+        for seed in seeds:
+            t0 = time.process_time()
+            cells = [run_cell(case, seed, m) for m in methods]
+            per_cells.append(time.process_time() - t0)
+            t0 = time.process_time()
+            group = run_group(case, seed, methods)
+            grouped.append(time.process_time() - t0)
+            assert [r.comparable() for r in cells] == [r.comparable() for r in group]
+    return {
+        "cells_cpu_s_per_case_seed_median": statistics.median(per_cells),
+        "group_cpu_s_per_case_seed_median": statistics.median(grouped),
+        "group_speedup_vs_cells": statistics.median(per_cells) / statistics.median(grouped),
+        "group_cases": case_ids,
+        "group_seeds": seeds,
+    }
+
+
+def ik_direct_vs_mink(repeats: int) -> dict:
+    """One IK step with daqp called directly against mink.solve_ik through qpsolvers."""
+    cell = build_cell(load_case("case2_obstacles"))
+    targets = smooth_path(np.array(cell.case.demos.via), 400)
+
+    def old() -> float:
+        ik = IKSolver(cell)
+        t0 = time.perf_counter()
+        for target in targets:
+            pose = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(TOOL_DOWN), target)
+            ik.frame_task.set_target(pose)
+            v = mink.solve_ik(
+                ik.configuration,
+                [ik.frame_task, ik.posture_task],
+                ik.dt,
+                solver="daqp",
+                damping=1e-3,
+                limits=ik.limits,
+            )
+            ik.configuration.integrate_inplace(v, ik.dt)
+        return (time.perf_counter() - t0) / len(targets)
+
+    def new() -> float:
+        ik = IKSolver(cell)
+        t0 = time.perf_counter()
+        for target in targets:
+            ik.step(target)
+        return (time.perf_counter() - t0) / len(targets)
+
+    a, b, r = _median_ratio(old, new, repeats)
+    return {"ik_step_mink_s": a, "ik_step_direct_s": b, "ik_step_speedup": r}
+
+
+def contacts_vectorised_vs_loop(repeats: int) -> dict:
+    """The obstacle-contact test per physics step: array look-ups against a Python loop."""
+    cell = build_cell(load_case("case3_narrow_passage"))
+    sim = CellSim(cell)
+    sim.reset(np.zeros(6), np.array([0.45, -0.35, 0.07]))
+    d, m = sim.data, cell.model
+    for _ in range(50):
+        mujoco.mj_step(m, d)  # object on the belt, fingers in contact: a few contacts
+    obstacles = set(np.flatnonzero(sim._obstacle).tolist())
+    watched = set(np.flatnonzero(sim._watched).tolist())
+    n = 2000
+
+    def old() -> float:
+        t0 = time.perf_counter()
+        for _ in range(n):
+            for i in range(d.ncon):
+                c = d.contact[i]
+                g1, g2 = int(c.geom1), int(c.geom2)
+                if c.dist > 0:
+                    continue
+                if (g1 in obstacles and g2 in watched) or (g2 in obstacles and g1 in watched):
+                    break
+        return (time.perf_counter() - t0) / n
+
+    def new() -> float:
+        t0 = time.perf_counter()
+        for _ in range(n):
+            sim._watch_contacts()
+        return (time.perf_counter() - t0) / n
+
+    a, b, r = _median_ratio(old, new, repeats)
+    return {
+        "contact_check_loop_s": a,
+        "contact_check_vector_s": b,
+        "contacts": int(d.ncon),
+        "contact_check_speedup": r,
+    }
+
+
+def em_flat_vs_broadcast(repeats: int) -> dict:
+    """The E-step's weighted log-probabilities: flat in-place residuals against the
+    broadcast (m, K, D) subtraction they replaced (bit-identical, tested)."""
+    rng = np.random.default_rng(0)
+    m, k, d = 1000, 20, 4
+    x = rng.normal(size=(m, d)) * [50.0, 100.0, 100.0, 100.0]
+    resp = rng.dirichlet(np.ones(k), size=m)
+    nk, means, covs = _em.m_step(x, _em.outer_products(x), resp, 1e-3)
+    weights, prec = nk / nk.sum(), _em.precision_cholesky(covs)
+
+    def broadcast() -> np.ndarray:
+        log_det = np.log(np.diagonal(prec, axis1=1, axis2=2)).sum(axis=1)
+        stacked = np.swapaxes(prec, 0, 1).reshape(d, k * d)
+        y = (x @ stacked).reshape(-1, k, d) - np.einsum("kd,kde->ke", means, prec)
+        maha = np.einsum("mkd,mkd->mk", y, y)
+        return -0.5 * (d * np.log(2 * np.pi) + maha) + (log_det + np.log(weights))[None, :]
+
+    assert np.array_equal(broadcast(), _em.weighted_log_prob(x, weights, means, prec))
+    n = 300
+
+    def timed(fn):
+        def run() -> float:
+            t0 = time.perf_counter()
+            for _ in range(n):
+                fn()
+            return (time.perf_counter() - t0) / n
+
+        return run
+
+    a, b, r = _median_ratio(
+        timed(broadcast), timed(lambda: _em.weighted_log_prob(x, weights, means, prec)), repeats
+    )
+    return {"estep_broadcast_s": a, "estep_flat_s": b, "estep_speedup": r}
+
+
+def startup(repeats: int) -> dict:
+    """``lfd-sim cases`` against importing what the package imported eagerly before."""
+    eager = (
+        "import lfd_sim.learning.gmm, lfd_sim.learning.synthetic, lfd_sim.learning.evaluator, "
+        "lfd_sim.sim.scene, lfd_sim.sim.episode, lfd_sim.bench.runner"
+    )
+
+    def wall(argv: list[str]) -> float:
+        t0 = time.perf_counter()
+        subprocess.run(argv, check=True, capture_output=True)
+        return time.perf_counter() - t0
+
+    a, b, r = _median_ratio(
+        lambda: wall([sys.executable, "-c", eager]),
+        lambda: wall([sys.executable, "-m", "lfd_sim.cli", "cases"]),
+        repeats,
+    )
+    help_s = statistics.median(
+        wall([sys.executable, "-m", "lfd_sim.cli", "--help"]) for _ in range(repeats)
+    )
+    return {"eager_imports_s": a, "cases_s": b, "cases_speedup": r, "help_s": help_s}
+
+
+def main(quick: bool = False) -> dict:
+    repeats = 3 if quick else 7
+    with threadpool_limits(1):
+        result = {
+            **ik_direct_vs_mink(repeats),
+            **contacts_vectorised_vs_loop(repeats),
+            **em_flat_vs_broadcast(repeats),
+        }
+        cases = (
+            ["case2_obstacles"]
+            if quick
+            else [
+                "case1_conveyor",
+                "case2_obstacles",
+                "case3_narrow_passage",
+                "case4_moving_conveyor",
+            ]
+        )
+        result.update(group_vs_cells(cases, [0] if quick else [0, 1]))
+    result.update(startup(repeats))
+    return result

@@ -1,7 +1,9 @@
 """The ``lfd-sim`` command: the only layer that parses arguments and prints.
 
-Exit codes: 0 done, 1 a regression found by ``check``, 2 bad input of any kind (one line
-on stderr, no traceback).
+Exit codes: 0 done, 1 a regression found by ``check`` (and nothing else), 2 any other
+failure: bad input of any kind, an unreachable scheduler, a locked results directory,
+an internal error (one line on stderr, no traceback; ``LFD_SIM_DEBUG=1`` shows it),
+130 interrupted (finished cells are on file; ``--resume`` continues).
 """
 
 from __future__ import annotations
@@ -14,21 +16,95 @@ import sys
 import warnings
 from pathlib import Path
 
-from lfd_sim.errors import LfdSimError
+from lfd_sim.errors import InvalidInputError, LfdSimError, SweepInterrupted
 
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+#: Seeds per case and method at most: 1000 seeds of the full suite are ~24,000 cells,
+#: about four days on 2 cores. A larger sweep is almost always a typo.
+MAX_SEEDS = 1000
+MAX_WORKERS = 512
 
 
 def _case_list(values: list[str]):
+    """Load cases; refuse two that share an id (results are keyed by case id)."""
     from lfd_sim.sim import load_case
 
-    return [load_case(v) for v in values]
+    cases = [load_case(v) for v in values]
+    seen: dict[str, str] = {}
+    for case in cases:
+        if case.id in seen:
+            raise InvalidInputError(
+                f"two cases have the id {case.id!r} ({seen[case.id]} and {case.source}); "
+                "results are keyed by id: give each case its own id, or pass it once"
+            )
+        seen[case.id] = case.source
+    return cases
 
 
 def _methods(text: str):
+    """Method labels from a comma-separated list: non-empty, each known, no repeats."""
     from lfd_sim.bench import parse_method
 
-    return [parse_method(m) for m in text.split(",") if m.strip()]
+    labels = [m.strip() for m in text.split(",")]
+    if not any(labels) or not all(labels):
+        raise InvalidInputError(
+            f"--methods must be a comma-separated list of method labels, got {text!r} "
+            "(an empty entry); see `lfd-sim bench --help` for the methods"
+        )
+    methods = [parse_method(m) for m in labels]
+    names = [m.label for m in methods]
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:
+        raise InvalidInputError(f"--methods names {', '.join(repeated)} more than once")
+    return methods
+
+
+def _int_at_least(minimum: int, maximum: int | None = None):
+    """An argparse type: an integer in [minimum, maximum]."""
+
+    def parse(text: str) -> int:
+        bounds = f">= {minimum}" + (f" and <= {maximum}" if maximum is not None else "")
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"expected an integer {bounds}, got {text!r}"
+            ) from None
+        if value < minimum or (maximum is not None and value > maximum):
+            raise argparse.ArgumentTypeError(f"expected an integer {bounds}, got {value}")
+        return value
+
+    parse.__name__ = "integer"
+    return parse
+
+
+SEED = _int_at_least(0, 2**32 - 1)
+COUNT = _int_at_least(1, MAX_SEEDS)
+WORKERS = _int_at_least(1, MAX_WORKERS)
+
+
+def _new_file(path: str, suffix: str) -> Path:
+    """An output file path: the given suffix, not a directory, in an existing directory."""
+    out = Path(path)
+    if out.suffix != suffix:
+        raise InvalidInputError(f"--out must name a {suffix} file, got {path}")
+    if out.is_dir():
+        raise InvalidInputError(f"--out {path} is a directory; name a {suffix} file")
+    if not out.parent.is_dir():
+        raise InvalidInputError(f"cannot write {out}: directory {out.parent} does not exist")
+    return out
+
+
+def _output_dir(path: str, flag: str) -> Path:
+    """A directory to write into, created if needed (like ``bench --out``)."""
+    directory = Path(path)
+    if directory.exists() and not directory.is_dir():
+        raise InvalidInputError(f"{flag} {path} is a file, not a directory")
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidInputError(f"cannot create {flag} {path}: {exc.strerror}") from None
+    return directory
 
 
 def _cmd_cases(args: argparse.Namespace) -> int:
@@ -36,6 +112,12 @@ def _cmd_cases(args: argparse.Namespace) -> int:
 
     for cid in shipped_cases():
         print(f"{cid:24s} {load_case(cid).description}")
+    return 0
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    for case in _case_list(args.cases):
+        print(f"ok  {case.id:24s} {case.source}  sha256 {case.content_hash[:16]}")
     return 0
 
 
@@ -61,7 +143,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.rrd:
         from lfd_sim.viz import RecordingCell
 
-        result = RecordingCell(_existing_dir(args.rrd))(case, args.seed, method)
+        result = RecordingCell(_output_dir(args.rrd, "--rrd"))(case, args.seed, method)
     else:
         result = run_cell(case, args.seed, method)
     if args.json:
@@ -89,22 +171,19 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
-    from lfd_sim.bench import METHODS, SUITES, SweepSpec, run_cell, run_sweep
+    from lfd_sim.bench import METHODS, SUITES, SweepSpec, run_sweep
     from lfd_sim.bench.sweep import progress_bar
-    from lfd_sim.errors import InvalidInputError
     from lfd_sim.sim import load_case, shipped_cases
 
-    if args.seeds is not None and args.seeds < 1:
-        raise InvalidInputError(f"--seeds must be >= 1, got {args.seeds}")
     cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
     n_seeds = args.seeds if args.seeds is not None else SUITES[args.suite]
-    methods = _methods(args.methods) if args.methods else list(METHODS.values())
+    methods = _methods(args.methods) if args.methods is not None else list(METHODS.values())
     spec = SweepSpec(tuple(cases), tuple(range(n_seeds)), tuple(methods))
-    cell_fn = run_cell
+    cell_fn = None  # each (case, seed) runs as a group, sharing its work
     if args.rrd:
         from lfd_sim.viz import RecordingCell
 
-        cell_fn = RecordingCell(args.rrd)
+        cell_fn = RecordingCell(_output_dir(args.rrd, "--rrd"))
     report = run_sweep(
         spec,
         Path(args.out),
@@ -126,27 +205,13 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
-def _existing_dir(path: str) -> Path:
-    from lfd_sim.errors import InvalidInputError
-
-    directory = Path(path)
-    if not directory.is_dir():
-        raise InvalidInputError(f"--rrd {path} is not an existing directory")
-    return directory
-
-
 def _cmd_record(args: argparse.Namespace) -> int:
     from lfd_sim.bench import parse_method
     from lfd_sim.bench.runner import trace_cell
-    from lfd_sim.errors import InvalidInputError
     from lfd_sim.sim import load_case
     from lfd_sim.viz import record_cell
 
-    out = Path(args.out)
-    if out.suffix != ".rrd":
-        raise InvalidInputError(f"--out must name a .rrd file, got {args.out}")
-    if not out.parent.is_dir():
-        raise InvalidInputError(f"cannot write {out}: directory {out.parent} does not exist")
+    out = _new_file(args.out, ".rrd")  # checked before the cell runs, not after
     result, trace = trace_cell(load_case(args.case), args.seed, parse_method(args.method))
     record_cell(trace, result, out, spawn=args.spawn)
     size_mb = out.stat().st_size / 1e6
@@ -184,12 +249,9 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from lfd_sim.bench.results import write_atomic
     from lfd_sim.bench.study import run_study, sf_study
     from lfd_sim.bench.sweep import progress_bar
-    from lfd_sim.errors import InvalidInputError
     from lfd_sim.sim import load_case, shipped_cases
     from lfd_sim.viz.figures import write_report
 
-    if min(args.seeds, args.runs, args.sf_seeds) < 1:
-        raise InvalidInputError("--seeds, --runs and --sf-seeds must be >= 1")
     out, figures, report = Path(args.out), Path(args.figures), Path(args.report)
     cases = [load_case(c) for c in shipped_cases()]
     run_file = out / "run.json"
@@ -272,7 +334,6 @@ def _cmd_baseline(args: argparse.Namespace) -> int:
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
-    from lfd_sim.errors import InvalidInputError
     from lfd_sim.sim import build_cell, load_case
 
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
@@ -303,12 +364,24 @@ def _cmd_perf(args: argparse.Namespace) -> int:
     return 0
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: what was wrong and where the help is, exit 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: {message} (see `{self.prog} --help`)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``lfd-sim``."""
-    parser = argparse.ArgumentParser(
+    from lfd_sim import __version__
+
+    parser = _Parser(
         prog="lfd-sim", description="MuJoCo benchmark for GMM/GMR learning from demonstration."
     )
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    parser.add_argument("--version", action="version", version=f"lfd-sim {__version__}")
+    sub = parser.add_subparsers(
+        dest="command", required=True, metavar="COMMAND", parser_class=_Parser
+    )
 
     def command(name: str, help_: str, example: str, func) -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help_, description=help_, epilog=f"example: {example}")
@@ -318,19 +391,31 @@ def build_parser() -> argparse.ArgumentParser:
     case_help = "shipped case id (see `lfd-sim cases`) or path to a .toml case file"
     command("cases", "list the shipped case studies", "lfd-sim cases", _cmd_cases)
     p = command(
+        "validate",
+        "check case files without simulating anything (exit 2 on the first bad one)",
+        "lfd-sim validate my_case.toml case2_obstacles",
+        _cmd_validate,
+    )
+    p.add_argument("cases", nargs="+", metavar="CASE", help=case_help)
+    p = command(
         "demos",
         "generate and save trembling demonstrations",
         "lfd-sim demos --case case2_obstacles --seed 0 --out demos",
         _cmd_demos,
     )
     p.add_argument("--case", required=True, help=case_help)
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--n", type=int, default=None, help="number of demos (default: the case's)")
+    p.add_argument("--seed", type=SEED, default=0, help="seed (>= 0)")
+    p.add_argument(
+        "--n",
+        type=_int_at_least(2, 100),
+        default=None,
+        help="number of demos (default: the case's)",
+    )
     p.add_argument("--out", required=True, help="output path (writes .npz and .json)")
 
     def cell_arguments(p: argparse.ArgumentParser) -> None:
         p.add_argument("--case", required=True, help=case_help)
-        p.add_argument("--seed", type=int, default=0)
+        p.add_argument("--seed", type=SEED, default=0, help="seed (>= 0)")
         p.add_argument("--method", default="ibe", help="NAME or NAME:OPTIMISER (default ibe)")
 
     p = command(
@@ -364,12 +449,17 @@ def build_parser() -> argparse.ArgumentParser:
         help="quick: 8 seeds, full: 50 seeds per case and method",
     )
     p.add_argument("--case", action="append", help=case_help + " (repeatable; default: all)")
-    p.add_argument("--seeds", type=int, default=None, help="run seeds 0..N-1 (overrides --suite)")
+    p.add_argument(
+        "--seeds",
+        type=COUNT,
+        default=None,
+        help=f"run seeds 0..N-1, N <= {MAX_SEEDS} (overrides --suite)",
+    )
     p.add_argument("--methods", default=None, help="comma-separated labels (default: all five)")
     p.add_argument("--out", required=True, help="results directory")
     p.add_argument(
         "--workers",
-        type=int,
+        type=WORKERS,
         default=os.cpu_count() or 1,
         help="worker processes (default: the number of cores)",
     )
@@ -387,9 +477,9 @@ def build_parser() -> argparse.ArgumentParser:
         _cmd_optimisers,
     )
     p.add_argument("--case", action="append", help=case_help + " (repeatable; default: all)")
-    p.add_argument("--runs", type=int, default=100, help="optimiser seeds per optimiser")
+    p.add_argument("--runs", type=COUNT, default=100, help="optimiser seeds per optimiser")
     p.add_argument("--out", required=True)
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--workers", type=WORKERS, default=os.cpu_count() or 1)
     p = command(
         "reproduce",
         "the paper reproduction: full suite, optimiser and sf studies, figures, REPORT.md",
@@ -400,10 +490,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="results directory (resumed if it exists)")
     p.add_argument("--figures", required=True, help="directory for the figures")
     p.add_argument("--report", required=True, help="the markdown report to write")
-    p.add_argument("--seeds", type=int, default=50, help="seeds per case and method")
-    p.add_argument("--runs", type=int, default=100, help="optimiser study runs")
-    p.add_argument("--sf-seeds", type=int, default=10, help="seeds of the sf study per case")
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--seeds", type=COUNT, default=50, help="seeds per case and method")
+    p.add_argument("--runs", type=COUNT, default=100, help="optimiser study runs")
+    p.add_argument("--sf-seeds", type=COUNT, default=10, help="seeds of the sf study per case")
+    p.add_argument("--workers", type=WORKERS, default=os.cpu_count() or 1)
     p.add_argument("--scheduler", default=None, help="Dask scheduler address, or 'local'")
     p = command(
         "paper-report",
@@ -440,7 +530,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--results", required=True)
     p.add_argument("--out", required=True)
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--workers", type=WORKERS, default=os.cpu_count() or 1)
     p = command(
         "view",
         "open MuJoCo's interactive viewer on a case (needs a display)",
@@ -451,30 +541,57 @@ def build_parser() -> argparse.ArgumentParser:
     p = command(
         "perf",
         "run the speed benchmarks in benchmarks/",
-        "lfd-sim perf learning sim --out benchmarks/results",
+        "lfd-sim perf learning sim work --out benchmarks/results",
         _cmd_perf,
     )
-    p.add_argument("which", nargs="*", default=["learning", "sim"], choices=["learning", "sim"])
+    p.add_argument(
+        "which",
+        nargs="*",
+        default=["learning", "sim", "work"],
+        choices=["learning", "sim", "work"],
+        help="which benchmarks (default: all)",
+    )
     p.add_argument("--out", default="benchmarks/results")
     p.add_argument("--quick", action="store_true", help="fewer repeats")
     return parser
 
 
+def _one_line(exc: BaseException) -> str:
+    return "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    print(f"lfd-sim: warning: {_one_line(message)}", file=sys.stderr)
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the exit code."""
+    """Entry point; returns the exit code (see the module docstring)."""
     warnings.filterwarnings("ignore", module="glfw")
+    warnings.showwarning = _show_warning
     args = build_parser().parse_args(argv)
     args.command_line = " ".join(["lfd-sim", *(sys.argv[1:] if argv is None else argv)])
     try:
         return int(args.func(args))
+    except SweepInterrupted as exc:
+        print(f"lfd-sim: {_one_line(exc)}", file=sys.stderr)
+        return 130
     except LfdSimError as exc:
-        print(f"lfd-sim: {exc}", file=sys.stderr)
+        print(f"lfd-sim: {_one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(
             "lfd-sim: interrupted; finished cells are on file, rerun with --resume", file=sys.stderr
         )
         return 130
+    except Exception as exc:
+        if os.environ.get("LFD_SIM_DEBUG"):
+            raise
+        print(
+            f"lfd-sim: internal error ({type(exc).__name__}: {_one_line(exc)[:300]}); "
+            "please report it (LFD_SIM_DEBUG=1 shows the traceback)",
+            file=sys.stderr,
+        )
+        return 2
 
 
 if __name__ == "__main__":

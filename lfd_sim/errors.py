@@ -39,6 +39,40 @@ class SceneError(InvalidInputError):
     """A scene cannot be built: unknown name, bad edit, MJCF that does not compile."""
 
 
+class ResultsFileError(InvalidInputError):
+    """A results file (``episodes.jsonl``) or a baseline does not follow its schema."""
+
+
+class SchedulerError(LfdSimError):
+    """The Dask scheduler could not be reached or started."""
+
+
+class SweepLockedError(LfdSimError):
+    """Another process is writing to the same results directory."""
+
+
+class SweepInterrupted(LfdSimError):
+    """A sweep stopped on SIGINT/SIGTERM; finished cells are on file.
+
+    Attributes:
+        out_dir: The results directory (``--resume`` continues there).
+        finished: Cells written by this run before it stopped.
+        remaining: Cells it did not finish.
+    """
+
+    def __init__(self, out_dir: str, finished: int, remaining: int) -> None:
+        super().__init__(
+            f"interrupted: {finished} cells finished and on file in {out_dir}, {remaining} not "
+            "run; run the same command with --resume to finish the sweep"
+        )
+        self.out_dir, self.finished, self.remaining = out_dir, finished, remaining
+
+
+class CaseWarning(UserWarning):
+    """A case file is valid but probably not what its author meant (e.g. the last
+    via-point far from the box)."""
+
+
 class SimulationError(LfdSimError):
     """The simulation could not continue (diverged, IK unreachable); carries a reason."""
 

@@ -99,7 +99,7 @@ def test_an_unreachable_scheduler_fails_within_seconds(tmp_path):
         "--scheduler",
         "tcp://127.0.0.1:9",
     )
-    assert out.returncode == 2 and "did not answer" in out.stderr
+    assert out.returncode == 2 and "could not be reached" in out.stderr
     assert "Traceback" not in out.stderr
     assert time.monotonic() - start < 40  # 5 s timeout + interpreter and Dask import
 
@@ -181,7 +181,7 @@ def test_a_degraded_method_fails_the_gate(tmp_path):
     [
         (["run", "--case", "case9"], "shipped cases: case1_conveyor"),
         (["run", "--case", "case1_conveyor", "--method", "aic"], "valid methods"),
-        (["bench", "--seeds", "0", "--out", "/tmp/x"], "--seeds must be >= 1"),
+        (["bench", "--seeds", "0", "--out", "/tmp/x"], "--seeds: expected an integer >= 1"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(args, message):
@@ -193,7 +193,7 @@ def test_bad_input_exits_2_with_one_line(args, message):
 
 def test_check_with_missing_results_or_baseline_exits_2(tmp_path):
     baseline = tmp_path / "baseline.json"
-    baseline.write_text(json.dumps({"outcomes": {}, "rates": {}}))
+    baseline.write_text(json.dumps({"outcomes": {"a|b|0": "success"}, "rates": {"a": {"b": 1.0}}}))
     for args, message in (
         (["--results", str(tmp_path / "none"), "--baseline", str(baseline)], "no results"),
         (

@@ -65,8 +65,12 @@ def test_bad_inputs_raise_project_error():
         gmr(w, m, c, np.zeros((1, 2)), [0], [1, 2])
     with pytest.raises(InvalidInputError, match="finite"):
         gmr(w, m, c, np.array([[np.nan]]), [0], [1, 2])
-    with pytest.raises(InvalidInputError, match="positive definite"):
-        gmr(w, m, c * np.array([0.0, 1.0, 1.0])[None, :, None], np.zeros((1, 1)), [0], [1, 2])
+    # Symmetric and positive semi-definite, but singular on the input dimension.
+    v = np.array([0.0, 1.0, 1.0])
+    with pytest.raises(InvalidInputError, match="positive definite on the input"):
+        gmr(w, m, c * v[None, :, None] * v[None, None, :], np.zeros((1, 1)), [0], [1, 2])
+    with pytest.raises(InvalidInputError, match="not symmetric"):
+        gmr(w, m, c * v[None, :, None], np.zeros((1, 1)), [0], [1, 2])
 
 
 @settings(max_examples=60, deadline=None)

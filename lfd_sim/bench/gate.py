@@ -20,7 +20,8 @@ from lfd_sim.bench.results import (
     wilson_interval,
     write_atomic,
 )
-from lfd_sim.errors import InvalidInputError
+from lfd_sim.errors import InvalidInputError, ResultsFileError
+from lfd_sim.sim.reasons import RESULT_REASONS
 
 
 @dataclass
@@ -71,6 +72,56 @@ def read_results(results_dir: Path) -> tuple[list[EpisodeResult], list[str]]:
     return results, problems
 
 
+def read_baseline(path: Path) -> dict[str, Any]:
+    """Read and check a baseline file.
+
+    Raises:
+        ResultsFileError: unreadable, not JSON, or not of the baseline's shape: non-empty
+            ``outcomes`` {"case|method|seed": outcome} and ``rates`` {case: {method: rate
+            in [0, 1]}} covering the same (case, method) pairs.
+    """
+
+    def bad(what: str) -> ResultsFileError:
+        return ResultsFileError(
+            f"baseline {path} is malformed: {what}; regenerate it with `make baseline`"
+        )
+
+    try:
+        baseline = json.loads(Path(path).read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise ResultsFileError(f"cannot read baseline {path}: {exc.strerror}") from None
+    except (ValueError, RecursionError) as exc:
+        raise bad(f"not JSON ({str(exc)[:80]})") from None
+    if not isinstance(baseline, dict):
+        raise bad(f"expected a JSON object, got {type(baseline).__name__}")
+    outcomes, rates = baseline.get("outcomes"), baseline.get("rates")
+    if not isinstance(outcomes, dict) or not outcomes:
+        raise bad("'outcomes' must be a non-empty object of 'case|method|seed': outcome")
+    valid = ("success", *RESULT_REASONS)
+    pairs = set()
+    for key, outcome in outcomes.items():
+        parts = key.split("|")
+        if len(parts) != 3 or not parts[2].isdigit() or outcome not in valid:
+            raise bad(f"outcome {key!r}: {outcome!r} is not 'case|method|seed': one of {valid}")
+        pairs.add((parts[0], parts[1]))
+    if not isinstance(rates, dict) or not rates:
+        raise bad("'rates' must be a non-empty object of case: {method: rate}")
+    rated = set()
+    for case, methods in rates.items():
+        if not isinstance(methods, dict):
+            raise bad(f"rates[{case!r}] must be an object of method: rate, got {methods!r:.60}")
+        for method, rate in methods.items():
+            if isinstance(rate, bool) or not isinstance(rate, int | float) or not 0 <= rate <= 1:
+                raise bad(f"rates[{case!r}][{method!r}] must be a number in [0, 1], got {rate!r}")
+            rated.add((case, method))
+    if rated != pairs:
+        raise bad("'rates' and 'outcomes' name different (case, method) pairs")
+    versions = baseline.get("versions", {})
+    if not isinstance(versions, dict) or not all(isinstance(v, str) for v in versions.values()):
+        raise bad("'versions' must be an object of package: version")
+    return baseline
+
+
 def check(results_dir: Path, baseline_file: Path) -> GateReport:
     """Compare results with a baseline.
 
@@ -78,14 +129,9 @@ def check(results_dir: Path, baseline_file: Path) -> GateReport:
         InvalidInputError: missing or unreadable results or baseline, or results that do
             not cover the baseline's cells.
     """
-    try:
-        baseline = json.loads(Path(baseline_file).read_text())
-        expected: dict[str, str] = baseline["outcomes"]
-        rates: dict[str, dict[str, float]] = baseline["rates"]
-    except OSError as exc:
-        raise InvalidInputError(f"cannot read baseline {baseline_file}: {exc.strerror}") from None
-    except (ValueError, KeyError, TypeError) as exc:
-        raise InvalidInputError(f"baseline {baseline_file} is malformed: {exc}") from None
+    baseline = read_baseline(baseline_file)
+    expected: dict[str, str] = baseline["outcomes"]
+    rates: dict[str, dict[str, float]] = baseline["rates"]
     results, problems = read_results(results_dir)
     report = GateReport(notes=list(problems))
     got = {f"{r.case}|{r.method}|{r.seed}": r for r in results}
@@ -104,6 +150,7 @@ def check(results_dir: Path, baseline_file: Path) -> GateReport:
         )
     same_versions = all(r.versions == baseline.get("versions") for r in results)
     if same_versions:
+        report.notes.append("same package versions as the baseline: per-seed outcomes compared")
         for key, outcome in expected.items():
             if got[key].outcome != outcome:
                 report.regressions.append(f"{key}: outcome {outcome} -> {got[key].outcome}")

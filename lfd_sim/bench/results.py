@@ -13,13 +13,14 @@ import math
 import os
 from collections import Counter, defaultdict
 from collections.abc import Iterable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from lfd_sim.errors import InvalidInputError
+from lfd_sim.errors import InvalidInputError, ResultsFileError
+from lfd_sim.sim.reasons import RESULT_REASONS
 
 SCHEMA_VERSION = 1
 
@@ -35,8 +36,12 @@ class EpisodeResult:
         learning: Chosen index and criterion values (K, mu, sigma in mm, BIC, Eudis in mm,
             criterion value, sf, distinct evaluations, space size).
         metrics: Episode metrics (lengths in m, times in s, ...).
-        timings: Wall time per stage, in [s] (not compared across runs).
+        timings: Wall time per stage, in [s] (not compared across runs). Work shared by
+            the methods of one (case, seed) (``demos_s``, ``pick_s``) is reported in each
+            of them; ``learning_s`` and ``place_s`` are the cell's own (fits or an episode
+            another method of the group already made cost it nothing).
         versions: Package versions.
+        case_hash: SHA-256 of the case's content (empty in results made before it existed).
         schema_version: Of this record.
     """
 
@@ -50,6 +55,7 @@ class EpisodeResult:
     metrics: dict[str, Any] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)
     versions: dict[str, str] = field(default_factory=dict)
+    case_hash: str = ""
     schema_version: int = SCHEMA_VERSION
 
     @property
@@ -67,12 +73,53 @@ class EpisodeResult:
         return asdict(self)
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> EpisodeResult:
-        """Inverse of :meth:`to_dict`; refuses other schema versions."""
+    def from_dict(cls, data: Any) -> EpisodeResult:
+        """Inverse of :meth:`to_dict`, checking the schema field by field.
+
+        Raises:
+            ResultsFileError: not a JSON object, another schema version, a missing or
+                unknown field, or a field of the wrong type (the message names it).
+        """
+        if not isinstance(data, dict):
+            raise ResultsFileError(f"a result must be a JSON object, got {type(data).__name__}")
         if data.get("schema_version") != SCHEMA_VERSION:
-            raise InvalidInputError(
+            raise ResultsFileError(
                 f"result schema version {data.get('schema_version')!r} is not {SCHEMA_VERSION}"
             )
+        names = {f.name for f in fields(cls)}
+        unknown = sorted(set(data) - names)
+        missing = sorted({"case", "seed", "method", "success", "reason", "detail"} - set(data))
+        if unknown or missing:
+            raise ResultsFileError(f"result fields unknown: {unknown}, missing: {missing}")
+        _expect(data, "case", str)
+        _expect(data, "method", str)
+        _expect(data, "detail", str)
+        _expect(data, "case_hash", str, optional=True)
+        seed = data["seed"]
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise ResultsFileError(f"result field 'seed' must be an integer >= 0, got {seed!r}")
+        if not isinstance(data["success"], bool):
+            raise ResultsFileError(
+                f"result field 'success' must be true or false, got {data['success']!r}"
+            )
+        reason = data["reason"]
+        if data["success"] and reason is not None:
+            raise ResultsFileError(f"a successful result has no reason, got {reason!r}")
+        if not data["success"] and reason not in RESULT_REASONS:
+            raise ResultsFileError(
+                f"result field 'reason' must be one of {', '.join(RESULT_REASONS)}, got {reason!r}"
+            )
+        for name in ("learning", "metrics"):
+            _expect(data, name, dict, optional=True)
+        for name, kind in (("timings", (int, float)), ("versions", str)):
+            value = data.get(name, {})
+            if not isinstance(value, dict) or not all(
+                isinstance(k, str) and isinstance(v, kind) and not isinstance(v, bool)
+                for k, v in value.items()
+            ):
+                raise ResultsFileError(
+                    f"result field {name!r} must map names to {kind}, got {value!r:.80}"
+                )
         return cls(**data)
 
     def comparable(self) -> dict[str, Any]:
@@ -81,6 +128,15 @@ class EpisodeResult:
         out.pop("timings")
         out["metrics"] = {k: v for k, v in out["metrics"].items() if k != "wall_time_s"}
         return out
+
+
+def _expect(data: dict[str, Any], name: str, kind: type, optional: bool = False) -> None:
+    if optional and name not in data:
+        return
+    if not isinstance(data.get(name), kind):
+        raise ResultsFileError(
+            f"result field {name!r} must be a {kind.__name__}, got {data.get(name)!r:.80}"
+        )
 
 
 def append_result(path: Path, result: EpisodeResult) -> None:
@@ -99,14 +155,20 @@ def load_results(path: Path) -> tuple[list[EpisodeResult], list[str]]:
     """
     results: dict[tuple[str, str, int], EpisodeResult] = {}
     problems: list[str] = []
-    with open(path, encoding="utf-8") as fh:
+    try:
+        fh = open(path, encoding="utf-8", errors="replace")
+    except OSError as exc:
+        raise ResultsFileError(f"cannot read results {path}: {exc.strerror}") from None
+    with fh:
         for number, line in enumerate(fh, start=1):
             if not line.strip():
                 continue
             try:
                 result = EpisodeResult.from_dict(json.loads(line))
-            except (ValueError, TypeError) as exc:
-                problems.append(f"{path}:{number}: skipped an unreadable line ({exc})")
+            except (ValueError, TypeError, RecursionError) as exc:
+                # A bad line loses only itself: resume runs that cell again.
+                message = str(exc).splitlines()[0][:200] if str(exc) else type(exc).__name__
+                problems.append(f"{path}:{number}: skipped an unreadable line ({message})")
                 continue
             results[result.key] = result
     return list(results.values()), problems

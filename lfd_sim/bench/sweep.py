@@ -1,17 +1,29 @@
 """Sweeps over (case x seed x method) on local processes or a Dask cluster.
 
-Cells are independent; each finished cell is appended to ``episodes.jsonl`` at once,
-so killing a sweep loses at most the cells in flight, and ``resume`` skips every cell
-already on file. Results do not depend on the backend: each cell's randomness comes from
-its (case, seed) alone.
+A task is one *group*: a (case, seed) with the methods it still needs, run by
+:func:`lfd_sim.bench.runner.run_group` so that demonstrations, fits and the pick are
+computed once per group. Each finished group's cells are appended to ``episodes.jsonl``
+at once, so killing a sweep loses at most the groups in flight, and ``resume`` skips
+every cell already on file (a group then runs only its missing methods). Results do not
+depend on the backend or the grouping: each cell's randomness comes from its
+(case, seed) alone.
+
+One writer per results directory: a sweep holds an advisory lock (``flock``) on
+``DIR/.lock`` while it runs, released by the kernel even if the process is killed.
+SIGINT and SIGTERM stop a sweep at once: no new group starts, the groups in flight are
+abandoned (their workers terminated), what finished is on file, and
+:class:`~lfd_sim.errors.SweepInterrupted` says how to resume.
 """
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
 import sys
+import threading
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -22,17 +34,19 @@ from lfd_sim.bench.results import (
     load_results,
     write_summaries,
 )
-from lfd_sim.bench.runner import run_cell
-from lfd_sim.errors import InvalidInputError, LfdSimError
+from lfd_sim.bench.runner import run_group
+from lfd_sim.errors import InvalidInputError, SchedulerError, SweepInterrupted, SweepLockedError
 from lfd_sim.sim.case import CaseSpec
 
+try:  # POSIX; elsewhere sweeps run without the lock
+    import fcntl
+except ImportError:  # pragma: no cover
+    fcntl = None  # type: ignore[assignment]
+
 EPISODES = "episodes.jsonl"
+LOCK = ".lock"
 #: Seconds to wait for a Dask scheduler before giving up.
 SCHEDULER_TIMEOUT_S = 5
-
-
-class SchedulerError(LfdSimError):
-    """The Dask scheduler could not be reached or started."""
 
 
 @dataclass(frozen=True)
@@ -48,6 +62,17 @@ class SweepSpec:
         return [(c, s, m) for c in self.cases for m in self.methods for s in self.seeds]
 
 
+Group = tuple[CaseSpec, int, tuple[Method, ...]]
+
+
+def group_cells(cells: Sequence[tuple[CaseSpec, int, Method]]) -> list[Group]:
+    """Cells gathered by (case, seed), in order of first appearance; methods in order."""
+    groups: dict[tuple[int, int], list] = {}
+    for case, seed, method in cells:
+        groups.setdefault((id(case), seed), [case, seed, []])[2].append(method)
+    return [(case, seed, tuple(methods)) for case, seed, methods in groups.values()]
+
+
 @dataclass
 class SweepReport:
     """What a sweep did."""
@@ -58,22 +83,61 @@ class SweepReport:
     summary: dict = field(default_factory=dict)
 
 
-def prepare_output(out_dir: Path, resume: bool) -> tuple[set[tuple[str, str, int]], list[str]]:
-    """Create ``out_dir``; return the keys already done and the unreadable-line messages.
+@contextlib.contextmanager
+def results_lock(out_dir: Path) -> Iterator[None]:
+    """Hold the advisory lock of a results directory for the duration of the block.
 
     Raises:
-        InvalidInputError: the directory cannot be written, or it holds results and
-            ``resume`` is off (nothing is overwritten).
+        SweepLockedError: another process holds it.
     """
+    if fcntl is None:  # pragma: no cover
+        yield
+        return
+    path = out_dir / LOCK
+    fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "another process"
+            raise SweepLockedError(
+                f"{out_dir} is being written by process {holder}; wait for that sweep to "
+                "finish (or stop it), or choose another --out"
+            ) from None
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, str(os.getpid()).encode(), 0)
+        yield
+    finally:
+        os.close(fd)  # closing releases the lock
+
+
+def ensure_directory(out_dir: Path) -> None:
+    """Create ``out_dir`` if needed and check that it can be written.
+
+    Raises:
+        InvalidInputError: the path is a file or the directory cannot be written.
+    """
+    if out_dir.exists() and not out_dir.is_dir():
+        raise InvalidInputError(f"--out {out_dir} is a file, not a directory; choose a directory")
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
-        probe = out_dir / ".write_probe"
+        probe = out_dir / f".write_probe_{os.getpid()}"
         probe.write_text("")
         probe.unlink()
     except OSError as exc:
         raise InvalidInputError(
             f"cannot write to output directory {out_dir}: {exc.strerror}"
         ) from None
+
+
+def prepare_output(out_dir: Path, resume: bool) -> tuple[set[tuple[str, str, int]], list[str]]:
+    """Create ``out_dir``; return the keys already done and the unreadable-line messages.
+
+    Raises:
+        InvalidInputError: the path is a file or cannot be written, or it holds results
+            and ``resume`` is off (nothing is overwritten).
+    """
+    ensure_directory(out_dir)
     path = out_dir / EPISODES
     if not path.exists():
         return set(), []
@@ -96,27 +160,74 @@ def prepare_output(out_dir: Path, resume: bool) -> tuple[set[tuple[str, str, int
 
 #: Runs one cell; must be picklable to reach worker processes and Dask workers.
 CellFn = Callable[[CaseSpec, int, Method], EpisodeResult]
+#: Runs the methods of one (case, seed); picklable likewise.
+GroupFn = Callable[[CaseSpec, int, tuple[Method, ...]], list[EpisodeResult]]
 
 
-def _local(
-    cells: Sequence[tuple[CaseSpec, int, Method]], workers: int, cell_fn: CellFn
-) -> Iterator[EpisodeResult]:
-    if workers <= 1:
-        for case, seed, method in cells:
-            yield cell_fn(case, seed, method)
+@dataclass(frozen=True)
+class PerCell:
+    """A group function that runs a cell function once per method (no sharing)."""
+
+    cell_fn: CellFn
+
+    def __call__(
+        self, case: CaseSpec, seed: int, methods: tuple[Method, ...]
+    ) -> list[EpisodeResult]:
+        return [self.cell_fn(case, seed, method) for method in methods]
+
+
+def _worker_signals() -> None:
+    # Workers leave interrupts to the main process, which terminates them: a Ctrl-C in a
+    # terminal reaches the whole process group, and nine tracebacks would bury the one
+    # line that says how to resume. SIGTERM from the main process must kill them.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _terminate(pool: ProcessPoolExecutor) -> None:
+    """Stop a pool now: cancel queued groups, kill the ones running."""
+    if hasattr(pool, "terminate_workers"):  # Python >= 3.14
+        pool.terminate_workers()
         return
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(cell_fn, c, s, m) for c, s, m in cells]
-        for future in as_completed(futures):
-            yield future.result()
+    # NOTE: before 3.14 the executor has no public way to kill running workers; its
+    # private process table is read before shutdown() clears it.
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        process.terminate()
+    for process in processes:
+        process.join(timeout=1)
+
+
+def _local(groups: Sequence[Group], workers: int, group_fn: GroupFn) -> Iterator[EpisodeResult]:
+    if workers <= 1:
+        for case, seed, methods in groups:
+            yield from group_fn(case, seed, methods)
+        return
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
+    finished = False
+    try:
+        pending: set[Future] = {pool.submit(group_fn, c, s, ms) for c, s, ms in groups}
+        while pending:
+            # A short timeout keeps the main thread where a signal can reach it.
+            done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+            for future in done:
+                yield from future.result()
+        finished = True
+    finally:
+        if finished:
+            pool.shutdown(wait=True)
+        else:
+            _terminate(pool)
 
 
 def dask_client(scheduler: str, workers: int):
     """A ``distributed.Client``: to ``scheduler``, or to a new LocalCluster if it is
-    ``"local"`` (``workers`` processes, one thread each).
+    ``"local"`` (``workers`` processes, one thread each, on loopback, no dashboard).
 
     Raises:
-        SchedulerError: the address does not answer within SCHEDULER_TIMEOUT_S seconds.
+        SchedulerError: the address does not answer within SCHEDULER_TIMEOUT_S seconds,
+            or is not an address.
     """
     try:
         from distributed import Client, LocalCluster
@@ -126,33 +237,64 @@ def dask_client(scheduler: str, workers: int):
         ) from None
     if scheduler == "local":
         cluster = LocalCluster(
-            n_workers=max(1, workers), threads_per_worker=1, processes=True, dashboard_address=None
+            n_workers=max(1, workers),
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            host="127.0.0.1",
         )
         return Client(cluster)
     try:
         return Client(scheduler, timeout=f"{SCHEDULER_TIMEOUT_S}s")
-    except (OSError, TimeoutError) as exc:
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
         raise SchedulerError(
-            f"the Dask scheduler at {scheduler} did not answer within {SCHEDULER_TIMEOUT_S} s "
-            f"({type(exc).__name__}); start it with `dask scheduler` or check the address"
+            f"the Dask scheduler at {scheduler!r} could not be reached within "
+            f"{SCHEDULER_TIMEOUT_S} s ({type(exc).__name__}: {str(exc)[:100]}); start it with "
+            "`dask scheduler` and pass its address, e.g. tcp://127.0.0.1:8786"
         ) from None
 
 
 def _dask(
-    cells: Sequence[tuple[CaseSpec, int, Method]], scheduler: str, workers: int, cell_fn: CellFn
+    groups: Sequence[Group], scheduler: str, workers: int, group_fn: GroupFn
 ) -> Iterator[EpisodeResult]:
     from distributed import as_completed as dask_completed
 
     client = dask_client(scheduler, workers)
+    futures = []
     try:
-        futures = [client.submit(cell_fn, c, s, m, pure=False) for c, s, m in cells]
+        futures = [client.submit(group_fn, c, s, ms, pure=False) for c, s, ms in groups]
         for future in dask_completed(futures):
-            yield future.result()
+            yield from future.result()
     finally:
         cluster = client.cluster if scheduler == "local" else None
-        client.close()
+        with contextlib.suppress(Exception):
+            client.cancel(futures, force=True)  # on an interrupt: nothing new starts
+        client.close(timeout=2)
         if cluster is not None:
-            cluster.close()
+            cluster.close(timeout=2)
+
+
+@contextlib.contextmanager
+def _interrupts() -> Iterator[None]:
+    """SIGINT and SIGTERM raise KeyboardInterrupt in the main thread while a sweep runs.
+
+    SIGINT's default already does, unless the process was started with it ignored (a
+    background job of a non-interactive shell); SIGTERM's default would kill the process
+    before it could stop its workers and say how to resume.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def raise_interrupt(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    previous = {s: signal.signal(s, raise_interrupt) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
 
 
 def run_sweep(
@@ -163,7 +305,7 @@ def run_sweep(
     scheduler: str | None = None,
     resume: bool = False,
     progress: Callable[[int], object] | None = None,
-    cell_fn: CellFn = run_cell,
+    cell_fn: CellFn | None = None,
 ) -> SweepReport:
     """Run every cell not yet on file, appending results as they finish, then summarise.
 
@@ -176,31 +318,53 @@ def run_sweep(
         resume: Continue a sweep in ``out_dir``, skipping finished cells.
         progress: Called with the number of cells to run, returns an object with
             ``update(n)`` and ``close()`` (e.g. ``tqdm``); ``None`` for silence.
-        cell_fn: Runs one cell; the default records nothing, ``lfd_sim.viz.RecordingCell``
-            also writes one recording per cell.
+        cell_fn: Runs one cell, e.g. ``lfd_sim.viz.RecordingCell`` (which also writes
+            one recording per cell); ``None`` runs each (case, seed) as a group with
+            :func:`~lfd_sim.bench.runner.run_group` (same results, shared work).
+
+    Raises:
+        InvalidInputError: ``workers < 1``, an unusable ``out_dir``, or results there
+            without ``resume``.
+        SweepLockedError: another sweep is writing to ``out_dir``.
+        SchedulerError: the Dask scheduler cannot be reached.
+        SweepInterrupted: SIGINT or SIGTERM stopped the sweep (finished cells are on file).
     """
-    done, problems = prepare_output(out_dir, resume)
-    todo = [cell for cell in spec.cells() if (cell[0].id, cell[2].label, cell[1]) not in done]
-    report = SweepReport(skipped=len(spec.cells()) - len(todo), problems=problems)
-    bar = progress(len(todo)) if progress else None
-    path = out_dir / EPISODES
-    if scheduler is None:
-        stream = _local(todo, workers, cell_fn)
-    else:
-        stream = _dask(todo, scheduler, workers, cell_fn)
-    try:
-        for result in stream:
-            append_result(path, result)
-            report.ran += 1
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise InvalidInputError(f"workers must be an integer >= 1, got {workers!r}")
+    out_dir = Path(out_dir)
+    ensure_directory(out_dir)  # where the lock lives
+    with results_lock(out_dir):
+        done, problems = prepare_output(out_dir, resume)
+        todo = [c for c in spec.cells() if (c[0].id, c[2].label, c[1]) not in done]
+        report = SweepReport(skipped=len(spec.cells()) - len(todo), problems=problems)
+        path = out_dir / EPISODES
+        groups = group_cells(todo)
+        group_fn: GroupFn = run_group if cell_fn is None else PerCell(cell_fn)
+        bar = progress(len(todo)) if progress else None
+        try:
+            with _interrupts():
+                if scheduler is None:
+                    stream = _local(groups, workers, group_fn)
+                else:
+                    stream = _dask(groups, scheduler, workers, group_fn)
+                try:
+                    for result in stream:
+                        append_result(path, result)
+                        report.ran += 1
+                        if bar is not None:
+                            bar.update(1)
+                except KeyboardInterrupt:
+                    stream.close()  # runs the backend's clean-up: workers stopped
+                    raise SweepInterrupted(
+                        str(out_dir), report.ran, len(todo) - report.ran
+                    ) from None
+        finally:
             if bar is not None:
-                bar.update(1)
-    finally:
-        if bar is not None:
-            bar.close()
-    results, more = load_results(path)
-    report.problems += [p for p in more if p not in report.problems]
-    wanted = {(c.id, m.label, s) for c, s, m in spec.cells()}
-    report.summary = write_summaries(out_dir, [r for r in results if r.key in wanted])
+                bar.close()
+        results, more = load_results(path) if path.exists() else ([], [])
+        report.problems += [p for p in more if p not in report.problems]
+        wanted = {(c.id, m.label, s) for c, s, m in spec.cells()}
+        report.summary = write_summaries(out_dir, [r for r in results if r.key in wanted])
     return report
 
 

@@ -19,7 +19,12 @@ from lfd_sim.learning._em import batched_cholesky, normalise
 def _index_array(idx: Sequence[int] | np.ndarray, n_features: int, name: str) -> np.ndarray:
     # Plain-Python checks: these lists hold a handful of entries, and numpy's unique/isin
     # cost more than the regression itself on small queries.
-    values = [int(i) for i in np.asarray(idx).reshape(-1)]
+    array = np.asarray(idx)
+    if array.dtype.kind not in "iu":  # bools and floats are refused, not truncated
+        raise InvalidInputError(
+            f"{name} must hold integer feature indices, got {idx!r} (dtype {array.dtype})"
+        )
+    values = [int(i) for i in array.reshape(-1)]
     if not values or min(values) < 0 or max(values) >= n_features:
         raise InvalidInputError(
             f"{name} must be a non-empty list of feature indices in [0, {n_features}), got {idx!r}"
@@ -27,6 +32,37 @@ def _index_array(idx: Sequence[int] | np.ndarray, n_features: int, name: str) ->
     if len(set(values)) != len(values):
         raise InvalidInputError(f"{name} has repeated indices: {idx!r}")
     return np.array(values, dtype=np.intp)
+
+
+#: Relative tolerance of the symmetry and positive semi-definiteness checks: entries of
+#: C - C^T, and negative eigenvalues, up to this times the largest |entry| pass (EM
+#: symmetrises its covariances exactly; rounding elsewhere stays far below 1e-9).
+COVARIANCE_RTOL = 1e-9
+
+
+def check_covariances(covariances: np.ndarray) -> None:
+    """Refuse covariances that are not symmetric positive semi-definite, shape (K, D, D).
+
+    Raises:
+        InvalidInputError: names the first bad component and by how much it fails.
+    """
+    scale = np.abs(covariances).max(axis=(1, 2))  # (K,)
+    asym = np.abs(covariances - np.swapaxes(covariances, 1, 2)).max(axis=(1, 2))
+    bad = np.flatnonzero(asym > COVARIANCE_RTOL * np.maximum(scale, 1e-300))
+    if bad.size:
+        k = int(bad[0])
+        raise InvalidInputError(
+            f"covariances[{k}] is not symmetric: max |C - C^T| = {asym[k]:.3g} against "
+            f"entries up to {scale[k]:.3g}; pass (C + C^T) / 2"
+        )
+    lowest = np.linalg.eigvalsh(covariances)[:, 0]  # (K,), ascending per component
+    bad = np.flatnonzero(lowest < -COVARIANCE_RTOL * np.maximum(scale, 1e-300))
+    if bad.size:
+        k = int(bad[0])
+        raise InvalidInputError(
+            f"covariances[{k}] is not positive semi-definite: its smallest eigenvalue is "
+            f"{lowest[k]:.3g}; a covariance matrix has none below 0"
+        )
 
 
 def gmr(
@@ -66,10 +102,15 @@ def gmr(
         )
     if k == 0:
         raise InvalidInputError("the mixture has no components (K = 0)")
-    if weights.min() < 0 or abs(float(weights.sum()) - 1.0) > 1e-8:
+    if weights.min() < 0:
         raise InvalidInputError(
-            f"weights must be non-negative and sum to one, got sum(weights) = {weights.sum():.10f}"
+            f"weights must be non-negative, got min(weights) = {weights.min():.10g}"
         )
+    if abs(float(weights.sum()) - 1.0) > 1e-8:
+        raise InvalidInputError(
+            f"weights must sum to one (within 1e-8), got sum(weights) = {weights.sum():.10g}"
+        )
+    check_covariances(covariances)
     i_in = _index_array(in_idx, d, "in_idx")
     i_out = _index_array(out_idx, d, "out_idx")
     if set(i_in.tolist()) & set(i_out.tolist()):

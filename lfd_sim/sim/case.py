@@ -1,13 +1,23 @@
 """Case studies as TOML files: the scene's parts, the demonstrator, the test condition.
 
 A case names its parts and their parameters; users write their own and pass a path.
-Unknown keys are refused (with the valid keys listed) so a typo never silently falls
-back to a default.
+Every value is checked when the file is read, before anything is simulated: its type,
+finiteness, sign and range, then the case as a whole (K range, grids, an obstacle in
+the robot's base, a box beyond the arm's reach, ...). Unknown keys are refused (with
+the valid keys listed) so a typo never silently falls back to a default. Each failure
+is one :class:`~lfd_sim.errors.CaseFileError` naming the file, the key and what is
+expected; doubtful but valid choices give a :class:`~lfd_sim.errors.CaseWarning`.
+``docs/CASES.md`` lists every key.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
+import math
+import re
 import tomllib
+import warnings
 from dataclasses import dataclass, field, fields
 from importlib import resources
 from pathlib import Path
@@ -15,34 +25,114 @@ from typing import Any
 
 import numpy as np
 
-from lfd_sim.errors import CaseFileError
+from lfd_sim.errors import CaseFileError, CaseWarning
 from lfd_sim.learning.synthetic import HandMotionModel
 
+#: Bounds a case must respect; each is a physical or practical limit, not a tuning.
+#: UR5e reach from the shoulder axis (datasheet: 850 mm).
+UR5E_REACH_M = 0.85
+#: Height of the UR5e shoulder axis above its base (DH d1 = 162.5 mm).
+UR5E_SHOULDER_HEIGHT_M = 0.1625
+#: Radius of the UR5e base footprint (149 mm diameter mounting flange), [m].
+UR5E_BASE_RADIUS_M = 0.0745
+#: The 2-finger gripper opens 42.5 mm each side of its centre: a wider object never fits.
+MAX_OBJECT_HALF_SIZE_M = 0.042
+#: The last via-point should lie within this horizontal margin of the box's opening, [m].
+RELEASE_MARGIN_M = 0.05
+MAX_DEMOS = 100
+MAX_K = 100
+MAX_INDICES = 100_000
+MAX_BELT_SPEED = 1.0  # [m/s]
+_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$")
 
-def _vec(value: Any, n: int, where: str) -> tuple[float, ...]:
-    arr = np.asarray(value, dtype=np.float64).reshape(-1)
-    if arr.size != n or not np.all(np.isfinite(arr)):
-        raise CaseFileError(f"{where} must be {n} finite numbers, got {value!r}")
-    return tuple(float(v) for v in arr)
+
+class _Where:
+    """Where a value sits in a case file, for error messages: file and key."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, key: str, expected: str, got: Any) -> CaseFileError:
+        shown = repr(got)
+        if len(shown) > 60:
+            shown = shown[:57] + "..."
+        return CaseFileError(
+            f"case file {self.source}: {key} must be {expected}, got {shown} ({type(got).__name__})"
+        )
 
 
-def _take(table: dict[str, Any], cls: type, where: str, **convert: Any) -> Any:
-    """Build dataclass ``cls`` from ``table``, refusing unknown keys."""
+def _number(
+    value: Any,
+    key: str,
+    where: _Where,
+    *,
+    minimum: float | None = None,
+    maximum: float | None = None,
+    positive: bool = False,
+    integer: bool = False,
+) -> float:
+    """A finite number (an int where ``integer``) within bounds, or a CaseFileError."""
+    kind = "an integer" if integer else "a finite number"
+    bounds = []
+    if positive:
+        bounds.append("> 0")
+    if minimum is not None:
+        bounds.append(f">= {minimum:g}")
+    if maximum is not None:
+        bounds.append(f"<= {maximum:g}")
+    expected = kind + (" " + " and ".join(bounds) if bounds else "")
+    ok_type = isinstance(value, int) if integer else isinstance(value, int | float)
+    if isinstance(value, bool) or not ok_type:
+        raise where.fail(key, expected, value)
+    if not math.isfinite(value):
+        raise where.fail(key, expected, value)
+    if (positive and not value > 0) or (minimum is not None and value < minimum):
+        raise where.fail(key, expected, value)
+    if maximum is not None and value > maximum:
+        raise where.fail(key, expected, value)
+    return int(value) if integer else float(value)
+
+
+def _vec(value: Any, n: int, key: str, where: _Where, **bounds: Any) -> tuple[float, ...]:
+    """Exactly ``n`` finite numbers (each within ``bounds``)."""
+    if not isinstance(value, list | tuple) or len(value) != n:
+        raise where.fail(key, f"a list of {n} finite numbers", value)
+    return tuple(_number(v, f"{key}[{i}]", where, **bounds) for i, v in enumerate(value))
+
+
+def _grid(value: Any, key: str, where: _Where, **bounds: Any) -> tuple[float, ...]:
+    """A non-empty list of distinct finite numbers."""
+    if not isinstance(value, list | tuple) or not value:
+        raise where.fail(key, "a non-empty list of finite numbers", value)
+    out = tuple(_number(v, f"{key}[{i}]", where, **bounds) for i, v in enumerate(value))
+    if len(set(out)) != len(out):
+        raise where.fail(key, "a list of distinct values", value)
+    return out
+
+
+def _text(value: Any, key: str, where: _Where) -> str:
+    if not isinstance(value, str):
+        raise where.fail(key, "a string", value)
+    return value
+
+
+def _take(table: Any, cls: type, key: str, where: _Where, convert: dict[str, Any]) -> Any:
+    """Build dataclass ``cls`` from ``table``: unknown keys refused, every value converted
+    (and so type- and range-checked) by ``convert[name](value, full key)``."""
     if not isinstance(table, dict):
-        raise CaseFileError(f"[{where}] must be a table, got {type(table).__name__}")
+        raise where.fail(f"[{key}]", "a table", table)
     names = {f.name for f in fields(cls)}
     unknown = set(table) - names
     if unknown:
         raise CaseFileError(
-            f"unknown key(s) {sorted(unknown)} in [{where}]; valid keys: {sorted(names)}"
+            f"case file {where.source}: unknown key(s) {sorted(unknown)} in [{key}]; "
+            f"valid keys: {sorted(names)}"
         )
-    kwargs = {}
-    for key, value in table.items():
-        kwargs[key] = convert[key](value, f"{where}.{key}") if key in convert else value
+    kwargs = {name: convert[name](value, f"{key}.{name}") for name, value in table.items()}
     try:
         return cls(**kwargs)
     except (TypeError, ValueError) as exc:
-        raise CaseFileError(f"[{where}]: {exc}") from None
+        raise CaseFileError(f"case file {where.source}: [{key}]: {exc}") from None
 
 
 @dataclass(frozen=True)
@@ -128,6 +218,9 @@ class CaseSpec:
     object_mass: float = 0.1
     tracking_tolerance_m: float = 0.02
     source: str = ""
+    #: SHA-256 of the case's parsed content (canonical JSON of its TOML tables), so that
+    #: comments and formatting do not change it; results record it.
+    content_hash: str = ""
 
 
 SHIPPED = ("case1_conveyor", "case2_obstacles", "case3_narrow_passage", "case4_moving_conveyor")
@@ -141,8 +234,13 @@ def shipped_cases() -> tuple[str, ...]:
 def load_case(case: str | Path) -> CaseSpec:
     """Load a shipped case by id, or a user's TOML file by path.
 
+    A user file may not reuse the id of a shipped case unless it is that case (same
+    content): results are keyed by case id, and two different cases under one id would
+    be mixed up.
+
     Raises:
-        CaseFileError: unknown id (the valid ones are listed), missing or malformed file.
+        CaseFileError: unknown id (the valid ones are listed), missing, malformed or
+            invalid file.
     """
     text: str
     if isinstance(case, str) and case in SHIPPED:
@@ -156,79 +254,314 @@ def load_case(case: str | Path) -> CaseSpec:
                 "(or give the path of a .toml case file)"
             )
         try:
-            text = path.read_text()
-        except OSError as exc:
-            raise CaseFileError(f"cannot read case file {str(path)!r}: {exc.strerror}") from None
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            reason = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
+            raise CaseFileError(f"cannot read case file {str(path)!r}: {reason}") from None
         source = str(path)
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise CaseFileError(f"case file {source} is not valid TOML: {exc}") from None
-    return parse_case(raw, source)
+    spec = parse_case(raw, source)
+    if not source.startswith("shipped:") and spec.id in SHIPPED:
+        if spec.content_hash != load_case(spec.id).content_hash:
+            raise CaseFileError(
+                f"case file {source}: id {spec.id!r} is the id of a shipped case but the "
+                "content differs; give your case an id of its own (results are keyed by id)"
+            )
+    return spec
+
+
+def content_hash(raw: dict[str, Any]) -> str:
+    """SHA-256 of a parsed case table as canonical JSON (sorted keys)."""
+    text = json.dumps(raw, sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 def parse_case(raw: dict[str, Any], source: str = "") -> CaseSpec:
-    """Build a :class:`CaseSpec` from a parsed TOML table."""
+    """Build and check a :class:`CaseSpec` from a parsed TOML table.
+
+    Raises:
+        CaseFileError: a missing, unknown or invalid key (one line: file, key, expected).
+    """
+    where = _Where(source or "<table>")
+    if not isinstance(raw, dict):
+        raise where.fail("the case", "a table", raw)
+    digest = content_hash(raw)
     raw = dict(raw)
-    allowed = {f.name for f in fields(CaseSpec)} - {"source"}
+    allowed = {f.name for f in fields(CaseSpec)} - {"source", "content_hash"}
     unknown = set(raw) - allowed
     if unknown:
         raise CaseFileError(
-            f"unknown key(s) {sorted(unknown)} in {source}; valid: {sorted(allowed)}"
+            f"case file {where.source}: unknown key(s) {sorted(unknown)}; valid: {sorted(allowed)}"
         )
     for key in ("id", "description", "demos"):
         if key not in raw:
-            raise CaseFileError(f"case file {source} lacks the required key {key!r}")
-    demos = raw.pop("demos")
-    if not isinstance(demos, dict) or "via" not in demos:
-        raise CaseFileError(f"[demos] of {source} needs 'via', a list of [x, y, z] points in m")
-
-    def via_points(value: Any, where: str) -> tuple[tuple[float, ...], ...]:
-        points = tuple(_vec(p, 3, where) for p in value)
-        if len(points) < 2:
-            raise CaseFileError(f"{where} needs at least 2 points (pick and release)")
-        return points
-
-    def motion_model(value: Any, where: str) -> HandMotionModel:
-        return _take(value, HandMotionModel, where, tremor_band_hz=lambda v, w: _vec(v, 2, w))
-
+            raise CaseFileError(f"case file {where.source} lacks the required key {key!r}")
+    case_id = raw.pop("id")
+    if not isinstance(case_id, str) or not _ID.match(case_id):
+        raise where.fail(
+            "id",
+            "a string of letters, digits, '_', '.' or '-' (at most 64, used in file names)",
+            case_id,
+        )
     kwargs: dict[str, Any] = {
-        "demos": _take(demos, DemoSpec, "demos", via=via_points, motion=motion_model)
+        "id": case_id,
+        "description": _text(raw.pop("description"), "description", where),
     }
-    v3 = {"pos": lambda v, w: _vec(v, 3, w), "size": lambda v, w: _vec(v, np.size(v), w)}
+    kwargs["demos"] = _demos(raw.pop("demos"), where)
     if "conveyor" in raw:
-        kwargs["conveyor"] = _take(raw.pop("conveyor"), ConveyorSpec, "conveyor", **v3)
+        kwargs["conveyor"] = _take(
+            raw.pop("conveyor"),
+            ConveyorSpec,
+            "conveyor",
+            where,
+            {
+                "pos": lambda v, k: _vec(v, 3, k, where),
+                "size": lambda v, k: _vec(v, 3, k, where, positive=True),
+                "speed": lambda v, k: _number(
+                    v, k, where, minimum=-MAX_BELT_SPEED, maximum=MAX_BELT_SPEED
+                ),
+            },
+        )
     if "box" in raw:
         kwargs["box"] = _take(
-            raw.pop("box"), BoxSpec, "box", pos=v3["pos"], inner_half=lambda v, w: _vec(v, 2, w)
+            raw.pop("box"),
+            BoxSpec,
+            "box",
+            where,
+            {
+                "pos": lambda v, k: _vec(v, 3, k, where),
+                "inner_half": lambda v, k: _vec(v, 2, k, where, positive=True),
+                "height": lambda v, k: _number(v, k, where, positive=True),
+                "wall": lambda v, k: _number(v, k, where, positive=True),
+            },
         )
     if "obstacles" in raw:
-        obstacles = []
-        for i, item in enumerate(raw.pop("obstacles")):
-            obs = _take(item, ObstacleSpec, f"obstacles[{i}]", **v3)
-            if obs.kind not in ("box", "cylinder", "human"):
-                raise CaseFileError(
-                    f"obstacles[{i}].kind must be 'box', 'cylinder' or 'human', got {obs.kind!r}"
-                )
-            obstacles.append(obs)
-        kwargs["obstacles"] = tuple(obstacles)
+        kwargs["obstacles"] = _obstacles(raw.pop("obstacles"), where)
     if "test" in raw:
         kwargs["test"] = _take(
-            raw.pop("test"), TestSpec, "test", start_offset=lambda v, w: _vec(v, 2, w)
+            raw.pop("test"),
+            TestSpec,
+            "test",
+            where,
+            {
+                "start_offset": lambda v, k: _vec(v, 2, k, where),
+                "start_jitter_m": lambda v, k: _number(v, k, where, minimum=0),
+            },
         )
     if "search" in raw:
-        kwargs["search"] = _take(
-            raw.pop("search"),
-            SearchSpec,
-            "search",
-            mu_noise=lambda v, w: _vec(v, np.size(v), w),
-            sigma_noise=lambda v, w: _vec(v, np.size(v), w),
-            noise_axes=lambda v, w: tuple(bool(x) for x in v),
-        )
+        kwargs["search"] = _search(raw.pop("search"), where)
     if "robot_base" in raw:
-        kwargs["robot_base"] = _vec(raw.pop("robot_base"), 3, "robot_base")
-    kwargs.update(raw)
-    try:
-        return CaseSpec(source=source, **kwargs)
-    except TypeError as exc:
-        raise CaseFileError(f"case {source}: {exc}") from None
+        kwargs["robot_base"] = _vec(raw.pop("robot_base"), 3, "robot_base", where)
+    if "object_half_size" in raw:
+        kwargs["object_half_size"] = _number(
+            raw.pop("object_half_size"),
+            "object_half_size",
+            where,
+            positive=True,
+            maximum=MAX_OBJECT_HALF_SIZE_M,
+        )
+    if "object_mass" in raw:
+        kwargs["object_mass"] = _number(raw.pop("object_mass"), "object_mass", where, positive=True)
+    if "tracking_tolerance_m" in raw:
+        kwargs["tracking_tolerance_m"] = _number(
+            raw.pop("tracking_tolerance_m"), "tracking_tolerance_m", where, positive=True
+        )
+    assert not raw, raw  # every allowed key was taken above
+    spec = CaseSpec(source=source, content_hash=digest, **kwargs)
+    check_case(spec)
+    return spec
+
+
+def _demos(table: Any, where: _Where) -> DemoSpec:
+    if not isinstance(table, dict) or "via" not in table:
+        raise where.fail("demos.via", "a list of [x, y, z] points in m (pick first)", table)
+
+    def via_points(value: Any, key: str) -> tuple[tuple[float, ...], ...]:
+        if not isinstance(value, list | tuple) or len(value) < 2:
+            raise where.fail(key, "a list of at least 2 [x, y, z] points (pick, release)", value)
+        points = tuple(_vec(p, 3, f"{key}[{i}]", where) for i, p in enumerate(value))
+        for i in range(1, len(points)):
+            if points[i] == points[i - 1]:
+                raise where.fail(f"{key}[{i}]", "a point different from the previous one", value[i])
+        return points
+
+    def motion(value: Any, key: str) -> HandMotionModel:
+        def nonneg(v: Any, k: str) -> float:
+            return _number(v, k, where, minimum=0)
+
+        def pos(v: Any, k: str) -> float:
+            return _number(v, k, where, positive=True)
+
+        convert = {f.name: nonneg for f in fields(HandMotionModel)}
+        convert.update(
+            duration_s=pos,
+            sample_rate_hz=lambda v, k: _number(v, k, where, positive=True, maximum=10_000),
+            jerk_duration_s=pos,
+            tremor_band_hz=lambda v, k: _vec(v, 2, k, where, positive=True),
+        )
+        return _take(value, HandMotionModel, key, where, convert)
+
+    return _take(
+        table,
+        DemoSpec,
+        "demos",
+        where,
+        {
+            "via": via_points,
+            "n": lambda v, k: _number(v, k, where, integer=True, minimum=2, maximum=MAX_DEMOS),
+            "start_jitter_m": lambda v, k: _number(v, k, where, minimum=0, maximum=0.1),
+            "n_points": lambda v, k: _number(v, k, where, integer=True, minimum=10, maximum=10_000),
+            "motion": motion,
+        },
+    )
+
+
+#: Obstacle kinds and their ``size``: (number of values, meaning).
+OBSTACLE_SIZES = {
+    "box": (3, "3 half extents [m]"),
+    "cylinder": (2, "[radius, half height] in m"),
+    "human": (2, "[torso radius, height] in m"),
+}
+
+
+def _obstacles(items: Any, where: _Where) -> tuple[ObstacleSpec, ...]:
+    if not isinstance(items, list):
+        raise where.fail("obstacles", "an array of tables ([[obstacles]])", items)
+    out: list[ObstacleSpec] = []
+    for i, item in enumerate(items):
+        key = f"obstacles[{i}]"
+        kind = item.get("kind", "box") if isinstance(item, dict) else None
+        if kind not in OBSTACLE_SIZES:
+            raise where.fail(f"{key}.kind", f"one of {sorted(OBSTACLE_SIZES)}", kind)
+        n_size, meaning = OBSTACLE_SIZES[kind]
+
+        def size(v: Any, k: str, n: int = n_size, meaning: str = meaning) -> tuple[float, ...]:
+            if not isinstance(v, list | tuple) or len(v) != n:
+                raise where.fail(k, f"{meaning} ({n} positive numbers)", v)
+            return _vec(v, n, k, where, positive=True)
+
+        obs = _take(
+            item,
+            ObstacleSpec,
+            key,
+            where,
+            {
+                "name": lambda v, k: _obstacle_name(v, k, where),
+                "kind": lambda v, k: v,
+                "pos": lambda v, k: _vec(v, 3, k, where),
+                "size": size,
+                "yaw_deg": lambda v, k: _number(v, k, where, minimum=-360, maximum=360),
+            },
+        )
+        if obs.kind == "human" and not obs.size[1] > 1.2 * obs.size[0]:
+            raise where.fail(
+                f"{key}.size", "[torso radius, height] with height > 1.2 radius", list(obs.size)
+            )
+        if any(o.name == obs.name for o in out):
+            raise where.fail(f"{key}.name", "a name no other obstacle has", obs.name)
+        out.append(obs)
+    return tuple(out)
+
+
+def _obstacle_name(value: Any, key: str, where: _Where) -> str:
+    if not isinstance(value, str) or not _ID.match(value):
+        raise where.fail(key, "a name of letters, digits, '_', '.' or '-'", value)
+    return value
+
+
+def _search(table: Any, where: _Where) -> SearchSpec:
+    def flags(value: Any, key: str) -> tuple[bool, ...]:
+        if not (
+            isinstance(value, list) and len(value) == 3 and all(isinstance(v, bool) for v in value)
+        ):
+            raise where.fail(key, "3 booleans (noise on x, y, z)", value)
+        return tuple(value)
+
+    return _take(
+        table,
+        SearchSpec,
+        "search",
+        where,
+        {
+            "mu_noise": lambda v, k: _grid(v, k, where, minimum=-1000, maximum=1000),
+            "sigma_noise": lambda v, k: _grid(v, k, where, minimum=0, maximum=1000),
+            "k_min": lambda v, k: _number(v, k, where, integer=True, minimum=2, maximum=MAX_K),
+            "k_max": lambda v, k: _number(v, k, where, integer=True, minimum=2, maximum=MAX_K),
+            "noise_axes": flags,
+            "theta_m": lambda v, k: _number(v, k, where, minimum=0, maximum=1),
+        },
+    )
+
+
+def check_case(spec: CaseSpec) -> None:
+    """Checks across keys, after each key was checked alone.
+
+    Raises:
+        CaseFileError: the K range is empty or exceeds the fitted points, the index space
+            is too large, an obstacle stands in the robot's base, or the pick point, a
+            via-point or the box lies beyond the UR5e's reach.
+
+    Warns:
+        CaseWarning: the last via-point is not above the box opening.
+    """
+    where = _Where(spec.source or spec.id)
+    s = spec.search
+    if s.k_min > s.k_max:
+        raise where.fail("search.k_max", f"an integer >= search.k_min = {s.k_min}", s.k_max)
+    n_points = spec.demos.n * spec.demos.n_points
+    if s.k_max > n_points:
+        raise where.fail(
+            "search.k_max",
+            f"at most the {n_points} fitted points (demos.n x demos.n_points)",
+            s.k_max,
+        )
+    size = len(s.mu_noise) * len(s.sigma_noise) * (s.k_max - s.k_min + 1)
+    if size > MAX_INDICES:
+        raise where.fail(
+            "search", f"a grid of at most {MAX_INDICES} indices (mu x sigma x K)", f"{size} indices"
+        )
+    base = np.asarray(spec.robot_base)
+    for i, obs in enumerate(spec.obstacles):
+        # Radius of the obstacle's footprint (a box's half diagonal), whatever its yaw.
+        footprint = math.hypot(obs.size[0], obs.size[1]) if obs.kind == "box" else obs.size[0]
+        gap = math.hypot(obs.pos[0] - base[0], obs.pos[1] - base[1]) - footprint
+        if gap < UR5E_BASE_RADIUS_M:
+            raise where.fail(
+                f"obstacles[{i}].pos",
+                f"a position whose footprint stays {UR5E_BASE_RADIUS_M * 1000:.1f} mm clear of "
+                "the robot base's axis (the base would stand inside the obstacle)",
+                list(obs.pos),
+            )
+    shoulder = base + [0.0, 0.0, UR5E_SHOULDER_HEIGHT_M]
+    for i, point in enumerate(spec.demos.via):
+        reach = float(np.linalg.norm(np.asarray(point) - shoulder))
+        if reach > UR5E_REACH_M:
+            raise where.fail(
+                f"demos.via[{i}]",
+                f"a point within the UR5e's {UR5E_REACH_M * 1000:.0f} mm reach of its shoulder "
+                f"(this one is {reach * 1000:.0f} mm away)",
+                list(point),
+            )
+    b = spec.box
+    box_top = np.array([b.pos[0], b.pos[1], b.pos[2] + b.height])
+    reach = float(np.linalg.norm(box_top - shoulder))
+    if reach > UR5E_REACH_M:
+        raise where.fail(
+            "box.pos",
+            f"a box whose opening lies within the UR5e's {UR5E_REACH_M * 1000:.0f} mm reach "
+            f"(it is {reach * 1000:.0f} mm from the shoulder)",
+            list(b.pos),
+        )
+    last = np.asarray(spec.demos.via[-1])
+    off = np.abs(last[:2] - np.asarray(b.pos[:2])) - np.asarray(b.inner_half)
+    if np.any(off > RELEASE_MARGIN_M) or last[2] < b.pos[2]:
+        warnings.warn(
+            f"case {where.source}: the last via-point {list(last)} is not above the box "
+            f"opening (within {RELEASE_MARGIN_M * 1000:.0f} mm); the demos will not release "
+            "the object into the box",
+            CaseWarning,
+            stacklevel=3,
+        )

@@ -139,7 +139,7 @@ def generate_demonstrations(
             rejected += 1
             if rejected > max_rejections:
                 raise SimulationError(
-                    "collision",
+                    "demo_collision",
                     f"{rejected} demonstrations touched obstacles; widen the case's "
                     "clearances or lower its via_jitter_m / tremor",
                 )

@@ -7,18 +7,22 @@ STAMP := $(VENV)/.installed
 LFD := $(PY) -m lfd_sim.cli
 GATE_DIR ?= build/gate
 
-.PHONY: setup test lint unit gate bench perf baseline reproduce clean
+.PHONY: setup test lint unit gate bench perf baseline reproduce clean test-py312
 
-$(STAMP): pyproject.toml
+LOCK := requirements/lock.txt
+
+# The exact versions of the baseline (requirements/lock.txt) as constraints: make test and
+# the gate are bit-reproducible; pyproject.toml itself declares ranges.
+$(STAMP): pyproject.toml $(LOCK)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -e '.[test]' -c $(LOCK)
 	touch $(STAMP)
 
 setup: $(STAMP)
 
 lint: $(STAMP)
-	$(PY) -m ruff check lfd_sim tests benchmarks
+	$(PY) -m ruff check lfd_sim tests benchmarks examples
 
 unit: $(STAMP)
 	$(PY) -m pytest -q
@@ -50,5 +54,13 @@ baseline: $(STAMP)
 	$(LFD) bench --suite quick --out build/baseline
 	$(LFD) baseline --results build/baseline --out benchmarks/baseline.json --suite quick
 
+# The unit tests on CPython 3.12 (where that interpreter exists), in their own venv, same lock.
+PYTHON312 ?= python3.12
+test-py312:
+	test -x .venv312/bin/python || PYENV_VERSION=3.12.1 $(PYTHON312) -m venv .venv312
+	.venv312/bin/python -m pip install --quiet --upgrade pip
+	.venv312/bin/python -m pip install --quiet -e '.[test]' -c $(LOCK)
+	.venv312/bin/python -m pytest -q
+
 clean:
-	rm -rf $(VENV) build .pytest_cache .hypothesis
+	rm -rf $(VENV) .venv312 build .pytest_cache .hypothesis

@@ -126,8 +126,13 @@ def _cmd_demos(args: argparse.Namespace) -> int:
 
     cell = build_cell(load_case(args.case))
     recorded = generate_demonstrations(cell, args.seed, args.n)
-    recorded.save(args.out)
-    target = Path(args.out).with_suffix(".npz")
+    if args.format == "hdf5":
+        from lfd_sim.sim.hdf5 import save_hdf5
+
+        target = save_hdf5(recorded, args.out, model_xml=cell.xml, case_hash=cell.case.content_hash)
+    else:
+        recorded.save(args.out)
+        target = Path(args.out).with_suffix(".npz")
     print(
         f"{recorded.demos.n_demos} demonstrations of {cell.case.id} "
         f"({recorded.rejected} rejected for touching obstacles) -> {target}"
@@ -411,7 +416,15 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="number of demos (default: the case's)",
     )
-    p.add_argument("--out", required=True, help="output path (writes .npz and .json)")
+    p.add_argument(
+        "--out", required=True, help="output path (npz: writes .npz and .json; hdf5: .hdf5)"
+    )
+    p.add_argument(
+        "--format",
+        choices=["npz", "hdf5"],
+        default="npz",
+        help="npz (default) or a robomimic-style HDF5 file (needs h5py)",
+    )
 
     def cell_arguments(p: argparse.ArgumentParser) -> None:
         p.add_argument("--case", required=True, help=case_help)

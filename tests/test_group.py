@@ -51,7 +51,9 @@ def test_a_group_reproduces_the_committed_cells_bit_for_bit(case_id, seed):
     if golden[results[0].key].versions != results[0].versions:
         pytest.skip("other package versions than the committed results': not bit-comparable")
     for r in results:
-        assert r.comparable() == golden[r.key].comparable(), r.key
+        assert len(r.case_hash) == 64
+        # The committed results predate case hashes (they read back with case_hash "").
+        assert {**r.comparable(), "case_hash": ""} == golden[r.key].comparable(), r.key
 
 
 def test_a_group_equals_its_cells_run_alone():

@@ -1,8 +1,13 @@
-"""Named methods: a criterion, whether noise is searched, and an optimiser; or a baseline.
+"""Named methods: a criterion, whether noise is searched, and an optimiser; or a learner.
 
 A method label is ``NAME`` (with its default optimiser, SA-RL as in the paper) or
 ``NAME:OPTIMISER``, e.g. ``ibe:sa`` or ``bic:exhaustive``. The DMP baseline (``dmp``)
 searches nothing and takes no optimiser.
+
+Plug-in learners (:mod:`lfd_sim.bench.learners`) are methods too: ``module:attr`` (e.g.
+``examples.gmr_fixed_k:Learner``) names a class importable from the current directory or
+the environment, and a name registered under the entry-point group ``lfd_sim.learners``
+is used as is.
 """
 
 from __future__ import annotations
@@ -25,8 +30,10 @@ class Method:
         constrained: Apply the clearance constraint of §5.3 (theta from the case).
         optimiser: Optimiser name.
         description: One line for ``lfd-sim bench --help`` and the summaries.
-        learner: ``"gmr"`` (GMM/GMR chosen by a search, then the cut-in) or ``"dmp"``
-            (a DMP learned from the demos, started at the grasp point; no search).
+        learner: ``"gmr"`` (GMM/GMR chosen by a search, then the cut-in), ``"dmp"``
+            (a DMP learned from the demos, started at the grasp point; no search) or
+            ``"plugin"`` (a user's learner, see :mod:`lfd_sim.bench.learners`).
+        plugin: For a plug-in, its ``module:attr`` path.
     """
 
     name: str
@@ -36,6 +43,7 @@ class Method:
     optimiser: str = "sa-rl"
     description: str = ""
     learner: str = "gmr"
+    plugin: str = ""
 
     @property
     def searches(self) -> bool:
@@ -95,9 +103,16 @@ def parse_method(label: str) -> Method:
     """
     name, _, optimiser = label.strip().partition(":")
     if name not in METHODS:
+        from lfd_sim.bench.learners import plugin_method
+
+        plugin = plugin_method(label.strip())
+        if plugin is not None:
+            return plugin
         raise InvalidInputError(
             f"unknown method {name!r}; valid methods: {', '.join(METHODS)} "
-            f"(optionally NAME:OPTIMISER with an optimiser of {', '.join(OPTIMISERS)})"
+            f"(optionally NAME:OPTIMISER with an optimiser of {', '.join(OPTIMISERS)}), "
+            "a learner registered under the entry points lfd_sim.learners, or a plug-in "
+            "learner as module:Class"
         )
     if not optimiser:
         return METHODS[name]

@@ -477,7 +477,9 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
     seeds = sorted({r.seed for r in results.episodes})
     lines = ["# lfd-sim reproduction report", ""]
     lines += [
-        "Paper: the GMM/GMR method with Gaussian noise, IBE and SA-RL of `../shared/paper/`.",
+        "Paper: Wang, Hu, El Zaatari, Li, Zhou, *Optimised Learning from Demonstrations for "
+        "Collaborative Robots* (Gaussian noise strategy, IBE criterion, SA-RL search, B-spline "
+        "cut-in). Definitions: `docs/DEFINITIONS.md`.",
         "Every number below is generated from the result files in "
         f"`{source or results.dir.as_posix()}/` by `lfd-sim paper-report`; nothing is typed "
         "by hand except the paper's own figures.",

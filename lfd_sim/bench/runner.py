@@ -19,6 +19,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from lfd_sim.baselines import fit_dmp
+from lfd_sim.bench.learners import LearnerContext, checked_path, resolve
 from lfd_sim.bench.methods import Method
 from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.bench.seeds import cell_seeds
@@ -274,6 +275,37 @@ def _learn_dmp(
     return adapt
 
 
+def _learn_plugin(
+    case: CaseSpec, method: Method, recorded: Demonstrations, seeds, plan: _Plan
+) -> Adapt:
+    """A plug-in learner, fitted at the grasp (where the path must start)."""
+    learner = resolve(method.plugin)
+    demos = recorded.demos
+    plan.learning.update({"criterion": None, "learner": method.plugin})
+    context_seed = int(seeds.optimiser.generate_state(1)[0])
+    goal = demos.positions[:, -1].mean(axis=0)
+
+    def adapt(grasp: np.ndarray) -> np.ndarray:
+        t0 = time.perf_counter()
+        context = LearnerContext(
+            start=np.array(grasp, dtype=np.float64),
+            goal=goal.copy(),
+            obstacles=obstacle_primitives(case),
+            seed=context_seed,
+            case_id=case.id,
+        )
+        path = checked_path(learner.fit(demos, context), method.label)
+        plan.timings["learning_s"] = plan.timings.get("learning_s", 0.0) + (
+            time.perf_counter() - t0
+        )
+        plan.learning.update(reproduced_curvature(path))
+        if plan.trace is not None:
+            plan.trace.adapted = path
+        return path
+
+    return adapt
+
+
 def run_cell(case: CaseSpec, seed: int, method: Method) -> EpisodeResult:
     """Run one cell; never raises for what happens inside the cell."""
     return _execute_group(case, seed, (method,), traced=False)[0][0]
@@ -391,6 +423,8 @@ def _learn(case: CaseSpec, plan: _Plan, recorded: Demonstrations, seeds, evaluat
                 case, method, recorded, seeds, learning, trace, evaluators.get(method)
             )
             plan.path_key = chosen.path_mm.tobytes()
+        elif method.learner == "plugin":
+            plan.adapt = _learn_plugin(case, method, recorded, seeds, plan)
         else:
             plan.adapt = _learn_dmp(recorded, learning, trace)
         learning["demo_rejections"] = recorded.rejected
@@ -434,7 +468,10 @@ def _episodes(case: CaseSpec, cell: Cell, seeds, plans: list[_Plan], traced: boo
             try:
                 episode.restore(picked)
                 assert plan.adapt is not None
+                fitted_before = plan.timings.get("learning_s", 0.0)
                 plan.outcome = episode.place(plan.adapt)
+                # A plug-in learns at the grasp, inside place(): that is learning time.
+                t0 += plan.timings.get("learning_s", 0.0) - fitted_before
                 if plan.path_key is not None:
                     done[plan.path_key] = plan.outcome
             except Exception as exc:

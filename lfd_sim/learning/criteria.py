@@ -1,6 +1,6 @@
 """Selection criteria: BIC, Eudis (eq. 21), ln K * BIC, IBE (eq. 22) with sf (eq. 23).
 
-All criteria are computed with positions in millimetres (``DESIGN.md`` §3): BIC shifts
+All criteria are computed with positions in millimetres (``docs/DEFINITIONS.md``): BIC shifts
 by m*D*ln(scale) under a change of unit and ln K * BIC is not invariant to that.
 """
 

@@ -1,7 +1,7 @@
 """Demonstration sets: n demonstrations resampled to T points evenly in time.
 
 Positions arrive in metres (simulation SI units). The criteria work in millimetres
-(see ``DESIGN.md`` §3), so :attr:`DemonstrationSet.positions_mm` is what learning uses.
+(see ``docs/DEFINITIONS.md``), so :attr:`DemonstrationSet.positions_mm` is what learning uses.
 """
 
 from __future__ import annotations

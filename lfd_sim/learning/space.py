@@ -1,4 +1,4 @@
-"""The index space of the search: the grid mu_noise x sigma_noise x K (``DESIGN.md`` §3)."""
+"""The index space of the search: the grid mu_noise x sigma_noise x K (``docs/DEFINITIONS.md``)."""
 
 from __future__ import annotations
 

@@ -151,6 +151,9 @@ def generate_demonstrations(
     metadata = {
         "case": cell.case.id,
         "case_source": cell.case.source,
+        "case_hash": cell.case.content_hash,
+        # The seed when one was given (a Generator carries no number to record).
+        "seed": int(rng) if isinstance(rng, int | np.integer) else None,
         "n_demos": n,
         "rejected": rejected,
         "n_points": spec.n_points,

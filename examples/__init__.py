@@ -1,0 +1,1 @@
+"""Examples of plug-in learners (run from the repository root: ``examples.MODULE:Class``)."""

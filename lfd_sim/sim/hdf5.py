@@ -1,0 +1,107 @@
+"""Demonstrations as a robomimic-style HDF5 file (h5py), next to the default ``.npz``.
+
+Layout (robomimic's dataset convention: one group per demonstration under ``data``):
+
+```
+data                      attrs: total, env_args (JSON), case, case_hash, seed,
+                                 n_points, rejected, versions (JSON), model_xml
+data/demo_<i>             attrs: num_samples, duration_s
+data/demo_<i>/obs/eef_pos      (N_i, 3) recorded tcp positions [m]
+data/demo_<i>/obs/time         (N_i,)   timestamps [s]
+data/demo_<i>/actions          (N_i, 3) the hand's commanded tcp positions [m]
+data/demo_<i>/states           (N_i, 3) the tcp positions again: the state learning sees
+                                        (full MuJoCo states are not recorded)
+data/demo_<i>/resampled        (T, 3)   the demo resampled to T points evenly in time [m]
+```
+
+``model_xml`` is the cell's whole MJCF, so the file says what scene made it.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning.demos import DemonstrationSet
+from lfd_sim.sim.demonstrator import Demonstrations
+
+
+def _h5py():
+    try:
+        import h5py
+    except ImportError:
+        raise InvalidInputError(
+            "HDF5 export needs h5py: pip install 'lfd-sim[hdf5]' (or pip install h5py)"
+        ) from None
+    return h5py
+
+
+def save_hdf5(
+    recorded: Demonstrations, path: str | Path, *, model_xml: str, case_hash: str = ""
+) -> Path:
+    """Write ``recorded`` to ``path`` (suffix ``.hdf5``); return the path written.
+
+    Raises:
+        InvalidInputError: h5py is missing or the file cannot be written.
+    """
+    h5py = _h5py()
+    path = Path(path).with_suffix(".hdf5")
+    meta = recorded.metadata
+    tmp = path.with_name(path.name + ".tmp")
+    try:
+        with h5py.File(tmp, "w") as f:
+            data = f.create_group("data")
+            data.attrs["total"] = int(sum(len(r) for r in recorded.raw))
+            data.attrs["env_args"] = json.dumps(
+                {"env_name": f"lfd-sim/{meta.get('case', '')}", "type": "lfd-sim", "env_kwargs": {}}
+            )
+            data.attrs["case"] = str(meta.get("case", ""))
+            data.attrs["case_hash"] = case_hash
+            data.attrs["seed"] = json.dumps(meta.get("seed"))
+            data.attrs["n_points"] = int(recorded.demos.n_points)
+            data.attrs["rejected"] = int(recorded.rejected)
+            data.attrs["versions"] = json.dumps(meta.get("versions", {}))
+            data.attrs["metadata"] = json.dumps(meta)
+            data.attrs["model_xml"] = model_xml
+            for i, (raw, times, hand) in enumerate(
+                zip(recorded.raw, recorded.times, recorded.hands, strict=True)
+            ):
+                demo = data.create_group(f"demo_{i}")
+                demo.attrs["num_samples"] = int(len(raw))
+                demo.attrs["duration_s"] = float(recorded.demos.durations[i])
+                demo.create_dataset("obs/eef_pos", data=raw)
+                demo.create_dataset("obs/time", data=times)
+                demo.create_dataset("actions", data=hand)
+                demo.create_dataset("states", data=raw)
+                demo.create_dataset("resampled", data=recorded.demos.positions[i])
+        tmp.replace(path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise InvalidInputError(f"cannot write demonstrations to {path}: {exc}") from None
+    return path
+
+
+def load_hdf5(path: str | Path) -> Demonstrations:
+    """Read what :func:`save_hdf5` wrote.
+
+    Raises:
+        InvalidInputError: h5py is missing, or the file is unreadable or not of this layout.
+    """
+    h5py = _h5py()
+    try:
+        with h5py.File(Path(path), "r") as f:
+            data = f["data"]
+            names = sorted((k for k in data if k.startswith("demo_")), key=lambda k: int(k[5:]))
+            raw = tuple(np.asarray(data[k]["obs/eef_pos"]) for k in names)
+            times = tuple(np.asarray(data[k]["obs/time"]) for k in names)
+            hands = tuple(np.asarray(data[k]["actions"]) for k in names)
+            resampled = np.stack([np.asarray(data[k]["resampled"]) for k in names])
+            durations = np.array([float(data[k].attrs["duration_s"]) for k in names])
+            meta = json.loads(data.attrs["metadata"])
+            rejected = int(data.attrs["rejected"])
+    except (OSError, KeyError, ValueError) as exc:
+        raise InvalidInputError(f"cannot read demonstrations from {path}: {exc}") from None
+    return Demonstrations(DemonstrationSet(resampled, durations), raw, times, hands, rejected, meta)

@@ -121,6 +121,18 @@ def _cmd_validate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_scene(args: argparse.Namespace) -> int:
+    from lfd_sim.bench.results import write_atomic
+    from lfd_sim.sim import build_cell, load_case
+
+    case = load_case(args.case)
+    out = _new_file(args.out or f"scenes/{case.id}.xml", ".xml")
+    cell = build_cell(case)
+    write_atomic(out, cell.xml)
+    print(f"{case.id}: {cell.model.nbody} bodies, {cell.model.ngeom} geoms -> {out}")
+    return 0
+
+
 def _cmd_demos(args: argparse.Namespace) -> int:
     from lfd_sim.sim import build_cell, generate_demonstrations, load_case
 
@@ -402,6 +414,14 @@ def build_parser() -> argparse.ArgumentParser:
         _cmd_validate,
     )
     p.add_argument("cases", nargs="+", metavar="CASE", help=case_help)
+    p = command(
+        "scene",
+        "write a case's whole cell as one self-contained MJCF file (opens in MuJoCo's viewer)",
+        "lfd-sim scene --case case2_obstacles --out scenes/case2_obstacles.xml",
+        _cmd_scene,
+    )
+    p.add_argument("--case", required=True, help=case_help)
+    p.add_argument("--out", default=None, help="the .xml file (default: scenes/CASE.xml)")
     p = command(
         "demos",
         "generate and save trembling demonstrations",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from importlib import resources
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -38,10 +39,22 @@ def nominal_path(cell) -> np.ndarray:
     return smooth_path(np.array(cell.case.demos.via), 200)
 
 
+SCENES = Path(__file__).resolve().parents[1] / "scenes"
+
+
 @pytest.mark.parametrize("case_id", shipped_cases())
-def test_every_scene_steps_one_second_of_random_control_without_warnings(cells, case_id):
-    cell = cells[case_id]
-    m = cell.model
+def test_the_committed_scene_file_is_in_sync_with_its_case(cells, case_id):
+    # Regenerate with `lfd-sim scene --case CASE` after changing a case or an asset.
+    assert (SCENES / f"{case_id}.xml").read_text() == cells[case_id].xml
+
+
+@pytest.mark.parametrize("case_id", shipped_cases())
+@pytest.mark.parametrize("source", ["composed", "scene file"])
+def test_every_scene_steps_one_second_of_random_control_without_warnings(cells, case_id, source):
+    if source == "composed":
+        m = cells[case_id].model
+    else:  # what `python -m mujoco.viewer --mjcf scenes/CASE.xml` loads
+        m = mujoco.MjModel.from_xml_path(str(SCENES / f"{case_id}.xml"))
     d = mujoco.MjData(m)
     rng = np.random.default_rng(0)
     lo, hi = m.actuator_ctrlrange[:, 0], m.actuator_ctrlrange[:, 1]

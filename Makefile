@@ -30,7 +30,7 @@ unit: $(STAMP)
 # The regression gate: the quick suite from scratch, checked against the committed baseline.
 gate: $(STAMP)
 	rm -rf $(GATE_DIR)
-	$(LFD) bench --suite quick --out $(GATE_DIR)
+	$(LFD) bench --suite quick --out $(GATE_DIR) --no-cache
 	$(LFD) check --results $(GATE_DIR) --baseline benchmarks/baseline.json
 
 test: lint unit gate

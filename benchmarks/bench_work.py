@@ -166,6 +166,33 @@ def em_flat_vs_broadcast(repeats: int) -> dict:
     return {"estep_broadcast_s": a, "estep_flat_s": b, "estep_speedup": r}
 
 
+def search_hits(runs: int) -> dict:
+    """SA-RL against SA-RL with the polish: how often each returns the exhaustive minimum
+    of one IBE table, at 15 % and 8 % of the table (lazy sf sample included)."""
+    from lfd_sim.bench.runner import SF_SAMPLE
+    from lfd_sim.bench.study import ibe_table
+    from lfd_sim.learning import make_objective, make_optimiser
+
+    evaluator, table = ibe_table(load_case("case2_obstacles"), 0, n_jobs=2)
+    out: dict = {}
+    for share in (0.15, 0.08):
+        limit = int(round(share * evaluator.space.size))
+        for name in ("sa-rl", "sa-rl-polish"):
+            hits = 0
+            for r in range(runs):
+                objective = make_objective(
+                    evaluator, "ibe", rng=10_000 + r, sf_sample=SF_SAMPLE, max_evaluations=limit
+                )
+                truth = min(objective.value_of(e) for e in table)
+                found = make_optimiser(name).minimise(objective, rng=r)
+                hits += found.best_value <= truth + 1e-9 * abs(truth)
+            out[f"{name}_hit_rate_at_{limit}"] = hits / runs
+        out[f"polish_hit_ratio_at_{limit}"] = out[f"sa-rl-polish_hit_rate_at_{limit}"] / max(
+            out[f"sa-rl_hit_rate_at_{limit}"], 1e-9
+        )
+    return out
+
+
 def startup(repeats: int) -> dict:
     """``lfd-sim cases`` against importing what the package imported eagerly before."""
     eager = (
@@ -208,5 +235,6 @@ def main(quick: bool = False) -> dict:
             ]
         )
         result.update(group_vs_cells(cases, [0] if quick else [0, 1]))
+        result.update(search_hits(30 if quick else 100))
     result.update(startup(repeats))
     return result

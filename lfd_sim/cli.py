@@ -95,6 +95,22 @@ def _new_file(path: str, suffix: str) -> Path:
     return out
 
 
+def _cache(args: argparse.Namespace, default_dir: str | None):
+    """The cache the arguments ask for: --no-cache, --cache DIR, or DEFAULT/.cache."""
+    from lfd_sim.bench.cache import Cache
+
+    if getattr(args, "no_cache", False):
+        return None
+    root = getattr(args, "cache", None) or (
+        str(Path(default_dir) / ".cache") if default_dir else None
+    )
+    if root is None:
+        return None
+    if Path(root).exists() and not Path(root).is_dir():
+        raise InvalidInputError(f"--cache {root} is a file, not a directory")
+    return Cache.at(root)
+
+
 def _output_dir(path: str, flag: str) -> Path:
     """A directory to write into, created if needed (like ``bench --out``)."""
     directory = Path(path)
@@ -162,7 +178,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
         result = RecordingCell(_output_dir(args.rrd, "--rrd"))(case, args.seed, method)
     else:
-        result = run_cell(case, args.seed, method)
+        result = run_cell(case, args.seed, method, cache=_cache(args, None))
     if args.json:
         print(json.dumps(result.to_dict(), indent=2, sort_keys=True))
         return 0
@@ -209,6 +225,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         resume=args.resume,
         progress=progress_bar,
         cell_fn=cell_fn,
+        cache=_cache(args, args.out),
     )
     for problem in report.problems:
         print(f"lfd-sim: {problem}", file=sys.stderr)
@@ -229,7 +246,8 @@ def _cmd_record(args: argparse.Namespace) -> int:
     from lfd_sim.viz import record_cell
 
     out = _new_file(args.out, ".rrd")  # checked before the cell runs, not after
-    result, trace = trace_cell(load_case(args.case), args.seed, parse_method(args.method))
+    case, method = load_case(args.case), parse_method(args.method)
+    result, trace = trace_cell(case, args.seed, method, cache=_cache(args, None))
     record_cell(trace, result, out, spawn=args.spawn)
     size_mb = out.stat().st_size / 1e6
     print(
@@ -242,7 +260,9 @@ def _cmd_record(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from lfd_sim.viz.figures import write_report
 
-    figures = write_report(Path(args.results), Path(args.out), n_jobs=args.workers)
+    figures = write_report(
+        Path(args.results), Path(args.out), n_jobs=args.workers, cache=_cache(args, args.results)
+    )
     print(f"{len(figures)} figures and report.md -> {args.out}")
     return 0
 
@@ -253,7 +273,9 @@ def _cmd_optimisers(args: argparse.Namespace) -> int:
     from lfd_sim.sim import load_case, shipped_cases
 
     cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
-    study = run_study(cases, args.runs, Path(args.out), n_jobs=args.workers)
+    study = run_study(
+        cases, args.runs, Path(args.out), n_jobs=args.workers, cache=_cache(args, args.out)
+    )
     print(study_markdown(study), end="")
     return 0
 
@@ -287,6 +309,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         write_atomic(run_file, json.dumps(run, indent=2))
 
     spec = SweepSpec(tuple(cases), tuple(range(args.seeds)), tuple(METHODS.values()))
+    cache = _cache(args, args.out)  # one cache: the studies and figures reuse the sweep's
     stage(
         "sweep",
         lambda: run_sweep(
@@ -296,6 +319,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             scheduler=args.scheduler,
             resume=True,
             progress=progress_bar,
+            cache=cache,
         ),
     )
 
@@ -311,10 +335,15 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         return max(r["runs"] for r in case_rows.values())
 
     if not done("optimisers.json", runs, args.runs):
-        stage("optimisers", lambda: run_study(cases, args.runs, out, n_jobs=args.workers))
+        stage(
+            "optimisers", lambda: run_study(cases, args.runs, out, n_jobs=args.workers, cache=cache)
+        )
     if not done("sf.json", len, args.sf_seeds):
-        stage("sf", lambda: sf_study(cases, args.sf_seeds, out, n_jobs=args.workers))
-    stage("figures", lambda: write_report(out, figures, n_jobs=args.workers))
+        stage(
+            "sf",
+            lambda: sf_study(cases, args.sf_seeds, out, n_jobs=args.workers, cache=cache),
+        )
+    stage("figures", lambda: write_report(out, figures, n_jobs=args.workers, cache=cache))
     write_paper_report(out, figures, report, source=args.out)
     print(f"results in {out}, figures in {figures}, report -> {report}")
     return 0
@@ -459,6 +488,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     cell_arguments(p)
     p.add_argument("--json", action="store_true", help="print the whole EpisodeResult")
+    p.add_argument("--cache", default=None, help="cache of demos and fits (default: none)")
+    p.add_argument("--no-cache", action="store_true", help="compute everything afresh")
     p.add_argument("--rrd", default=None, help="also write a rerun recording into this directory")
     p = command(
         "record",
@@ -469,6 +500,8 @@ def build_parser() -> argparse.ArgumentParser:
     cell_arguments(p)
     p.add_argument("--out", required=True, help="the .rrd file to write")
     p.add_argument("--spawn", action="store_true", help="also open the rerun viewer")
+    p.add_argument("--cache", default=None, help="cache of demos and fits (default: none)")
+    p.add_argument("--no-cache", action="store_true", help="compute everything afresh")
     p = command(
         "bench",
         "sweep cases x seeds x methods; write episodes.jsonl and summaries",
@@ -503,6 +536,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--resume", action="store_true", help="skip cells already in --out")
     p.add_argument("--rrd", default=None, help="write one recording per cell into this directory")
+    p.add_argument("--cache", default=None, help="cache of demos and fits (default: OUT/.cache)")
+    p.add_argument("--no-cache", action="store_true", help="compute everything afresh")
     p = command(
         "optimisers",
         "optimiser study (paper Table 3): global-minimum success rates",
@@ -513,6 +548,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--runs", type=COUNT, default=100, help="optimiser seeds per optimiser")
     p.add_argument("--out", required=True)
     p.add_argument("--workers", type=WORKERS, default=os.cpu_count() or 1)
+    p.add_argument("--cache", default=None, help="cache of demos and fits (default: OUT/.cache)")
+    p.add_argument("--no-cache", action="store_true", help="compute everything afresh")
     p = command(
         "reproduce",
         "the paper reproduction: full suite, optimiser and sf studies, figures, REPORT.md",
@@ -528,6 +565,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sf-seeds", type=COUNT, default=10, help="seeds of the sf study per case")
     p.add_argument("--workers", type=WORKERS, default=os.cpu_count() or 1)
     p.add_argument("--scheduler", default=None, help="Dask scheduler address, or 'local'")
+    p.add_argument("--cache", default=None, help="cache of demos and fits (default: OUT/.cache)")
+    p.add_argument("--no-cache", action="store_true", help="compute everything afresh")
     p = command(
         "paper-report",
         "write the reproduction report from a results directory (no simulation)",
@@ -564,6 +603,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--results", required=True)
     p.add_argument("--out", required=True)
     p.add_argument("--workers", type=WORKERS, default=os.cpu_count() or 1)
+    p.add_argument(
+        "--cache", default=None, help="cache of demos and fits (default: RESULTS/.cache)"
+    )
+    p.add_argument("--no-cache", action="store_true", help="compute everything afresh")
     p = command(
         "view",
         "open MuJoCo's interactive viewer on a case (needs a display)",

@@ -224,7 +224,7 @@ VALUES = [
     "full",
     "--",
 ]
-FLAGS = {"--json", "--spawn", "--resume"}
+FLAGS = {"--json", "--spawn", "--resume", "--no-cache"}
 
 
 @st.composite

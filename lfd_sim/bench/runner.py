@@ -13,7 +13,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
 from importlib import metadata
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from threadpoolctl import threadpool_limits
@@ -49,6 +49,9 @@ from lfd_sim.sim import (
 )
 from lfd_sim.sim.case import CaseSpec
 from lfd_sim.sim.scene import Cell
+
+if TYPE_CHECKING:
+    from lfd_sim.bench.cache import Cache
 
 #: Size of the lazy sample that estimates sf (and the SA temperature unit).
 SF_SAMPLE = 15
@@ -94,6 +97,21 @@ def episode_start_xy(case: CaseSpec, rng: np.random.Generator) -> np.ndarray:
     """Object start (x, y) [m] of the test episode: demos' pick point + offset + jitter."""
     nominal = np.asarray(case.demos.via[0][:2]) + np.asarray(case.test.start_offset)
     return nominal + rng.uniform(-case.test.start_jitter_m, case.test.start_jitter_m, size=2)
+
+
+def record_demos(case: CaseSpec, seed: int, cache: Cache | None = None) -> Demonstrations:
+    """The demonstrations of (case, seed): from the cache, or recorded (and stored).
+
+    Raises:
+        SimulationError: they cannot be recorded (see ``generate_demonstrations``).
+    """
+    recorded = cache.load_demos(case, seed) if cache is not None else None
+    if recorded is None:
+        seeds = cell_seeds(case.id, seed)
+        recorded = generate_demonstrations(cached_cell(case), np.random.default_rng(seeds.demos))
+        if cache is not None:
+            cache.save_demos(case, seed, recorded)
+    return recorded
 
 
 def make_evaluator(case: CaseSpec, method: Method, demos, seeds) -> IndexEvaluator:
@@ -306,12 +324,16 @@ def _learn_plugin(
     return adapt
 
 
-def run_cell(case: CaseSpec, seed: int, method: Method) -> EpisodeResult:
+def run_cell(
+    case: CaseSpec, seed: int, method: Method, cache: Cache | None = None
+) -> EpisodeResult:
     """Run one cell; never raises for what happens inside the cell."""
-    return _execute_group(case, seed, (method,), traced=False)[0][0]
+    return _execute_group(case, seed, (method,), traced=False, cache=cache)[0][0]
 
 
-def run_group(case: CaseSpec, seed: int, methods: Sequence[Method]) -> list[EpisodeResult]:
+def run_group(
+    case: CaseSpec, seed: int, methods: Sequence[Method], cache: Cache | None = None
+) -> list[EpisodeResult]:
     """Run every method of one (case, seed), doing shared work once.
 
     The demonstrations are recorded once; methods whose fits coincide (same index space,
@@ -320,16 +342,22 @@ def run_group(case: CaseSpec, seed: int, methods: Sequence[Method]) -> list[Epis
     of its state; methods that chose the same path share one simulated episode. Each
     result equals :func:`run_cell`'s for that method, bit for bit (wall times aside).
 
+    With a :class:`~lfd_sim.bench.cache.Cache`, demonstrations and fits computed before
+    (by any command) are read instead of recomputed, and new ones are stored.
+
     Returns:
         One result per method, in the order given.
     """
-    return [result for result, _ in _execute_group(case, seed, tuple(methods), traced=False)]
+    group = _execute_group(case, seed, tuple(methods), traced=False, cache=cache)
+    return [result for result, _ in group]
 
 
-def trace_cell(case: CaseSpec, seed: int, method: Method) -> tuple[EpisodeResult, CellTrace]:
+def trace_cell(
+    case: CaseSpec, seed: int, method: Method, cache: Cache | None = None
+) -> tuple[EpisodeResult, CellTrace]:
     """Run one cell and keep what a recording needs: the same result as :func:`run_cell`
     (same seeds), plus every other criterion's choice and the bodies' poses."""
-    result, trace = _execute_group(case, seed, (method,), traced=True)[0]
+    result, trace = _execute_group(case, seed, (method,), traced=True, cache=cache)[0]
     assert trace is not None
     return result, trace
 
@@ -362,10 +390,11 @@ class _Evaluators:
     """One evaluator per distinct fit configuration of a group; the constrained and
     unconstrained methods of one space share fits (:meth:`IndexEvaluator.with_clearance`)."""
 
-    def __init__(self, case: CaseSpec, demos, seeds) -> None:
-        self.case, self.demos, self.seeds = case, demos, seeds
+    def __init__(self, case: CaseSpec, demos, seeds, cache: Cache | None = None) -> None:
+        self.case, self.demos, self.seeds, self.cache = case, demos, seeds, cache
         self._plain: dict[Any, IndexEvaluator] = {}
         self._constrained: dict[Any, IndexEvaluator] = {}
+        self._loaded: dict[Any, int] = {}
 
     def get(self, method: Method) -> IndexEvaluator:
         key = method.space(self.case)
@@ -375,6 +404,8 @@ class _Evaluators:
                 self.case, replace(method, constrained=False), self.demos, self.seeds
             )
             self._plain[key] = plain
+            if self.cache is not None:
+                self._loaded[key] = self.cache.load_fits(self.case, plain)
         if not method.constrained:
             return plain
         constrained = self._constrained.get(key)
@@ -385,9 +416,19 @@ class _Evaluators:
             self._constrained[key] = constrained
         return constrained
 
+    def save(self) -> None:
+        """Store every evaluator's fits (the constrained ones share the plain ones')."""
+        if self.cache is not None:
+            for key, evaluator in self._plain.items():
+                self.cache.save_fits(self.case, evaluator, self._loaded.get(key, -1))
+
 
 def _execute_group(
-    case: CaseSpec, seed: int, methods: tuple[Method, ...], traced: bool
+    case: CaseSpec,
+    seed: int,
+    methods: tuple[Method, ...],
+    traced: bool,
+    cache: Cache | None = None,
 ) -> list[tuple[EpisodeResult, CellTrace | None]]:
     t_group = time.perf_counter()
     plans: list[_Plan] = []
@@ -398,7 +439,7 @@ def _execute_group(
             cell = cached_cell(case)
             plans = [_Plan(m, CellTrace(cell) if traced else None) for m in methods]
             t0 = time.perf_counter()
-            recorded = generate_demonstrations(cell, np.random.default_rng(seeds.demos))
+            recorded = record_demos(case, seed, cache)
             shared["demos_s"] = time.perf_counter() - t0
         except Exception as exc:
             failure = _failure(exc)
@@ -406,9 +447,10 @@ def _execute_group(
             for plan in plans:
                 plan.failure = failure
         else:
-            evaluators = _Evaluators(case, recorded.demos, seeds)
+            evaluators = _Evaluators(case, recorded.demos, seeds, cache)
             for plan in plans:
                 _learn(case, plan, recorded, seeds, evaluators)
+            evaluators.save()
             _episodes(case, cell, seeds, plans, traced)
     shared["group_s"] = time.perf_counter() - t_group
     return [_result(case, seed, plan, shared, traced) for plan in plans]

@@ -20,9 +20,10 @@ from typing import Any
 import numpy as np
 from threadpoolctl import threadpool_limits
 
+from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import METHODS
 from lfd_sim.bench.results import write_atomic
-from lfd_sim.bench.runner import SF_SAMPLE, budget, cached_cell, make_evaluator
+from lfd_sim.bench.runner import SF_SAMPLE, budget, make_evaluator, record_demos
 from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.learning import (
     OPTIMISERS,
@@ -32,20 +33,26 @@ from lfd_sim.learning import (
     make_optimiser,
     scaling_factor,
 )
-from lfd_sim.sim import generate_demonstrations
 from lfd_sim.sim.case import CaseSpec
 
 #: sf / (std(BIC) / std(Eudis)) values of the sf study and figure.
 SF_MULTIPLES: tuple[float, ...] = tuple(float(m) for m in np.geomspace(0.1, 10.0, 21))
 
 
-def ibe_table(case: CaseSpec, seed: int, n_jobs: int = 1) -> tuple[IndexEvaluator, list]:
-    """The IBE method's evaluator on a seed's demos and its exhaustive table (flat order)."""
+def ibe_table(
+    case: CaseSpec, seed: int, n_jobs: int = 1, cache: Cache | None = None
+) -> tuple[IndexEvaluator, list]:
+    """The IBE method's evaluator on a seed's demos and its exhaustive table (flat order),
+    read from ``cache`` where it holds them (the sweep and the other studies fill it)."""
     seeds = cell_seeds(case.id, seed)
     with threadpool_limits(1):
-        demos = generate_demonstrations(cached_cell(case), np.random.default_rng(seeds.demos))
+        demos = record_demos(case, seed, cache)
     evaluator = make_evaluator(case, METHODS["ibe"], demos.demos, seeds)
-    return evaluator, evaluator.evaluate_all(n_jobs=n_jobs)
+    known = cache.load_fits(case, evaluator) if cache is not None else -1
+    table = evaluator.evaluate_all(n_jobs=n_jobs)
+    if cache is not None:
+        cache.save_fits(case, evaluator, known)
+    return evaluator, table
 
 
 def sf_choices(
@@ -83,6 +90,7 @@ def sf_study(
     out_dir: Path,
     n_jobs: int = 1,
     multiples: tuple[float, ...] = SF_MULTIPLES,
+    cache: Cache | None = None,
 ) -> dict[str, Any]:
     """The sf study for seeds 0..seeds-1 of every case; writes ``sf.json``.
 
@@ -93,7 +101,7 @@ def sf_study(
     for case in cases:
         rows = {}
         for seed in range(seeds):
-            evaluator, table = ibe_table(case, seed, n_jobs)
+            evaluator, table = ibe_table(case, seed, n_jobs, cache)
             rows[str(seed)] = sf_choices(evaluator, table, multiples)
         study["cases"][case.id] = rows
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -102,10 +110,14 @@ def sf_study(
 
 
 def study_case(
-    case: CaseSpec, runs: int, n_jobs: int = 1, optimisers: tuple[str, ...] = OPTIMISERS
+    case: CaseSpec,
+    runs: int,
+    n_jobs: int = 1,
+    optimisers: tuple[str, ...] = OPTIMISERS,
+    cache: Cache | None = None,
 ) -> dict[str, Any]:
     """Success rates of each optimiser on one case's IBE landscape."""
-    evaluator, table = ibe_table(case, 0, n_jobs)
+    evaluator, table = ibe_table(case, 0, n_jobs, cache)
     space = evaluator.space
     limit = budget(space.size)
     out: dict[str, Any] = {}
@@ -154,9 +166,15 @@ def study_markdown(study: dict[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def run_study(cases: list[CaseSpec], runs: int, out_dir: Path, n_jobs: int = 1) -> dict:
+def run_study(
+    cases: list[CaseSpec],
+    runs: int,
+    out_dir: Path,
+    n_jobs: int = 1,
+    cache: Cache | None = None,
+) -> dict:
     """Run the study for every case; write ``optimisers.json`` and ``optimisers.md``."""
-    study = {"cases": {case.id: study_case(case, runs, n_jobs) for case in cases}}
+    study = {"cases": {case.id: study_case(case, runs, n_jobs, cache=cache) for case in cases}}
     out_dir.mkdir(parents=True, exist_ok=True)
     write_atomic(out_dir / "optimisers.json", json.dumps(study, indent=2))
     write_atomic(out_dir / "optimisers.md", study_markdown(study))

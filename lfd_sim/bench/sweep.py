@@ -18,6 +18,7 @@ abandoned (their workers terminated), what finished is on file, and
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import signal
 import sys
@@ -27,6 +28,7 @@ from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wai
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import Method
 from lfd_sim.bench.results import (
     EpisodeResult,
@@ -306,6 +308,7 @@ def run_sweep(
     resume: bool = False,
     progress: Callable[[int], object] | None = None,
     cell_fn: CellFn | None = None,
+    cache: Cache | None = None,
 ) -> SweepReport:
     """Run every cell not yet on file, appending results as they finish, then summarise.
 
@@ -321,6 +324,7 @@ def run_sweep(
         cell_fn: Runs one cell, e.g. ``lfd_sim.viz.RecordingCell`` (which also writes
             one recording per cell); ``None`` runs each (case, seed) as a group with
             :func:`~lfd_sim.bench.runner.run_group` (same results, shared work).
+        cache: Where groups read and store demonstrations and fits (``None``: nowhere).
 
     Raises:
         InvalidInputError: ``workers < 1``, an unusable ``out_dir``, or results there
@@ -339,7 +343,9 @@ def run_sweep(
         report = SweepReport(skipped=len(spec.cells()) - len(todo), problems=problems)
         path = out_dir / EPISODES
         groups = group_cells(todo)
-        group_fn: GroupFn = run_group if cell_fn is None else PerCell(cell_fn)
+        group_fn: GroupFn = (
+            functools.partial(run_group, cache=cache) if cell_fn is None else PerCell(cell_fn)
+        )
         bar = progress(len(todo)) if progress else None
         try:
             with _interrupts():

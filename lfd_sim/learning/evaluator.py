@@ -146,6 +146,19 @@ class IndexEvaluator:
         other.__dict__.update(self.__dict__, clearance=clearance, _cache={})
         return other  # other._fits is self._fits
 
+    def fits(self) -> list[IndexEvaluation]:
+        """Every fit made so far (or preloaded), without clearance, in flat order."""
+        return [self._fits[f] for f in sorted(self._fits)]
+
+    def preload(self, fits: Iterable[IndexEvaluation]) -> None:
+        """Take fits made earlier by an evaluator of the same configuration (a cache).
+
+        They must come from the same demonstrations, grid, noise strategy, EM settings
+        and seed: then they equal what this evaluator would compute, bit for bit.
+        """
+        for fit in fits:
+            self._fits.setdefault(self.space.flat(fit.index), replace(fit, clearance=None))
+
     def cached(self, index: Index) -> IndexEvaluation | None:
         """The evaluation of ``index`` if already computed."""
         return self._cache.get(self.space.flat(index))

@@ -26,6 +26,7 @@ import numpy as np
 
 from lfd_sim.baselines import fit_dmp
 from lfd_sim.bench import METHODS, summarise
+from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.gate import read_results
 from lfd_sim.bench.results import summary_markdown, write_atomic
 from lfd_sim.bench.runner import CellTrace, make_evaluator, trace_cell
@@ -150,10 +151,15 @@ def path_figures(case: CaseSpec, trace: CellTrace, out_dir: Path) -> list[Path]:
     return paths
 
 
-def table_figures(case: CaseSpec, trace: CellTrace, out_dir: Path, n_jobs: int = 1) -> list[Path]:
+def table_figures(
+    case: CaseSpec, trace: CellTrace, out_dir: Path, n_jobs: int = 1, cache: Cache | None = None
+) -> list[Path]:
     """From the exhaustive table: K and BIC against sigma (Fig. 5), K and IBE against sf."""
     evaluator = make_evaluator(case, METHODS["ibe"], trace.demos.demos, cell_seeds(case.id, 0))
+    known = cache.load_fits(case, evaluator) if cache is not None else -1
     table = evaluator.evaluate_all(n_jobs=n_jobs)
+    if cache is not None:
+        cache.save_fits(case, evaluator, known)
     space = evaluator.space
     bic = np.array([e.bic for e in table]).reshape(space.shape)
     ks = np.array(space.n_components)
@@ -192,8 +198,13 @@ def _case_by_id(case_id: str) -> CaseSpec:
     return load_case(case_id)
 
 
-def write_report(results_dir: Path, out_dir: Path, n_jobs: int = 1) -> list[Path]:
+def write_report(
+    results_dir: Path, out_dir: Path, n_jobs: int = 1, cache: Cache | None = None
+) -> list[Path]:
     """Write every figure and ``report.md`` (the summary tables with the figures linked).
+
+    With a cache (the sweep's), the traced cell and the seed-0 tables reuse what the
+    sweep and the studies computed.
 
     Raises:
         InvalidInputError: no results, or an output directory that cannot be written.
@@ -213,11 +224,11 @@ def write_report(results_dir: Path, out_dir: Path, n_jobs: int = 1) -> list[Path
     for case_id in summary["cases"]:
         case = _case_by_id(case_id)
         # One traced cell (seed 0, IBE) per case: its demos and every criterion's choice.
-        _, trace = trace_cell(case, 0, METHODS["ibe"])
+        _, trace = trace_cell(case, 0, METHODS["ibe"], cache=cache)
         if trace.demos is None or not trace.choices:
             raise InvalidInputError(f"case {case.id}: seed 0 did not get as far as learning")
         figures += path_figures(case, trace, out_dir)
-        figures += table_figures(case, trace, out_dir, n_jobs)
+        figures += table_figures(case, trace, out_dir, n_jobs, cache)
     lines = [summary_markdown(summary), "## Figures", ""]
     lines += [f"![{p.stem}]({p.name})" for p in figures]
     write_atomic(out_dir / "report.md", "\n".join(lines) + "\n")

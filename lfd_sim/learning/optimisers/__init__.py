@@ -5,11 +5,12 @@ from __future__ import annotations
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning.optimisers.annealing import SimulatedAnnealing, sa_with_mutation
 from lfd_sim.learning.optimisers.base import Optimiser, SearchResult, TraceStep
+from lfd_sim.learning.optimisers.polish import SARLPolish
 from lfd_sim.learning.optimisers.sarl import SARL
 from lfd_sim.learning.optimisers.simple import Exhaustive, RandomSearch
 
 #: Names accepted by :func:`make_optimiser`.
-OPTIMISERS: tuple[str, ...] = ("exhaustive", "random", "sa", "sa-mutation", "sa-rl")
+OPTIMISERS: tuple[str, ...] = ("exhaustive", "random", "sa", "sa-mutation", "sa-rl", "sa-rl-polish")
 
 
 def make_optimiser(name: str, **params: object) -> Optimiser:
@@ -28,6 +29,8 @@ def make_optimiser(name: str, **params: object) -> Optimiser:
         return sa_with_mutation(**params)  # type: ignore[arg-type]
     if name == "sa-rl":
         return SARL(**params)  # type: ignore[arg-type]
+    if name == "sa-rl-polish":
+        return SARLPolish(**params)  # type: ignore[arg-type]
     raise InvalidInputError(
         f"unknown optimiser {name!r}; valid optimisers: {', '.join(OPTIMISERS)}"
     )
@@ -39,6 +42,7 @@ __all__ = [
     "Exhaustive",
     "Optimiser",
     "RandomSearch",
+    "SARLPolish",
     "SearchResult",
     "SimulatedAnnealing",
     "TraceStep",

@@ -1,0 +1,65 @@
+"""The persistent cache: a cached value equals the computed one bit for bit; corrupt and
+stale entries are ignored and rewritten, never trusted."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from lfd_sim.bench import METHODS, run_group
+from lfd_sim.bench.cache import Cache
+from lfd_sim.bench.runner import make_evaluator
+from lfd_sim.bench.seeds import cell_seeds
+from lfd_sim.bench.study import ibe_table
+from lfd_sim.sim import load_case
+
+CASE = load_case("case1_conveyor")
+METHODS_USED = [METHODS["bic"], METHODS["ibe"], METHODS["dmp"]]
+
+
+def entries(cache: Cache, kind: str) -> list:
+    return sorted((cache.root / kind).glob("*.npz"))
+
+
+def test_a_group_from_the_cache_equals_the_group_computed(tmp_path):
+    cache = Cache.at(tmp_path / "c")
+    fresh = run_group(CASE, 0, METHODS_USED)
+    first = run_group(CASE, 0, METHODS_USED, cache=cache)
+    assert len(entries(cache, "demos")) == 1 and len(entries(cache, "fits")) == 2
+    again = run_group(CASE, 0, METHODS_USED, cache=cache)
+    for a, b, c in zip(fresh, first, again, strict=True):
+        assert a.comparable() == b.comparable() == c.comparable()
+    # The second run fitted nothing: its learning is far cheaper than the first's.
+    assert again[1].timings["learning_s"] < 0.5 * first[1].timings["learning_s"]
+
+
+def test_the_studies_reuse_the_sweeps_fits(tmp_path):
+    cache = Cache.at(tmp_path / "c")
+    run_group(CASE, 0, [METHODS["ibe"]], cache=cache)
+    evaluator, table = ibe_table(CASE, 0, cache=cache)
+    _, plain = ibe_table(CASE, 0)
+    for a, b in zip(table, plain, strict=True):
+        assert a.bic == b.bic and np.array_equal(a.path_mm, b.path_mm)
+        assert np.array_equal(a.gmm_covariances, b.gmm_covariances)
+    # The table was stored whole: another evaluator of that configuration gets all 500.
+    seeds = cell_seeds(CASE.id, 0)
+    other = make_evaluator(CASE, METHODS["ibe"], evaluator.demos, seeds)
+    assert cache.load_fits(CASE, other) == evaluator.space.size
+
+
+def test_corrupt_and_stale_entries_are_ignored_and_rewritten(tmp_path):
+    cache = Cache.at(tmp_path / "c")
+    reference = run_group(CASE, 1, [METHODS["bic"]], cache=cache)[0]
+    (demos_entry,) = entries(cache, "demos")
+    (fits_entry,) = entries(cache, "fits")
+    demos_entry.write_bytes(b"not a zip file")
+    blob = fits_entry.read_bytes()
+    fits_entry.write_bytes(blob[: len(blob) // 2])  # torn
+    assert cache.load_demos(CASE, 1) is None
+    again = run_group(CASE, 1, [METHODS["bic"]], cache=cache)[0]
+    assert again.comparable() == reference.comparable()
+    assert cache.load_demos(CASE, 1) is not None  # rewritten
+    # Stale: an entry whose stored key is another one's (as after a version change).
+    other = Cache(cache.root, (("lfd-sim", "0.0.0"),))
+    assert other.load_demos(CASE, 1) is None
+    np.savez(demos_entry, key=np.array("someone else's key"))
+    assert cache.load_demos(CASE, 1) is None

@@ -86,7 +86,34 @@ def test_exhaustive_returns_the_table_minimum(table):
     assert result.n_evaluations == SPACE_500.size
 
 
-@pytest.mark.parametrize("name", ["random", "sa", "sa-mutation", "sa-rl"])
+def test_the_polish_finds_at_least_as_many_minima_as_sa_rl(study_tables):
+    polished, sarl = [], []
+    for ev, tab in study_tables:
+        hits, mean_evals = _success_rate(ev, tab, "sa-rl-polish")
+        assert mean_evals <= BUDGET
+        polished.append(hits)
+        sarl.append(_success_rate(ev, tab, "sa-rl")[0])
+    print(f"SA-RL + polish {polished}, SA-RL {sarl}")
+    assert sum(polished) >= sum(sarl) and min(polished) >= min(sarl)
+
+
+def test_the_polish_scans_every_axis_through_the_best_index(table):
+    ev, _ = table
+    # Lazy without a budget: SA-RL to its last temperature, then the polish.
+    obj = make_objective(ev, "ibe", mode="lazy", rng=0, sf_sample=15)
+    result = make_optimiser("sa-rl-polish").minimise(obj, rng=5)
+    best = result.best_index
+    looked = {s.index for s in result.trace}
+    for axis, n in enumerate(SPACE_500.shape):
+        radius = 2 if axis == 2 else n
+        for pos in range(max(0, best[axis] - radius), min(n, best[axis] + radius + 1)):
+            index = list(best)
+            index[axis] = pos
+            assert tuple(index) in looked or tuple(index) in set(obj.reference)
+    assert "polish" in {s.phase for s in result.trace}
+
+
+@pytest.mark.parametrize("name", ["random", "sa", "sa-mutation", "sa-rl", "sa-rl-polish"])
 def test_budget_is_respected_and_search_is_deterministic(table, name):
     ev, _ = table
     results = []
@@ -98,7 +125,7 @@ def test_budget_is_respected_and_search_is_deterministic(table, name):
     assert a.best_index == b.best_index and a.trace == b.trace
     assert all(step.value >= a.best_value for step in a.trace)
     phases = {s.phase for s in a.trace}
-    assert phases <= {"random", "sa", "mutation", "rl"}
+    assert phases <= {"random", "sa", "mutation", "rl", "polish"}
     if name == "sa-rl":
         assert "rl" in phases
 

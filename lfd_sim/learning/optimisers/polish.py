@@ -32,8 +32,10 @@ class SARLPolish(SARL):
         k_radius: Half width of the K window the polish scans.
     """
 
-    polish_share: float = 0.25
-    k_radius: int = 4
+    # Measured on 8 IBE tables (4 cases x 2 seeds, 100 runs each): shares 0.05-0.15 and
+    # radii 1-2 gave the same hit rates within 2 points.
+    polish_share: float = 0.15
+    k_radius: int = 2
     name: str = "sa-rl-polish"
 
     def _search(

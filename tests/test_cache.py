@@ -45,6 +45,12 @@ def test_the_studies_reuse_the_sweeps_fits(tmp_path):
     other = make_evaluator(CASE, METHODS["ibe"], evaluator.demos, seeds)
     assert cache.load_fits(CASE, other) == evaluator.space.size
 
+    def refit(index):
+        raise AssertionError(f"index {index} was fitted again")
+
+    other._compute = refit  # a preloaded table is never fitted again, on any n_jobs
+    assert len(other.evaluate_all(n_jobs=2)) == evaluator.space.size
+
 
 def test_corrupt_and_stale_entries_are_ignored_and_rewritten(tmp_path):
     cache = Cache.at(tmp_path / "c")

@@ -114,31 +114,15 @@ class Cache:
             return None
         try:
             meta = json.loads(str(arrays.pop("metadata")))
-            n = int(meta["n_demos"])
-            from lfd_sim.learning import DemonstrationSet
-
-            return Demonstrations(
-                DemonstrationSet(arrays["resampled"], arrays["durations"]),
-                tuple(arrays[f"raw_{i}"] for i in range(n)),
-                tuple(arrays[f"times_{i}"] for i in range(n)),
-                tuple(arrays[f"hand_{i}"] for i in range(n)),
-                int(meta["rejected"]),
-                meta,
-            )
+            return Demonstrations.from_arrays(arrays, meta)
         except (KeyError, ValueError, TypeError):
             return None
 
     def save_demos(self, case: CaseSpec, seed: int, recorded: Demonstrations) -> None:
-        arrays = {
-            "resampled": recorded.demos.positions,
-            "durations": recorded.demos.durations,
-            "metadata": np.array(json.dumps(recorded.metadata)),
-        }
-        for i, (r, t, h) in enumerate(
-            zip(recorded.raw, recorded.times, recorded.hands, strict=True)
-        ):
-            arrays[f"raw_{i}"], arrays[f"times_{i}"], arrays[f"hand_{i}"] = r, t, h
-        self._write("demos", self._demos_key(case, seed), arrays)
+        metadata = np.array(json.dumps(recorded.metadata))
+        self._write(
+            "demos", self._demos_key(case, seed), {**recorded.to_arrays(), "metadata": metadata}
+        )
 
     # -- index evaluations -----------------------------------------------------------
 

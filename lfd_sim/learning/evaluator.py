@@ -188,7 +188,9 @@ class IndexEvaluator:
         faster, with more threads. Results do not depend on ``n_jobs``.
         """
         indices = [tuple(int(i) for i in idx) for idx in indices]
-        missing = [idx for idx in dict.fromkeys(indices) if self.cached(idx) is None]  # type: ignore[arg-type]
+        # Only what has no fit yet goes to the workers: fits preloaded from a cache or
+        # shared with another evaluator are not recomputed.
+        missing = [idx for idx in dict.fromkeys(indices) if self.space.flat(idx) not in self._fits]  # type: ignore[arg-type]
         n_jobs = max(1, min(int(n_jobs), len(missing), os.cpu_count() or 1))
         if n_jobs == 1:
             with threadpool_limits(1):

@@ -49,14 +49,36 @@ class Demonstrations:
     rejected: int
     metadata: dict
 
-    def save(self, path: str | Path) -> None:
-        """Write ``path`` (.npz arrays) and ``path`` with .json (metadata)."""
-        path = Path(path).with_suffix(".npz")
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        """The arrays of the ``.npz`` layout: ``resampled``, ``durations``, and
+        ``raw_i``, ``times_i``, ``hand_i`` per demonstration."""
         arrays = {"resampled": self.demos.positions, "durations": self.demos.durations}
         for i, (r, t, h) in enumerate(zip(self.raw, self.times, self.hands, strict=True)):
             arrays[f"raw_{i}"], arrays[f"times_{i}"], arrays[f"hand_{i}"] = r, t, h
+        return arrays
+
+    @classmethod
+    def from_arrays(cls, arrays, metadata: dict) -> Demonstrations:
+        """Inverse of :meth:`to_arrays` (``arrays``: a mapping such as an open ``.npz``).
+
+        Raises:
+            KeyError, ValueError: arrays or metadata of another layout.
+        """
+        n = int(metadata["n_demos"])
+        return cls(
+            DemonstrationSet(arrays["resampled"], arrays["durations"]),
+            tuple(arrays[f"raw_{i}"] for i in range(n)),
+            tuple(arrays[f"times_{i}"] for i in range(n)),
+            tuple(arrays[f"hand_{i}"] for i in range(n)),
+            int(metadata["rejected"]),
+            metadata,
+        )
+
+    def save(self, path: str | Path) -> None:
+        """Write ``path`` (.npz arrays) and ``path`` with .json (metadata)."""
+        path = Path(path).with_suffix(".npz")
         try:
-            np.savez_compressed(path, **arrays)
+            np.savez_compressed(path, **self.to_arrays())
             path.with_suffix(".json").write_text(json.dumps(self.metadata, indent=2))
         except OSError as exc:
             raise InvalidInputError(
@@ -68,19 +90,11 @@ class Demonstrations:
         """Read what :meth:`save` wrote."""
         path = Path(path).with_suffix(".npz")
         try:
-            data = np.load(path)
-            meta = json.loads(path.with_suffix(".json").read_text())
-        except (OSError, ValueError) as exc:
+            with np.load(path) as data:
+                meta = json.loads(path.with_suffix(".json").read_text())
+                return cls.from_arrays(data, meta)
+        except (OSError, ValueError, KeyError) as exc:
             raise InvalidInputError(f"cannot read demonstrations from {path}: {exc}") from None
-        n = int(meta["n_demos"])
-        return cls(
-            DemonstrationSet(data["resampled"], data["durations"]),
-            tuple(data[f"raw_{i}"] for i in range(n)),
-            tuple(data[f"times_{i}"] for i in range(n)),
-            tuple(data[f"hand_{i}"] for i in range(n)),
-            int(meta["rejected"]),
-            meta,
-        )
 
 
 def record_demonstration(

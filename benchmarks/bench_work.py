@@ -93,41 +93,43 @@ def ik_direct_vs_mink(repeats: int) -> dict:
 
 
 def contacts_vectorised_vs_loop(repeats: int) -> dict:
-    """The obstacle-contact test per physics step: array look-ups against a Python loop."""
+    """The obstacle-contact test per physics step: the Python loop the simulator uses
+    against numpy look-ups on views of the contact array (which were tried, and lost)."""
     cell = build_cell(load_case("case3_narrow_passage"))
     sim = CellSim(cell)
     sim.reset(np.zeros(6), np.array([0.45, -0.35, 0.07]))
     d, m = sim.data, cell.model
     for _ in range(50):
         mujoco.mj_step(m, d)  # object on the belt, fingers in contact: a few contacts
-    obstacles = set(np.flatnonzero(sim._obstacle).tolist())
-    watched = set(np.flatnonzero(sim._watched).tolist())
+    obstacle = np.zeros(m.ngeom, dtype=bool)
+    obstacle[list(sim._obstacles)] = True
+    watched = np.zeros(m.ngeom, dtype=bool)
+    watched[list(sim._watched)] = True
     n = 2000
 
-    def old() -> float:
+    def vectorised() -> float:
         t0 = time.perf_counter()
         for _ in range(n):
-            for i in range(d.ncon):
-                c = d.contact[i]
-                g1, g2 = int(c.geom1), int(c.geom2)
-                if c.dist > 0:
-                    continue
-                if (g1 in obstacles and g2 in watched) or (g2 in obstacles and g1 in watched):
-                    break
+            contact = d.contact
+            g1, g2 = contact.geom[:, 0], contact.geom[:, 1]
+            hit = ~(contact.dist > 0) & (
+                (obstacle[g1] & watched[g2]) | (obstacle[g2] & watched[g1])
+            )
+            hit.any()
         return (time.perf_counter() - t0) / n
 
-    def new() -> float:
+    def loop() -> float:
         t0 = time.perf_counter()
         for _ in range(n):
             sim._watch_contacts()
         return (time.perf_counter() - t0) / n
 
-    a, b, r = _median_ratio(old, new, repeats)
+    a, b, r = _median_ratio(vectorised, loop, repeats)
     return {
-        "contact_check_loop_s": a,
-        "contact_check_vector_s": b,
+        "contact_check_vector_s": a,
+        "contact_check_loop_s": b,
         "contacts": int(d.ncon),
-        "contact_check_speedup": r,
+        "contact_check_loop_speedup": r,
     }
 
 

@@ -45,13 +45,10 @@ class CellSim:
         self._tcp = m.site(TCP_SITE).id
         self._obj_body = m.body("object").id
         self._obj_qadr = m.jnt_qposadr[m.joint("object_joint").id]
-        # Lookup tables over geom ids (plain arrays: one vectorised test per substep).
-        self._obstacle = np.zeros(m.ngeom, dtype=bool)
-        self._obstacle[self.cell.geom_ids(m, OBSTACLE_PREFIX)] = True
-        self._watched = np.zeros(m.ngeom, dtype=bool)
-        self._watched[[*self.cell.geom_ids(m, ROBOT_PREFIX), m.geom("object_geom").id]] = True
+        self._obstacles = set(self.cell.geom_ids(m, OBSTACLE_PREFIX))
+        self._watched = set(self.cell.geom_ids(m, ROBOT_PREFIX)) | {m.geom("object_geom").id}
         #: Without obstacles there is no contact to watch for.
-        self._has_obstacles = bool(self._obstacle.any())
+        self._has_obstacles = bool(self._obstacles)
         self._act_pos = [m.actuator(f"{ROBOT_PREFIX}{j}_pos").id for j in ARM_JOINTS]
         self._act_vel = [m.actuator(f"{ROBOT_PREFIX}{j}_vel").id for j in ARM_JOINTS]
         self._act_grip = m.actuator(f"{ROBOT_PREFIX}gripper/fingers").id
@@ -90,19 +87,19 @@ class CellSim:
 
     def _watch_contacts(self) -> bool:
         """Record the first penetrating robot/object-obstacle contact; return if found."""
+        # A plain loop: with the ~10 contacts of a step it beats (1.1-2.2x measured) building
+        # numpy views of the contact array (lfd-sim perf work measures both).
         d, m = self.data, self.cell.model
-        contact = d.contact  # one view of the contact array per call
-        geoms = contact.geom  # (ncon, 2)
-        g1, g2 = geoms[:, 0], geoms[:, 1]
-        hit = ~(contact.dist > 0) & (
-            (self._obstacle[g1] & self._watched[g2]) | (self._obstacle[g2] & self._watched[g1])
-        )
-        if not hit.any():
-            return False
-        i = int(np.argmax(hit))  # the first such contact, as a loop over d.contact would find
-        a, b = int(g1[i]), int(g2[i])
-        self.contact = ContactWatch(float(d.time), (m.geom(a).name, m.geom(b).name))
-        return True
+        obstacles, watched = self._obstacles, self._watched
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if c.dist > 0:
+                continue
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if (g1 in obstacles and g2 in watched) or (g2 in obstacles and g1 in watched):
+                self.contact = ContactWatch(float(d.time), (m.geom(g1).name, m.geom(g2).name))
+                return True
+        return False
 
     @property
     def tcp(self) -> np.ndarray:

@@ -269,11 +269,15 @@ def _dask(
             yield from future.result()
     finally:
         cluster = client.cluster if scheduler == "local" else None
+        # On an interrupt: nothing new starts, and a slow shutdown (a worker busy in a
+        # group until the nanny kills it) must not replace the interrupt by its timeout.
         with contextlib.suppress(Exception):
-            client.cancel(futures, force=True)  # on an interrupt: nothing new starts
-        client.close(timeout=2)
+            client.cancel(futures, force=True)
+        with contextlib.suppress(Exception):
+            client.close(timeout=2)
         if cluster is not None:
-            cluster.close(timeout=2)
+            with contextlib.suppress(Exception):
+                cluster.close(timeout=2)
 
 
 @contextlib.contextmanager

@@ -429,6 +429,12 @@ def build_parser() -> argparse.ArgumentParser:
         dest="command", required=True, metavar="COMMAND", parser_class=_Parser
     )
 
+    def cache_arguments(p: argparse.ArgumentParser, default: str) -> None:
+        p.add_argument(
+            "--cache", default=None, help=f"cache of demos and fits (default: {default})"
+        )
+        p.add_argument("--no-cache", action="store_true", help="compute everything afresh")
+
     def command(name: str, help_: str, example: str, func) -> argparse.ArgumentParser:
         p = sub.add_parser(name, help=help_, description=help_, epilog=f"example: {example}")
         p.set_defaults(func=func)
@@ -488,8 +494,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     cell_arguments(p)
     p.add_argument("--json", action="store_true", help="print the whole EpisodeResult")
-    p.add_argument("--cache", default=None, help="cache of demos and fits (default: none)")
-    p.add_argument("--no-cache", action="store_true", help="compute everything afresh")
+    cache_arguments(p, "none")
     p.add_argument("--rrd", default=None, help="also write a rerun recording into this directory")
     p = command(
         "record",
@@ -500,8 +505,7 @@ def build_parser() -> argparse.ArgumentParser:
     cell_arguments(p)
     p.add_argument("--out", required=True, help="the .rrd file to write")
     p.add_argument("--spawn", action="store_true", help="also open the rerun viewer")
-    p.add_argument("--cache", default=None, help="cache of demos and fits (default: none)")
-    p.add_argument("--no-cache", action="store_true", help="compute everything afresh")
+    cache_arguments(p, "none")
     p = command(
         "bench",
         "sweep cases x seeds x methods; write episodes.jsonl and summaries",
@@ -536,8 +540,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--resume", action="store_true", help="skip cells already in --out")
     p.add_argument("--rrd", default=None, help="write one recording per cell into this directory")
-    p.add_argument("--cache", default=None, help="cache of demos and fits (default: OUT/.cache)")
-    p.add_argument("--no-cache", action="store_true", help="compute everything afresh")
+    cache_arguments(p, "OUT/.cache")
     p = command(
         "optimisers",
         "optimiser study (paper Table 3): global-minimum success rates",
@@ -548,8 +551,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--runs", type=COUNT, default=100, help="optimiser seeds per optimiser")
     p.add_argument("--out", required=True)
     p.add_argument("--workers", type=WORKERS, default=os.cpu_count() or 1)
-    p.add_argument("--cache", default=None, help="cache of demos and fits (default: OUT/.cache)")
-    p.add_argument("--no-cache", action="store_true", help="compute everything afresh")
+    cache_arguments(p, "OUT/.cache")
     p = command(
         "reproduce",
         "the paper reproduction: full suite, optimiser and sf studies, figures, REPORT.md",
@@ -565,8 +567,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sf-seeds", type=COUNT, default=10, help="seeds of the sf study per case")
     p.add_argument("--workers", type=WORKERS, default=os.cpu_count() or 1)
     p.add_argument("--scheduler", default=None, help="Dask scheduler address, or 'local'")
-    p.add_argument("--cache", default=None, help="cache of demos and fits (default: OUT/.cache)")
-    p.add_argument("--no-cache", action="store_true", help="compute everything afresh")
+    cache_arguments(p, "OUT/.cache")
     p = command(
         "paper-report",
         "write the reproduction report from a results directory (no simulation)",
@@ -603,10 +604,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--results", required=True)
     p.add_argument("--out", required=True)
     p.add_argument("--workers", type=WORKERS, default=os.cpu_count() or 1)
-    p.add_argument(
-        "--cache", default=None, help="cache of demos and fits (default: RESULTS/.cache)"
-    )
-    p.add_argument("--no-cache", action="store_true", help="compute everything afresh")
+    cache_arguments(p, "RESULTS/.cache")
     p = command(
         "view",
         "open MuJoCo's interactive viewer on a case (needs a display)",

@@ -28,8 +28,12 @@ def test_a_group_from_the_cache_equals_the_group_computed(tmp_path):
     again = run_group(CASE, 0, METHODS_USED, cache=cache)
     for a, b, c in zip(fresh, first, again, strict=True):
         assert a.comparable() == b.comparable() == c.comparable()
-    # The second run fitted nothing: its learning is far cheaper than the first's.
-    assert again[1].timings["learning_s"] < 0.5 * first[1].timings["learning_s"]
+    # The entries hold every fit the group made: a second group needs none of its own.
+    seeds = cell_seeds(CASE.id, 0)
+    demos = cache.load_demos(CASE, 0).demos
+    for result, method in zip(first[:2], (METHODS["bic"], METHODS["ibe"]), strict=True):
+        evaluator = make_evaluator(CASE, method, demos, seeds)
+        assert cache.load_fits(CASE, evaluator) == result.learning["n_evaluations"]
 
 
 def test_the_studies_reuse_the_sweeps_fits(tmp_path):

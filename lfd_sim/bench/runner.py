@@ -16,7 +16,6 @@ from importlib import metadata
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
 from lfd_sim.baselines import fit_dmp
 from lfd_sim.bench.learners import LearnerContext, checked_path, resolve
@@ -38,6 +37,7 @@ from lfd_sim.learning import (
     make_objective,
     make_optimiser,
     reproduction_variance,
+    single_threaded,
 )
 from lfd_sim.learning.budget import SF_SAMPLE, budget
 from lfd_sim.sim import (
@@ -445,7 +445,7 @@ def _execute_group(
     t_group = time.perf_counter()
     plans: list[_Plan] = []
     shared: dict[str, float] = {}
-    with threadpool_limits(1):  # one BLAS/OpenMP thread per worker: small fits are faster
+    with single_threaded():  # one BLAS/OpenMP thread per worker: small fits are faster
         seeds = cell_seeds(case.id, seed)
         try:
             cell = cached_cell(case)

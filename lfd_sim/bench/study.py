@@ -22,7 +22,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import METHODS
@@ -40,6 +39,7 @@ from lfd_sim.learning import (
     make_objective,
     make_optimiser,
     scaling_factor,
+    single_threaded,
 )
 from lfd_sim.sim.case import CaseSpec
 
@@ -53,7 +53,7 @@ def ibe_table(
     """The IBE method's evaluator on a seed's demos and its exhaustive table (flat order),
     read from ``cache`` where it holds them (the sweep and the other studies fill it)."""
     seeds = cell_seeds(case.id, seed)
-    with threadpool_limits(1):
+    with single_threaded():
         demos = record_demos(case, seed, cache)
     evaluator = make_evaluator(case, METHODS["ibe"], demos.demos, seeds)
     known = cache.load_fits(case, evaluator) if cache is not None else -1

@@ -64,6 +64,7 @@ if TYPE_CHECKING:
     from lfd_sim.learning.regressor import GaussianMixtureRegressor
     from lfd_sim.learning.space import Index, SearchSpace
     from lfd_sim.learning.synthetic import HandMotionModel, synthetic_demonstrations
+    from lfd_sim.learning.threads import single_threaded
 
 __getattr__, __dir__ = attach(__name__, __file__)
 
@@ -123,6 +124,7 @@ __all__ = [
     "reproduction_variance",
     "sa_with_mutation",
     "scaling_factor",
+    "single_threaded",
     "stack_time_position",
     "summarise_path",
     "synthetic_demonstrations",

@@ -18,7 +18,6 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
 from lfd_sim.errors import BudgetExhausted, InvalidInputError
 from lfd_sim.learning._checks import as_finite_array, as_rng, as_seed_sequence
@@ -28,6 +27,7 @@ from lfd_sim.learning.gmm import DEFAULT_REG_COVAR, check_n_components, fit_gmm
 from lfd_sim.learning.gmr import gmr
 from lfd_sim.learning.noise import NoiseStrategy
 from lfd_sim.learning.space import Index, SearchSpace
+from lfd_sim.learning.threads import single_threaded
 
 #: A path in [mm], shape (T, 3) -> its minimum clearance to obstacles, in [m].
 ClearanceFn = Callable[[np.ndarray], float]
@@ -205,7 +205,7 @@ class IndexEvaluator:
         missing = [idx for idx in dict.fromkeys(indices) if self.space.flat(idx) not in self._fits]  # type: ignore[arg-type]
         n_jobs = max(1, min(int(n_jobs), len(missing), os.cpu_count() or 1))
         if n_jobs == 1:
-            with threadpool_limits(1):
+            with single_threaded():
                 for idx in missing:
                     self.evaluate(idx)  # type: ignore[arg-type]
         elif missing:
@@ -268,7 +268,7 @@ class IndexEvaluator:
 
 
 def _evaluate_chunk(evaluator: IndexEvaluator, chunk: Sequence[Index]) -> list[IndexEvaluation]:
-    with threadpool_limits(1):
+    with single_threaded():
         return [evaluator.evaluate(idx) for idx in chunk]
 
 

@@ -112,8 +112,13 @@ def weighted_log_prob(
     # (K, D) array over (m, K, D), bit for bit, but its inner loop runs K*D long, not D.
     y -= offset
     y = y.reshape(-1, k, d)
-    maha = np.einsum("mkd,mkd->mk", y, y)  # (m, K)
-    return -0.5 * (d * np.log(2 * np.pi) + maha) + (log_det + np.log(weights))[None, :]
+    out = np.einsum("mkd,mkd->mk", y, y)  # (m, K): Mahalanobis distances
+    # -0.5 * (d ln 2pi + maha) + (log_det + ln w), in place: the same operations in the
+    # same order (IEEE addition and multiplication commute exactly), one array fewer.
+    out += d * np.log(2 * np.pi)
+    out *= -0.5
+    out += (log_det + np.log(weights))[None, :]
+    return out
 
 
 def normalise(wlp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -122,10 +127,24 @@ def normalise(wlp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     Returns:
         (log p(x_j), shape (m,); responsibilities, shape (m, K)).
     """
-    top = wlp.max(axis=1)
-    e = np.exp(wlp - top[:, None])  # the largest term is exp(0) = 1: no overflow
+    top = row_max(wlp)
+    e = wlp - top[:, None]
+    np.exp(e, out=e)  # the largest term is exp(0) = 1: no overflow
     total = e.sum(axis=1)
-    return top + np.log(total), e / total[:, None]
+    e /= total[:, None]
+    return top + np.log(total), e
+
+
+def row_max(a: np.ndarray) -> np.ndarray:
+    """The maximum of each row of a (m, K) array, shape (m,): equal to ``a.max(axis=1)``.
+
+    A maximum is exact whatever the order, and K strided column maxima run ~3.5x faster
+    than numpy's reduction over a short last axis (15 vs 55 us at m = 1000, K = 15).
+    """
+    top = a[:, 0].copy()
+    for k in range(1, a.shape[1]):
+        np.maximum(top, a[:, k], out=top)
+    return top
 
 
 def standardise(data: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -88,7 +88,10 @@ def test_exhaustive_returns_the_table_minimum(table):
     assert result.n_evaluations == SPACE_500.size
 
 
-def test_the_polish_finds_at_least_as_many_minima_as_sa_rl(study_tables):
+def test_the_polish_reaches_95_percent_on_every_demo_set(study_tables):
+    # Measured (polish version 2, hits of 100 per demo set, seeds 1-7):
+    #   SA-RL + polish 100 100 100 95 100 100 98 (99.0 %), SA-RL 90 89 79 67 99 95 92.
+    # Version 1 (axis scans only) scored 642/700 and fell below SA-RL on 4 of the 7 sets.
     polished, sarl = [], []
     for ev, tab in study_tables:
         hits, mean_evals = _success_rate(ev, tab, "sa-rl-polish")
@@ -96,22 +99,21 @@ def test_the_polish_finds_at_least_as_many_minima_as_sa_rl(study_tables):
         polished.append(hits)
         sarl.append(_success_rate(ev, tab, "sa-rl")[0])
     print(f"SA-RL + polish {polished}, SA-RL {sarl}")
-    assert sum(polished) >= sum(sarl) and min(polished) >= min(sarl)
+    assert min(polished) >= 95
+    assert all(p >= q for p, q in zip(polished, sarl, strict=True))
 
 
-def test_the_polish_scans_every_axis_through_the_best_index(table):
+def test_the_polish_scans_the_k_window_and_the_noise_plane_at_the_best_index(table):
     ev, _ = table
     # Lazy without a budget: SA-RL to its last temperature, then the polish.
     obj = make_objective(ev, "ibe", mode="lazy", rng=0, sf_sample=15)
     result = make_optimiser("sa-rl-polish").minimise(obj, rng=5)
     best = result.best_index
-    looked = {s.index for s in result.trace}
-    for axis, n in enumerate(SPACE_500.shape):
-        radius = 2 if axis == 2 else n
-        for pos in range(max(0, best[axis] - radius), min(n, best[axis] + radius + 1)):
-            index = list(best)
-            index[axis] = pos
-            assert tuple(index) in looked or tuple(index) in set(obj.reference)
+    seen = {s.index for s in result.trace} | set(obj.reference)
+    n_mu, n_sigma, n_k = SPACE_500.shape
+    plane = {(i, j, best[2]) for i in range(n_mu) for j in range(n_sigma)}
+    window = {(best[0], best[1], k) for k in range(max(0, best[2] - 2), min(n_k, best[2] + 3))}
+    assert plane | window <= seen
     assert "polish" in {s.phase for s in result.trace}
 
 

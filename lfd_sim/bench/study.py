@@ -165,6 +165,7 @@ def study_case(
             hits += result.best_value <= truth + 1e-9 * abs(truth)
             evaluations.append(result.n_evaluations)
         out[name] = {
+            "version": make_optimiser(name).version,
             "runs": n_runs,
             "hits": hits,
             "success_rate": hits / n_runs,

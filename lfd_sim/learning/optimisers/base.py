@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -124,6 +125,8 @@ class Optimiser(ABC):
     """
 
     name: str = "optimiser"
+    #: Bumped when a change of the algorithm changes its results for the same seed.
+    version: ClassVar[int] = 1
 
     def minimise(self, objective: Objective, rng: int | np.random.Generator) -> SearchResult:
         """Search for the index of least criterion value.

@@ -168,6 +168,70 @@ def em_flat_vs_broadcast(repeats: int) -> dict:
     return {"estep_broadcast_s": a, "estep_flat_s": b, "estep_speedup": r}
 
 
+def normalise_columns_vs_reduction(repeats: int) -> dict:
+    """The E-step's log-sum-exp: row maxima by columns and in-place exponentials against
+    numpy's reduction over the short last axis and fresh arrays (bit-identical)."""
+    rng = np.random.default_rng(1)
+    wlp = rng.normal(size=(1000, 15)) * 30.0
+
+    def reduction() -> tuple[np.ndarray, np.ndarray]:
+        top = wlp.max(axis=1)
+        e = np.exp(wlp - top[:, None])
+        total = e.sum(axis=1)
+        return top + np.log(total), e / total[:, None]
+
+    old, new = reduction(), _em.normalise(wlp)
+    assert all(np.array_equal(a, b) for a, b in zip(old, new, strict=True))
+    n = 500
+
+    def timed(fn):
+        def run() -> float:
+            t0 = time.perf_counter()
+            for _ in range(n):
+                fn()
+            return (time.perf_counter() - t0) / n
+
+        return run
+
+    a, b, r = _median_ratio(timed(reduction), timed(lambda: _em.normalise(wlp)), repeats)
+    return {"normalise_reduction_s": a, "normalise_columns_s": b, "normalise_speedup": r}
+
+
+_TABLE_SCRIPT = """
+import sys, time
+from threadpoolctl import threadpool_limits
+from lfd_sim.learning import IndexEvaluator, SearchSpace, synthetic_demonstrations
+from lfd_sim.learning import evaluator as module
+from lfd_sim.learning.synthetic import smooth_path
+if sys.argv[1] == "plain":  # the limit as it was: entered before scikit-learn is loaded
+    module.single_threaded = lambda: threadpool_limits(1)
+via = [[0, 0, 300], [200, 100, 400], [400, 0, 300]]
+demos = synthetic_demonstrations(smooth_path(via, 200), 5, 0)[0]
+space = SearchSpace((0.0,), (0.0, 1.0, 2.0, 3.0, 4.0)[: int(sys.argv[2])], range(2, 22))
+t0 = time.perf_counter()
+IndexEvaluator(demos, space, seed=0).evaluate_all(n_jobs=2)
+print(time.perf_counter() - t0)
+"""
+
+
+def table_threads(repeats: int, n_sigma: int) -> dict:
+    """An exhaustive table on two worker processes, each in a fresh interpreter: with the
+    plain ``threadpool_limits(1)`` entered before scikit-learn is imported (K-means then
+    ran one OpenMP thread per core in each worker) against :func:`single_threaded`."""
+
+    def wall(mode: str) -> float:
+        argv = [sys.executable, "-c", _TABLE_SCRIPT, mode, str(n_sigma)]
+        return float(subprocess.run(argv, check=True, capture_output=True, text=True).stdout)
+
+    a, b, r = _median_ratio(lambda: wall("plain"), lambda: wall("single"), repeats)
+    return {
+        "table_fits": 20 * n_sigma,
+        "table_plain_limit_s": a,
+        "table_single_threaded_s": b,
+        "table_threads_speedup": r,
+    }
+
+
 def search_hits(runs: int) -> dict:
     """SA-RL against SA-RL with the polish: how often each returns the exhaustive minimum
     of one IBE table, at 15 % and 8 % of the table (lazy sf sample included)."""
@@ -225,6 +289,7 @@ def main(quick: bool = False) -> dict:
             **ik_direct_vs_mink(repeats),
             **contacts_vectorised_vs_loop(repeats),
             **em_flat_vs_broadcast(repeats),
+            **normalise_columns_vs_reduction(repeats),
         }
         cases = (
             ["case2_obstacles"]
@@ -238,5 +303,6 @@ def main(quick: bool = False) -> dict:
         )
         result.update(group_vs_cells(cases, [0] if quick else [0, 1]))
         result.update(search_hits(30 if quick else 100))
+    result.update(table_threads(3 if quick else 5, 2 if quick else 5))
     result.update(startup(repeats))
     return result

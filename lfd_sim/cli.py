@@ -520,6 +520,7 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``lfd-sim``."""
     from lfd_sim import __version__
+    from lfd_sim.bench import SUITES
 
     parser = _Parser(
         prog="lfd-sim", description="MuJoCo benchmark for GMM/GMR learning from demonstration."
@@ -663,9 +664,10 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--suite",
-        choices=["quick", "full"],
+        choices=list(SUITES),
         default="quick",
-        help="quick: 8 seeds, full: 50 seeds per case and method",
+        help=", ".join(f"{name}: {n} seeds" for name, n in SUITES.items())
+        + " per case and method",
     )
     p.add_argument("--case", action="append", help=case_help + " (repeatable; default: all)")
     p.add_argument(
@@ -757,7 +759,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--results", required=True)
     p.add_argument("--out", required=True)
-    p.add_argument("--suite", default="quick")
+    p.add_argument("--suite", choices=list(SUITES), default="quick")
     p = command(
         "report",
         "figures like the paper's and report.md from a results directory",

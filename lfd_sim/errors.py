@@ -7,6 +7,9 @@ that already catch ``ValueError`` keep working.
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
+
 
 class LfdSimError(Exception):
     """Base class of every error raised on purpose by lfd-sim."""
@@ -79,3 +82,13 @@ class SimulationError(LfdSimError):
     def __init__(self, reason: str, message: str) -> None:
         super().__init__(f"{reason}: {message}")
         self.reason = reason
+
+
+def did_you_mean(name: object, known: Iterable[str]) -> str:
+    """``"did you mean 'x' or 'y'? "`` for the registered names closest to ``name``, or ``""``.
+
+    The one wording of every registry's unknown-name error (cases, methods, optimisers,
+    criteria), which then lists the valid names.
+    """
+    close = difflib.get_close_matches(str(name), list(known), n=3)
+    return f"did you mean {' or '.join(repr(c) for c in close)}? " if close else ""

@@ -53,3 +53,57 @@ def test_all_names_exist(package):
     missing = [name for name in module.__all__ if not hasattr(module, name)]
     assert not missing
     assert len(set(module.__all__)) == len(module.__all__)
+
+
+# Every import anywhere in a layer's files, function-level ones included (the lazy
+# imports above hide those from the run-time test): what each layer may not name.
+STATIC_FORBIDDEN = {
+    "learning": (*NO_SIMULATOR, "lfd_sim.viz", "lfd_sim.envs", "lfd_sim.baselines"),
+    "baselines": (*NO_SIMULATOR, "lfd_sim.viz", "lfd_sim.envs"),
+    "sim": ("rerun", "distributed", "lfd_sim.bench", "lfd_sim.cli", "lfd_sim.viz", "lfd_sim.envs"),
+    "bench": ("rerun", "lfd_sim.cli", "lfd_sim.viz", "lfd_sim.envs"),
+}
+
+
+def _imports(path) -> list[str]:
+    import ast
+
+    names = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            names += [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names += [node.module] + [f"{node.module}.{alias.name}" for alias in node.names]
+    return names
+
+
+def _layer_files():
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent / "lfd_sim"
+    return {
+        layer: sorted((root / layer).rglob("*.py")) for layer in (*STATIC_FORBIDDEN, "envs", "viz")
+    } | {"cli": [root / "cli.py"]}
+
+
+@pytest.mark.parametrize("layer", sorted(STATIC_FORBIDDEN))
+def test_no_file_of_a_layer_imports_upward(layer):
+    bad = [
+        (path.name, name)
+        for path in _layer_files()[layer]
+        for name in _imports(path)
+        if any(name == f or name.startswith(f + ".") for f in STATIC_FORBIDDEN[layer])
+    ]
+    assert not bad
+
+
+def test_no_layer_imports_another_layers_private_modules():
+    bad = []
+    for layer, files in _layer_files().items():
+        for path in files:
+            for name in _imports(path):
+                parts = name.split(".")
+                private = any(p.startswith("_") and not p.startswith("__") for p in parts[2:])
+                if parts[0] == "lfd_sim" and len(parts) > 2 and parts[1] != layer and private:
+                    bad.append((f"{layer}/{path.name}", name))
+    assert not bad

@@ -25,7 +25,7 @@ from movement_primitives.dmp import DMP
 
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import DemonstrationSet, even_in_length
-from lfd_sim.learning._checks import as_finite_array
+from lfd_sim.learning.checks import as_finite_array
 
 #: Basis functions per axis. Fixed for every case (not tuned per case): the reproduction
 #: of the mean demo changes by < 1 mm between 20 and 50 on the shipped cases.

@@ -16,11 +16,10 @@ is used as is.
 
 from __future__ import annotations
 
-import difflib
 import re
 from dataclasses import dataclass, replace
 
-from lfd_sim.errors import InvalidInputError
+from lfd_sim.errors import InvalidInputError, did_you_mean
 from lfd_sim.learning import OPTIMISERS, SearchSpace
 from lfd_sim.learning.criteria import is_criterion_path
 from lfd_sim.sim.case import CaseSpec
@@ -147,10 +146,9 @@ def parse_method(label: str) -> Method:
         plugin = plugin_method(label.strip())
         if plugin is not None:
             return plugin
-        close = difflib.get_close_matches(name, list(METHODS), n=3)
-        hint = f"did you mean {' or '.join(repr(c) for c in close)}? " if close else ""
         raise InvalidInputError(
-            f"unknown method {name!r}; {hint}valid methods: {', '.join(METHODS)} "
+            f"unknown method {name!r}; {did_you_mean(name, METHODS)}"
+            f"valid methods: {', '.join(METHODS)} "
             f"(optionally NAME:OPTIMISER with an optimiser of {', '.join(OPTIMISERS)}), "
             "a learner registered under the entry points lfd_sim.learners, or a plug-in "
             "learner as module:Class, or a criterion as module:function"

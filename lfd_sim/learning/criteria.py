@@ -21,7 +21,6 @@ m = 1000) and Eudis scales by s. Hence:
 
 from __future__ import annotations
 
-import difflib
 import importlib
 import math
 import os
@@ -33,7 +32,7 @@ from typing import Protocol
 
 import numpy as np
 
-from lfd_sim.errors import InvalidInputError
+from lfd_sim.errors import InvalidInputError, did_you_mean
 
 
 class Scored(Protocol):
@@ -293,10 +292,9 @@ def get_criterion(name: str | Criterion) -> Criterion:
         return found
     if isinstance(name, str) and _PATH.match(name):
         return _import_criterion(name)
-    close = difflib.get_close_matches(str(name), list(_REGISTRY), n=3)
-    hint = f"did you mean {' or '.join(repr(c) for c in close)}? " if close else ""
     raise InvalidInputError(
-        f"unknown criterion {name!r}; {hint}registered criteria: {', '.join(_REGISTRY)} "
+        f"unknown criterion {name!r}; {did_you_mean(name, _REGISTRY)}"
+        f"registered criteria: {', '.join(_REGISTRY)} "
         "(or a module:attr path to your own, see lfd_sim.learning.register_criterion)"
     )
 

@@ -18,7 +18,7 @@ import numpy as np
 from scipy.interpolate import BSpline, make_interp_spline
 
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning._checks import as_finite_array
+from lfd_sim.learning.checks import as_finite_array
 
 
 @dataclass(frozen=True, eq=False)

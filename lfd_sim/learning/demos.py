@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lfd_sim.errors import DemonstrationError
-from lfd_sim.learning._checks import as_finite_array
+from lfd_sim.learning.checks import as_finite_array
 
 M_TO_MM = 1000.0
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from lfd_sim.errors import BudgetExhausted, InvalidInputError
-from lfd_sim.learning._checks import as_finite_array, as_rng, as_seed_sequence
+from lfd_sim.learning.checks import as_finite_array, as_rng, as_seed_sequence
 from lfd_sim.learning.criteria import Criterion, TableStats, eudis, get_criterion
 from lfd_sim.learning.demos import DemonstrationSet, stack_time_position
 from lfd_sim.learning.gmm import DEFAULT_REG_COVAR, check_n_components, fit_gmm

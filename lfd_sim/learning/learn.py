@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.errors import DemonstrationError, InvalidInputError
-from lfd_sim.learning._checks import as_finite_array
 from lfd_sim.learning.budget import SF_SAMPLE, budget
+from lfd_sim.learning.checks import as_finite_array
 from lfd_sim.learning.criteria import get_criterion
 from lfd_sim.learning.demos import recording_times
 from lfd_sim.learning.evaluator import IndexEvaluator, make_objective

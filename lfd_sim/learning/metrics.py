@@ -12,7 +12,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning._checks import as_finite_array
+from lfd_sim.learning.checks import as_finite_array
 
 #: Projected planes of the paper: x-y for case 1 (Fig. 14), x-z for case 2 (Fig. 18).
 PLANES: dict[str, tuple[int, int]] = {"xy": (0, 1), "xz": (0, 2), "yz": (1, 2)}

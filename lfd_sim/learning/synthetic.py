@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning._checks import as_finite_array, as_rng
+from lfd_sim.learning.checks import as_finite_array, as_rng
 from lfd_sim.learning.demos import DemonstrationSet
 
 

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from lfd_sim.errors import CaseFileError, CaseWarning
+from lfd_sim.errors import CaseFileError, CaseWarning, did_you_mean
 from lfd_sim.learning.synthetic import HandMotionModel
 
 #: Bounds a case must respect; each is a physical or practical limit, not a tuning.
@@ -274,7 +274,8 @@ def load_case(case: str | Path) -> CaseSpec:
         path = Path(case)
         if path.suffix != ".toml" and not path.exists():
             raise CaseFileError(
-                f"unknown case {str(case)!r}; shipped cases: {', '.join(SHIPPED)} "
+                f"unknown case {str(case)!r}; {did_you_mean(case, SHIPPED)}"
+                f"shipped cases: {', '.join(SHIPPED)} "
                 "(or give the path of a .toml case file)"
             )
         try:

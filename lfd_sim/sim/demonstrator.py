@@ -19,7 +19,7 @@ import numpy as np
 
 from lfd_sim import __version__
 from lfd_sim.errors import InvalidInputError, SimulationError
-from lfd_sim.learning._checks import as_rng
+from lfd_sim.learning.checks import as_rng
 from lfd_sim.learning.demos import DemonstrationSet
 from lfd_sim.learning.synthetic import hand_path
 from lfd_sim.sim.physics import GRIPPER_OPEN, CellSim

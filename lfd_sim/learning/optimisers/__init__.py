@@ -2,38 +2,42 @@
 
 from __future__ import annotations
 
-from lfd_sim.errors import InvalidInputError
+from collections.abc import Callable
+
+from lfd_sim.errors import InvalidInputError, did_you_mean
 from lfd_sim.learning.optimisers.annealing import SimulatedAnnealing, sa_with_mutation
 from lfd_sim.learning.optimisers.base import Optimiser, SearchResult, TraceStep
 from lfd_sim.learning.optimisers.polish import SARLPolish
 from lfd_sim.learning.optimisers.sarl import SARL
 from lfd_sim.learning.optimisers.simple import Exhaustive, RandomSearch
 
+#: The optimisers by name: each a factory taking the dataclass fields as keywords.
+_REGISTRY: dict[str, Callable[..., Optimiser]] = {
+    "exhaustive": Exhaustive,
+    "random": RandomSearch,
+    "sa": SimulatedAnnealing,
+    "sa-mutation": sa_with_mutation,
+    "sa-rl": SARL,
+    "sa-rl-polish": SARLPolish,
+}
+
 #: Names accepted by :func:`make_optimiser`.
-OPTIMISERS: tuple[str, ...] = ("exhaustive", "random", "sa", "sa-mutation", "sa-rl", "sa-rl-polish")
+OPTIMISERS: tuple[str, ...] = tuple(_REGISTRY)
 
 
 def make_optimiser(name: str, **params: object) -> Optimiser:
     """An optimiser by name, with optional parameters for its dataclass fields.
 
     Raises:
-        InvalidInputError: an unknown name (the message lists the valid ones).
+        InvalidInputError: an unknown name ("did you mean" and the valid names).
     """
-    if name == "exhaustive":
-        return Exhaustive(**params)  # type: ignore[arg-type]
-    if name == "random":
-        return RandomSearch(**params)  # type: ignore[arg-type]
-    if name == "sa":
-        return SimulatedAnnealing(**params)  # type: ignore[arg-type]
-    if name == "sa-mutation":
-        return sa_with_mutation(**params)  # type: ignore[arg-type]
-    if name == "sa-rl":
-        return SARL(**params)  # type: ignore[arg-type]
-    if name == "sa-rl-polish":
-        return SARLPolish(**params)  # type: ignore[arg-type]
-    raise InvalidInputError(
-        f"unknown optimiser {name!r}; valid optimisers: {', '.join(OPTIMISERS)}"
-    )
+    factory = _REGISTRY.get(name)
+    if factory is None:
+        raise InvalidInputError(
+            f"unknown optimiser {name!r}; {did_you_mean(name, OPTIMISERS)}"
+            f"valid optimisers: {', '.join(OPTIMISERS)}"
+        )
+    return factory(**params)
 
 
 __all__ = [

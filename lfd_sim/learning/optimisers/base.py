@@ -9,7 +9,7 @@ from typing import ClassVar
 import numpy as np
 
 from lfd_sim.errors import BudgetExhausted
-from lfd_sim.learning._checks import as_rng
+from lfd_sim.learning.checks import as_rng
 from lfd_sim.learning.evaluator import Objective
 from lfd_sim.learning.space import Index
 

@@ -1,4 +1,5 @@
-"""Input checks shared by the learning layer: one place for the wording of errors."""
+"""Input checks shared by the learning layer and the layers above it (sim, baselines):
+one place for the wording of errors."""
 
 from __future__ import annotations
 

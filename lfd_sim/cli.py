@@ -355,95 +355,37 @@ def _cmd_methods(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    import time
-
-    from lfd_sim.bench import METHODS, SweepSpec, run_sweep
+    from lfd_sim.bench.pipeline import ReproductionPlan, reproduce
     from lfd_sim.bench.reproduction import write_paper_report
-    from lfd_sim.bench.results import write_atomic
-    from lfd_sim.bench.study import run_study, sf_study, unit_study
     from lfd_sim.bench.sweep import progress_bar
     from lfd_sim.sim import load_case, shipped_cases
     from lfd_sim.viz.figures import write_report
 
     out, figures, report = Path(args.out), Path(args.figures), Path(args.report)
-    cases = [load_case(c) for c in shipped_cases()]
-    run_file = out / "run.json"
-    run = json.loads(run_file.read_text()) if run_file.exists() else {}
-    run.update(command=args.command_line, cores=os.cpu_count(), workers=args.workers)
-    stages = run.setdefault("stages", {})
-
-    def stage(name: str, work) -> None:
-        # Wall time accumulates over resumed invocations, so the total stays the run's cost.
-        print(f"== {name}", flush=True)
-        t0 = time.perf_counter()
-        work()
-        entry = stages.setdefault(name, {"wall_s": 0.0, "invocations": 0})
-        entry["wall_s"] += time.perf_counter() - t0
-        entry["invocations"] += 1
-        write_atomic(run_file, json.dumps(run, indent=2))
-
-    spec = SweepSpec(tuple(cases), tuple(range(args.seeds)), tuple(METHODS.values()))
     cache = _cache(args, args.out)  # one cache: the studies and figures reuse the sweep's
-    stage(
-        "sweep",
-        lambda: run_sweep(
-            spec,
-            out,
-            workers=args.workers,
-            scheduler=args.scheduler,
-            resume=True,
-            progress=progress_bar,
-            cache=cache,
-        ),
+    plan = ReproductionPlan(
+        out=out,
+        cases=tuple(load_case(c) for c in shipped_cases()),
+        seeds=args.seeds,
+        runs=args.runs,
+        sf_seeds=args.sf_seeds,
+        unit_seeds=args.unit_seeds,
+        timing_seeds=args.timing_seeds,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        cache=cache,
+        command=args.command_line,
     )
-
-    from lfd_sim.bench.execution_claims import MIN_JERK_DIR, MIN_JERK_METHODS
-
-    comparison = SweepSpec(
-        tuple(cases),
-        tuple(range(min(args.timing_seeds, args.seeds))),
-        tuple(METHODS[m] for m in MIN_JERK_METHODS),
-        timing="min-jerk",
+    figures_stage = (
+        "figures",
+        lambda: write_report(out, figures, n_jobs=args.workers, cache=cache),
     )
-    stage(
-        "min-jerk",
-        lambda: run_sweep(
-            comparison,
-            out / MIN_JERK_DIR,
-            workers=args.workers,
-            scheduler=args.scheduler,
-            resume=True,
-            progress=progress_bar,
-            cache=cache,
-        ),
+    reproduce(
+        plan,
+        extra=[figures_stage],
+        progress=progress_bar,
+        announce=lambda name: print(f"== {name}", flush=True),
     )
-
-    def done(name: str, size, expected: int) -> bool:
-        # A study is redone only when it is missing or was run at another size.
-        path = out / name
-        if not path.exists():
-            return False
-        rows = json.loads(path.read_text())["cases"].values()
-        return {size(case_rows) for case_rows in rows} == {expected}
-
-    def runs(case_rows: dict) -> int:
-        return max(r["runs"] for r in case_rows.values())
-
-    if not done("optimisers.json", runs, args.runs):
-        stage(
-            "optimisers", lambda: run_study(cases, args.runs, out, n_jobs=args.workers, cache=cache)
-        )
-    if not done("sf.json", len, args.sf_seeds):
-        stage(
-            "sf",
-            lambda: sf_study(cases, args.sf_seeds, out, n_jobs=args.workers, cache=cache),
-        )
-    if not done("units.json", len, args.unit_seeds):
-        stage(
-            "units",
-            lambda: unit_study(cases, args.unit_seeds, out, n_jobs=args.workers, cache=cache),
-        )
-    stage("figures", lambda: write_report(out, figures, n_jobs=args.workers, cache=cache))
     write_paper_report(out, figures, report, source=args.out)
     print(f"results in {out}, figures in {figures}, report -> {report}")
     return 0
@@ -666,8 +608,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--suite",
         choices=list(SUITES),
         default="quick",
-        help=", ".join(f"{name}: {n} seeds" for name, n in SUITES.items())
-        + " per case and method",
+        help=", ".join(f"{name}: {n} seeds" for name, n in SUITES.items()) + " per case and method",
     )
     p.add_argument("--case", action="append", help=case_help + " (repeatable; default: all)")
     p.add_argument(

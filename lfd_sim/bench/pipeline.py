@@ -1,0 +1,155 @@
+"""The paper reproduction as a pipeline of named, resumable stages.
+
+Stages, in order: the full sweep (every shipped case and method, ``seeds`` seeds), the
+min-jerk comparison sweep, the optimiser study, the sf study and the unit study; a
+caller adds its own stages after them (the CLI adds the figures, which live in
+:mod:`lfd_sim.viz`). Every stage resumes: the sweeps per cell, the studies as a whole
+(a study file on disk at the requested size is not redone). ``run.json`` in the output
+directory records each stage's wall time, summed over resumed invocations, so it stays
+the cost of the whole run. One cache serves every stage, so the studies reuse the fits
+and demonstrations of the sweep.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from lfd_sim.bench.cache import Cache
+from lfd_sim.bench.execution_claims import MIN_JERK_DIR, MIN_JERK_METHODS
+from lfd_sim.bench.methods import METHODS
+from lfd_sim.bench.results import write_atomic
+from lfd_sim.bench.study import run_study, sf_study, unit_study
+from lfd_sim.bench.sweep import SweepSpec, run_sweep
+from lfd_sim.sim.case import CaseSpec
+
+#: A stage: its name and the work, which returns nothing (it writes files).
+Stage = tuple[str, Callable[[], None]]
+
+
+@dataclass(frozen=True)
+class ReproductionPlan:
+    """What a reproduction runs.
+
+    Attributes:
+        out: Results directory (resumed if it exists).
+        cases: The cases (the shipped ones for the paper).
+        seeds: Seeds per case and method of the full sweep.
+        runs: Runs per optimiser of the optimiser study.
+        sf_seeds: Seeds per case of the sf study (exhaustive tables).
+        unit_seeds: Seeds per case of the unit study (tables refitted in mm, cm, m).
+        timing_seeds: Seeds of the min-jerk comparison sweep (at most ``seeds``).
+        workers: Worker processes.
+        scheduler: Dask scheduler address, ``"local"``, or None for processes.
+        cache: The cache shared by every stage, or None.
+        command: The command line, recorded in ``run.json``.
+    """
+
+    out: Path
+    cases: tuple[CaseSpec, ...]
+    seeds: int = 50
+    runs: int = 100
+    sf_seeds: int = 10
+    unit_seeds: int = 1
+    timing_seeds: int = 10
+    workers: int = 1
+    scheduler: str | None = None
+    cache: Cache | None = None
+    command: str = ""
+
+
+def _study_done(path: Path, size: Callable[[dict], int], expected: int) -> bool:
+    """Whether a study file exists at the requested size (then it is not redone)."""
+    if not path.exists():
+        return False
+    rows = json.loads(path.read_text())["cases"].values()
+    return {size(case_rows) for case_rows in rows} == {expected}
+
+
+def _runs(case_rows: dict) -> int:
+    return max(r["runs"] for r in case_rows.values())
+
+
+def stages(plan: ReproductionPlan, progress: Callable | None = None) -> list[Stage]:
+    """The reproduction's own stages still to run, in order."""
+    out, cases, cache = plan.out, list(plan.cases), plan.cache
+
+    def sweep(spec: SweepSpec, where: Path) -> Callable[[], None]:
+        def work() -> None:
+            run_sweep(
+                spec,
+                where,
+                workers=plan.workers,
+                scheduler=plan.scheduler,
+                resume=True,
+                progress=progress,
+                cache=cache,
+            )
+
+        return work
+
+    full = SweepSpec(plan.cases, tuple(range(plan.seeds)), tuple(METHODS.values()))
+    comparison = SweepSpec(
+        plan.cases,
+        tuple(range(min(plan.timing_seeds, plan.seeds))),
+        tuple(METHODS[m] for m in MIN_JERK_METHODS),
+        timing="min-jerk",
+    )
+    out_stages: list[Stage] = [
+        ("sweep", sweep(full, out)),
+        ("min-jerk", sweep(comparison, out / MIN_JERK_DIR)),
+    ]
+    if not _study_done(out / "optimisers.json", _runs, plan.runs):
+        out_stages.append(
+            ("optimisers", lambda: run_study(cases, plan.runs, out, plan.workers, cache))
+        )
+    if not _study_done(out / "sf.json", len, plan.sf_seeds):
+        out_stages.append(
+            ("sf", lambda: sf_study(cases, plan.sf_seeds, out, n_jobs=plan.workers, cache=cache))
+        )
+    if not _study_done(out / "units.json", len, plan.unit_seeds):
+        out_stages.append(
+            (
+                "units",
+                lambda: unit_study(cases, plan.unit_seeds, out, n_jobs=plan.workers, cache=cache),
+            )
+        )
+    return out_stages
+
+
+def reproduce(
+    plan: ReproductionPlan,
+    extra: Sequence[Stage] = (),
+    progress: Callable | None = None,
+    announce: Callable[[str], None] = lambda name: None,
+) -> dict[str, Any]:
+    """Run the reproduction's stages, then ``extra``; return the ``run.json`` record.
+
+    Args:
+        plan: What to run.
+        extra: Further stages run after the reproduction's own (figures, say).
+        progress: The sweeps' progress callback.
+        announce: Called with each stage's name before it starts.
+
+    Returns:
+        ``{"command", "cores", "workers", "stages": {name: {"wall_s", "invocations"}}}``.
+    """
+    run_file = plan.out / "run.json"
+    run = json.loads(run_file.read_text()) if run_file.exists() else {}
+    run.update(command=plan.command, cores=os.cpu_count(), workers=plan.workers)
+    timings = run.setdefault("stages", {})
+    for name, work in [*stages(plan, progress), *extra]:
+        announce(name)
+        t0 = time.perf_counter()
+        work()
+        entry = timings.setdefault(name, {"wall_s": 0.0, "invocations": 0})
+        entry["wall_s"] += time.perf_counter() - t0
+        entry["invocations"] += 1
+        plan.out.mkdir(parents=True, exist_ok=True)
+        write_atomic(run_file, json.dumps(run, indent=2))
+    return run

@@ -1,0 +1,46 @@
+"""The reproduction pipeline: every stage on one small case, then a resume that redoes nothing."""
+
+from __future__ import annotations
+
+import json
+
+from lfd_sim.bench.cache import Cache
+from lfd_sim.bench.pipeline import ReproductionPlan, reproduce
+from lfd_sim.sim import load_case
+
+
+def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
+    out = tmp_path / "repro"
+    plan = ReproductionPlan(
+        out=out,
+        cases=(load_case("case4_moving_conveyor"),),
+        seeds=1,
+        runs=2,
+        sf_seeds=1,
+        unit_seeds=1,
+        timing_seeds=1,
+        workers=2,
+        cache=Cache.at(out / ".cache"),
+        command="test",
+    )
+    extra_calls = []
+    announced = []
+    run = reproduce(
+        plan, extra=[("extra", lambda: extra_calls.append(1))], announce=announced.append
+    )
+    assert announced == ["sweep", "min-jerk", "optimisers", "sf", "units", "extra"]
+    assert extra_calls == [1]
+    for name in ("episodes.jsonl", "optimisers.json", "sf.json", "units.json", "run.json"):
+        assert (out / name).exists(), name
+    cells = (out / "episodes.jsonl").read_text().splitlines()
+    assert len(cells) == 8  # one (case, seed), every method
+    assert json.loads((out / "run.json").read_text()) == run
+
+    # Resumed: the sweeps find every cell done and the studies are on file at this size.
+    before = {p: (out / p).read_bytes() for p in ("episodes.jsonl", "optimisers.json", "sf.json")}
+    announced.clear()
+    run = reproduce(plan, announce=announced.append)
+    assert announced == ["sweep", "min-jerk"]
+    assert {p: (out / p).read_bytes() for p in before} == before
+    assert run["stages"]["sweep"]["invocations"] == 2
+    assert run["stages"]["optimisers"]["invocations"] == 1

@@ -30,7 +30,7 @@ unit: $(STAMP)
 # The regression gate: the quick suite from scratch, checked against the committed baseline.
 gate: $(STAMP)
 	rm -rf $(GATE_DIR)
-	$(LFD) bench --suite quick --out $(GATE_DIR) --no-cache
+	$(LFD) bench --suite quick --out $(GATE_DIR) --no-cache --no-figure-data
 	$(LFD) check --results $(GATE_DIR) --baseline benchmarks/baseline.json
 
 test: lint unit gate
@@ -51,7 +51,7 @@ perf: $(STAMP)
 # Regenerate benchmarks/baseline.json (after a deliberate change of behaviour).
 baseline: $(STAMP)
 	rm -rf build/baseline
-	$(LFD) bench --suite quick --out build/baseline
+	$(LFD) bench --suite quick --out build/baseline --no-figure-data
 	$(LFD) baseline --results build/baseline --out benchmarks/baseline.json --suite quick
 
 # The unit tests on CPython 3.12 (where that interpreter exists), in their own venv, same lock.

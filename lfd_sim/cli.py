@@ -234,6 +234,11 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         cell_fn=cell_fn,
         cache=_cache(args, args.out),
     )
+    if args.figure_data:
+        from lfd_sim.bench.figure_data import write_figure_data
+
+        # What `lfd-sim report` draws for each case, computed once here (report only reads).
+        write_figure_data(cases, Path(args.out), n_jobs=args.workers, cache=_cache(args, args.out))
     for problem in report.problems:
         print(f"lfd-sim: {problem}", file=sys.stderr)
     print(f"{report.ran} cells run, {report.skipped} already done -> {args.out}/summary.md")
@@ -269,9 +274,7 @@ def _cmd_record(args: argparse.Namespace) -> int:
 def _cmd_report(args: argparse.Namespace) -> int:
     from lfd_sim.viz.figures import write_report
 
-    figures = write_report(
-        Path(args.results), Path(args.out), n_jobs=args.workers, cache=_cache(args, args.results)
-    )
+    figures = write_report(Path(args.results), Path(args.out))
     print(f"{len(figures)} figures and report.md -> {args.out}")
     return 0
 
@@ -612,6 +615,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--case", action="append", help=case_help + " (repeatable; default: all)")
     p.add_argument(
+        "--no-figure-data",
+        dest="figure_data",
+        action="store_false",
+        help="skip what `lfd-sim report` needs (each case's seed-0 trace and exhaustive table)",
+    )
+    p.add_argument(
         "--seeds",
         type=COUNT,
         default=None,
@@ -707,10 +716,8 @@ def build_parser() -> argparse.ArgumentParser:
         "lfd-sim report --results results/quick --out results/quick/report",
         _cmd_report,
     )
-    p.add_argument("--results", required=True)
+    p.add_argument("--results", required=True, help="a results directory (read only)")
     p.add_argument("--out", required=True)
-    p.add_argument("--workers", type=WORKERS, default=os.cpu_count() or 1)
-    cache_arguments(p, "RESULTS/.cache")
     p = command(
         "view",
         "open MuJoCo's interactive viewer on a case (needs a display)",

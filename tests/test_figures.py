@@ -1,31 +1,47 @@
-"""lfd-sim report: every figure written, non-trivial images, clear errors."""
+"""lfd-sim report: every figure from result files alone, for a user's case; clear errors."""
 
 from __future__ import annotations
 
 import json
 import subprocess
 import sys
+from importlib import resources
 
 import matplotlib.image as mpimg
 import numpy as np
 import pytest
 
 from lfd_sim.bench import METHODS, SweepSpec, run_sweep
-from lfd_sim.errors import InvalidInputError
+from lfd_sim.bench.figure_data import (
+    figure_data_path,
+    load_figure_data,
+    save_figure_data,
+    write_figure_data,
+)
+from lfd_sim.errors import InvalidInputError, ResultsFileError
 from lfd_sim.sim import load_case
-from lfd_sim.viz.figures import write_report
+from lfd_sim.viz.figures import curvature_along_length, write_report
+
+USER_CASE = "my_conveyor"
 
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
+    # A user's case (not shipped): the report must not need a case file to draw it.
+    case_file = tmp_path_factory.mktemp("cases") / "mine.toml"
+    raw = resources.files("lfd_sim.cases").joinpath("case1_conveyor.toml").read_text()
+    case_file.write_text(raw.replace('id = "case1_conveyor"', f'id = "{USER_CASE}"'))
+    case = load_case(case_file)
     out = tmp_path_factory.mktemp("results")
-    spec = SweepSpec((load_case("case1_conveyor"),), (0, 1), (METHODS["bic"], METHODS["ibe"]))
+    spec = SweepSpec((case,), (0, 1), (METHODS["bic"], METHODS["ibe"]))
     run_sweep(spec, out, workers=2)
+    write_figure_data([case], out, n_jobs=2)
+    case_file.unlink()
     (out / "optimisers.json").write_text(
         json.dumps(
             {
                 "cases": {
-                    "case1_conveyor": {
+                    USER_CASE: {
                         name: {
                             "runs": 10,
                             "hits": h,
@@ -49,10 +65,10 @@ def test_report_writes_every_figure_as_a_real_image(results, tmp_path):
         [
             "success_rates.png",
             "optimisers.png",
-            "case1_conveyor_paths.png",
-            "case1_conveyor_curvature.png",
-            "case1_conveyor_k_bic_sigma.png",
-            "case1_conveyor_k_sf.png",
+            f"{USER_CASE}_paths.png",
+            f"{USER_CASE}_curvature.png",
+            f"{USER_CASE}_k_bic_sigma.png",
+            f"{USER_CASE}_k_sf.png",
         ]
     )
     for path in figures:
@@ -63,7 +79,54 @@ def test_report_writes_every_figure_as_a_real_image(results, tmp_path):
     report = (tmp_path / "report" / "report.md").read_text()
     for path in figures:
         assert f"]({path.name})" in report
-    assert "case1_conveyor" in report
+    assert USER_CASE in report
+
+
+def test_the_report_path_imports_no_simulator_and_fits_nothing(results, tmp_path):
+    code = (
+        "import sys; from pathlib import Path; from lfd_sim.viz.figures import write_report; "
+        f"write_report(Path({str(results)!r}), Path({str(tmp_path / 'r')!r})); "
+        "bad = [m for m in ('mujoco', 'mink', 'dm_control', 'rerun', 'sklearn', "
+        "'lfd_sim.sim.episode', 'lfd_sim.bench.runner', 'lfd_sim.learning.gmm', "
+        "'lfd_sim.baselines.dmp') if m in sys.modules]; assert not bad, bad"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+
+
+def test_figure_data_round_trips_and_a_corrupt_file_is_a_clear_error(results, tmp_path):
+    data = load_figure_data(figure_data_path(results, USER_CASE))
+    assert data.case_id == USER_CASE and data.demos_m.shape[2] == 3
+    assert set(data.paths_m) >= {"bic", "ibe", "dmp"}
+    assert data.bic.shape == (len(data.mu_noise_mm), len(data.sigma_noise_mm), 20)
+    again = load_figure_data(save_figure_data(data, tmp_path))
+    for name in ("demos_m", "bic", "sf_k", "sf_eudis_mm"):
+        np.testing.assert_array_equal(getattr(again, name), getattr(data, name))
+    assert again.labels == data.labels
+    broken = figure_data_path(tmp_path, USER_CASE)
+    broken.write_bytes(b"not an npz")
+    with pytest.raises(ResultsFileError, match="bench --resume"):
+        load_figure_data(broken)
+
+
+def test_curvature_along_length_of_a_circle_is_its_inverse_radius_ends_included():
+    # Crowded time samples at the ends (as a GMR path slows down) do not matter: the
+    # curve is resampled evenly in length first.
+    u = np.linspace(0.0, 1.0, 400) ** 3
+    radius = 0.25
+    theta = np.pi * u
+    path = np.stack([radius * np.cos(theta), radius * np.sin(theta), 0.3 + 0.1 * u], axis=1)
+    s, kappa = curvature_along_length(path, "xy")
+    assert s[0] == 0.0 and s[-1] == pytest.approx(np.pi * radius, rel=1e-4)
+    np.testing.assert_allclose(kappa, 1.0 / radius, rtol=1e-3)
+
+
+def test_a_case_without_figure_data_gets_a_line_not_an_error(results, tmp_path):
+    copy = tmp_path / "results"
+    copy.mkdir()
+    (copy / "episodes.jsonl").write_bytes((results / "episodes.jsonl").read_bytes())
+    figures = write_report(copy, tmp_path / "report")
+    assert [p.name for p in figures] == ["success_rates.png"]
+    assert "bench --resume" in (tmp_path / "report" / "report.md").read_text()
 
 
 def test_report_without_episodes_is_a_clear_error(tmp_path):

@@ -164,6 +164,8 @@ WORK = [
     "lfd_sim.bench.runner.trace_cell",
     "lfd_sim.bench.run_study",
     "lfd_sim.bench.study.sf_study",
+    "lfd_sim.bench.pipeline.reproduce",
+    "lfd_sim.bench.figure_data.write_figure_data",
     "lfd_sim.viz.figures.write_report",
     "lfd_sim.bench.reproduction.write_paper_report",
     "lfd_sim.sim.generate_demonstrations",
@@ -190,7 +192,7 @@ OPTIONS = {
     "paper-report": ["--results", "--figures", "--out"],
     "check": ["--results", "--baseline"],
     "baseline": ["--results", "--out", "--suite"],
-    "report": ["--results", "--out", "--workers"],
+    "report": ["--results", "--out"],
     "view": ["--case"],
 }
 VALUES = [

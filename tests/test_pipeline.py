@@ -28,19 +28,21 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
     run = reproduce(
         plan, extra=[("extra", lambda: extra_calls.append(1))], announce=announced.append
     )
-    assert announced == ["sweep", "min-jerk", "optimisers", "sf", "units", "extra"]
+    assert announced == ["sweep", "min-jerk", "optimisers", "sf", "units", "figure-data", "extra"]
     assert extra_calls == [1]
-    for name in ("episodes.jsonl", "optimisers.json", "sf.json", "units.json", "run.json"):
+    files = ("episodes.jsonl", "optimisers.json", "sf.json", "units.json", "run.json")
+    for name in (*files, "figure_data/case4_moving_conveyor.npz"):
         assert (out / name).exists(), name
     cells = (out / "episodes.jsonl").read_text().splitlines()
     assert len(cells) == 8  # one (case, seed), every method
     assert json.loads((out / "run.json").read_text()) == run
 
     # Resumed: the sweeps find every cell done and the studies are on file at this size.
-    before = {p: (out / p).read_bytes() for p in ("episodes.jsonl", "optimisers.json", "sf.json")}
+    kept = ("episodes.jsonl", "optimisers.json", "sf.json", "figure_data/case4_moving_conveyor.npz")
+    before = {p: (out / p).read_bytes() for p in kept}
     announced.clear()
     run = reproduce(plan, announce=announced.append)
-    assert announced == ["sweep", "min-jerk"]
+    assert announced == ["sweep", "min-jerk", "figure-data"]
     assert {p: (out / p).read_bytes() for p in before} == before
     assert run["stages"]["sweep"]["invocations"] == 2
     assert run["stages"]["optimisers"]["invocations"] == 1

@@ -1,7 +1,8 @@
 """The paper reproduction as a pipeline of named, resumable stages.
 
 Stages, in order: the full sweep (every shipped case and method, ``seeds`` seeds), the
-min-jerk comparison sweep, the optimiser study, the sf study and the unit study; a
+min-jerk comparison sweep, the optimiser study, the sf study, the unit study and each
+case's figure data (:mod:`lfd_sim.bench.figure_data`, skipped when current); a
 caller adds its own stages after them (the CLI adds the figures, which live in
 :mod:`lfd_sim.viz`). Every stage resumes: the sweeps per cell, the studies as a whole
 (a study file on disk at the requested size is not redone). ``run.json`` in the output
@@ -22,6 +23,7 @@ from typing import Any
 
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.execution_claims import MIN_JERK_DIR, MIN_JERK_METHODS
+from lfd_sim.bench.figure_data import write_figure_data
 from lfd_sim.bench.methods import METHODS
 from lfd_sim.bench.results import write_atomic
 from lfd_sim.bench.study import run_study, sf_study, unit_study
@@ -119,6 +121,9 @@ def stages(plan: ReproductionPlan, progress: Callable | None = None) -> list[Sta
                 lambda: unit_study(cases, plan.unit_seeds, out, n_jobs=plan.workers, cache=cache),
             )
         )
+    out_stages.append(
+        ("figure-data", lambda: write_figure_data(cases, out, n_jobs=plan.workers, cache=cache))
+    )
     return out_stages
 
 

@@ -2,11 +2,13 @@
 
 From ``episodes.jsonl``: success rates with Wilson intervals per case and method. From
 ``optimisers.json`` when present: the optimiser study's success rates. For each case in
-the results, recomputed deterministically (seed 0):
+the results, from its figure data (``figure_data/CASE.npz``, seed 0; nothing is
+simulated or fitted here, see :mod:`lfd_sim.bench.figure_data`):
 
 - ``CASE_paths.png``: demonstrations, each criterion's reproduced path and the DMP
   baseline's, projected on the paper's planes (x-y and x-z) (Fig. 12/13/16/17);
-- ``CASE_curvature.png``: curvature along each path on those planes (Fig. 14/18);
+- ``CASE_curvature.png``: curvature along each path on those planes, against arc length
+  (Fig. 14/18);
 - ``CASE_k_bic_sigma.png``: BIC-optimal K and minimum BIC against sigma_noise (Fig. 5);
 - ``CASE_k_sf.png``: the IBE-optimal K and its IBE against the scale factor sf, as
   multiples of std(BIC)/std(Eudis) (Fig. 20/21).
@@ -25,18 +27,16 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.ticker import MaxNLocator
 
-from lfd_sim.baselines import fit_dmp
-from lfd_sim.bench import METHODS, summarise
-from lfd_sim.bench.cache import Cache
+from lfd_sim.bench.figure_data import (
+    FIGURE_DATA_DIR,
+    FigureData,
+    figure_data_path,
+    load_figure_data,
+)
 from lfd_sim.bench.gate import read_results
-from lfd_sim.bench.results import summary_markdown, write_atomic
-from lfd_sim.bench.runner import CellTrace, make_evaluator, trace_cell
-from lfd_sim.bench.seeds import cell_seeds
-from lfd_sim.bench.study import SF_MULTIPLES, sf_choices
+from lfd_sim.bench.results import summarise, summary_markdown, write_atomic
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning import curvature
-from lfd_sim.sim import load_case, shipped_cases
-from lfd_sim.sim.case import CaseSpec
+from lfd_sim.learning import curvature, even_in_length
 
 #: One colour per method (and per criterion of the same name) in every figure.
 COLOURS = {
@@ -64,15 +64,28 @@ def colour(method: str) -> str:
     return _SPARE[sum(map(ord, method)) % len(_SPARE)]
 
 
-def _reproduced_paths(trace: CellTrace) -> dict[str, tuple[np.ndarray, str]]:
-    """Each criterion's path and the DMP's from the demos' start: (path [m], legend)."""
-    paths = {
-        criterion: (ev.path_mm / 1000.0, f"{criterion} (K={ev.n_components})")
-        for criterion, ev in trace.choices.items()
-    }
-    policy = fit_dmp(trace.demos.demos)
-    paths["dmp"] = (policy.rollout(), f"dmp ({policy.n_weights_per_dim} weights/axis)")
-    return paths
+#: Spacing of the even-in-length resampling before curvature, in [m].
+CURVATURE_SPACING_M = 0.002
+
+
+def curvature_along_length(path_m: np.ndarray, plane: str) -> tuple[np.ndarray, np.ndarray]:
+    """Curvature of a path projected on a plane, against arc length on that plane.
+
+    The path is resampled every :data:`CURVATURE_SPACING_M` along its projected length
+    before the 3-point-circle curvature (:func:`lfd_sim.learning.curvature`). Sampled in
+    time, a GMR path crowds its points where it slows down (at its ends), and a
+    millimetre of numerical wobble between crowded points reads as 10^4 /m; evenly in
+    length, curvature is the path's geometry alone.
+
+    Returns:
+        (arc length s, shape (N,), in [m]; curvature, shape (N,), in [1/m]).
+    """
+    flat = np.array(path_m, dtype=np.float64)
+    flat[:, {"xy": 2, "xz": 1, "yz": 0}[plane]] = 0.0
+    length = float(np.linalg.norm(np.diff(flat, axis=0), axis=1).sum())
+    n = max(3, int(round(length / CURVATURE_SPACING_M)) + 1)
+    even = even_in_length(flat, n)
+    return np.linspace(0.0, length, n), curvature(even)
 
 
 def _save(fig: plt.Figure, path: Path) -> Path:
@@ -124,10 +137,10 @@ def optimiser_figure(study: dict, path: Path) -> Path:
     return _save(fig, path)
 
 
-def path_figures(case: CaseSpec, trace: CellTrace, out_dir: Path) -> list[Path]:
+def path_figures(data: FigureData, out_dir: Path) -> list[Path]:
     """Demos, each criterion's path and the DMP's on the x-y and x-z planes; curvature."""
-    demos = trace.demos.demos.positions
-    reproduced = _reproduced_paths(trace)
+    case_id, demos = data.case_id, data.demos_m
+    reproduced = {name: (p, data.labels[name]) for name, p in data.paths_m.items()}
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for ax, (a, b), plane in zip(axes, ((0, 1), (0, 2)), ("x-y", "x-z"), strict=True):
         for d in demos:
@@ -142,17 +155,19 @@ def path_figures(case: CaseSpec, trace: CellTrace, out_dir: Path) -> list[Path]:
                 zorder=ZORDER.get(name, 1),
                 label=label,
             )
-        ax.set_title(f"{case.id}, {plane}: demos (grey), paths")
+        ax.set_title(f"{case_id}, {plane}: demos (grey), paths")
         ax.set_xlabel(f"{'xyz'[a]} [m]")
         ax.set_ylabel(f"{'xyz'[b]} [m]")
         ax.set_aspect("equal", adjustable="datalim")
     axes[0].legend(fontsize=8)
-    paths = [_save(fig, out_dir / f"{case.id}_paths.png")]
+    paths = [_save(fig, out_dir / f"{case_id}_paths.png")]
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.5))
     for ax, plane in zip(axes, ("xy", "xz"), strict=True):
         for name, (p, _) in reproduced.items():
+            s, kappa = curvature_along_length(p, plane)
             ax.plot(
-                curvature(p, plane),
+                s,
+                kappa,
                 color=colour(name),
                 lw=1.0,
                 ls=STYLES.get(name, "-"),
@@ -160,78 +175,64 @@ def path_figures(case: CaseSpec, trace: CellTrace, out_dir: Path) -> list[Path]:
                 label=name,
             )
         ax.set_yscale("log")
-        ax.set_title(f"{case.id}: curvature on the {plane} plane (3-point circle)")
-        ax.set_xlabel("time step")
-        ax.set_ylabel("curvature [1/m]")
+        ax.set_title(f"{case_id}: curvature on the {plane} plane")
+        ax.set_xlabel(
+            f"arc length on the {plane} plane [m] (even {CURVATURE_SPACING_M * 1e3:g} mm)"
+        )
+        ax.set_ylabel("curvature [1/m] (3-point circle)")
     axes[0].legend(fontsize=8)
-    paths.append(_save(fig, out_dir / f"{case.id}_curvature.png"))
+    paths.append(_save(fig, out_dir / f"{case_id}_curvature.png"))
     return paths
 
 
-def table_figures(
-    case: CaseSpec, trace: CellTrace, out_dir: Path, n_jobs: int = 1, cache: Cache | None = None
-) -> list[Path]:
+def table_figures(data: FigureData, out_dir: Path) -> list[Path]:
     """From the exhaustive table: K and BIC against sigma (Fig. 5), K and IBE against sf."""
-    evaluator = make_evaluator(case, METHODS["ibe"], trace.demos.demos, cell_seeds(case.id, 0))
-    known = cache.load_fits(case, evaluator) if cache is not None else -1
-    table = evaluator.evaluate_all(n_jobs=n_jobs)
-    if cache is not None:
-        cache.save_fits(case, evaluator, known)
-    space = evaluator.space
-    bic = np.array([e.bic for e in table]).reshape(space.shape)
-    ks = np.array(space.n_components)
-    sigmas = np.array(space.sigma_noise)
+    case_id, bic, ks, sigmas = data.case_id, data.bic, data.n_components, data.sigma_noise_mm
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.5))
-    for i_mu, mu in enumerate(space.mu_noise):
+    for i_mu, mu in enumerate(data.mu_noise_mm):
         ax1.plot(sigmas, ks[bic[i_mu].argmin(axis=1)], marker="o", label=f"mu={mu:g} mm")
         ax2.plot(sigmas, bic[i_mu].min(axis=1), marker="o", label=f"mu={mu:g} mm")
     ax1.set_xlabel("sigma_noise [mm]")
     ax1.set_ylabel("K with the least BIC")
     ax1.yaxis.set_major_locator(MaxNLocator(integer=True))
-    ax1.set_title(f"{case.id}: BIC's K against the noise")
-    ax2.set_title(f"{case.id}: least BIC against the noise")
+    ax1.set_title(f"{case_id}: BIC's K against the noise")
+    ax2.set_title(f"{case_id}: least BIC against the noise")
     ax2.set_xlabel("sigma_noise [mm]")
     ax2.set_ylabel("least BIC")
     ax1.legend(fontsize=7)
-    paths = [_save(fig, out_dir / f"{case.id}_k_bic_sigma.png")]
-    choices = sf_choices(evaluator, table, SF_MULTIPLES)
-    chosen_k = [c["k"] for c in choices["ibe"]]
-    chosen_eud = [c["eudis_mm"] for c in choices["ibe"]]
+    paths = [_save(fig, out_dir / f"{case_id}_k_bic_sigma.png")]
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    ax.semilogx(SF_MULTIPLES, chosen_k, marker="o", color=colour("ibe"), label="K chosen by IBE")
+    ax.semilogx(
+        data.sf_multiples, data.sf_k, marker="o", color=colour("ibe"), label="K chosen by IBE"
+    )
     ax.axvline(1.0, color="0.5", ls="--", lw=0.8, label="sf = std(BIC)/std(Eudis)")
     ax.set_xlabel("sf / (std(BIC) / std(Eudis))")
     ax.set_ylabel("K chosen by IBE")
     ax.yaxis.set_major_locator(MaxNLocator(integer=True))
     ax2 = ax.twinx()
-    ax2.semilogx(SF_MULTIPLES, chosen_eud, color=colour("eudis"), lw=1, label="its Eudis")
+    ax2.semilogx(
+        data.sf_multiples, data.sf_eudis_mm, color=colour("eudis"), lw=1, label="its Eudis"
+    )
     ax2.set_ylabel("Eudis [mm]")
     lines = ax.get_legend_handles_labels()
     more = ax2.get_legend_handles_labels()
     ax.legend(lines[0] + more[0], lines[1] + more[1], fontsize=7, loc="best")
-    ax.set_title(f"{case.id}: IBE's choice against sf")
-    paths.append(_save(fig, out_dir / f"{case.id}_k_sf.png"))
+    ax.set_title(f"{case_id}: IBE's choice against sf")
+    paths.append(_save(fig, out_dir / f"{case_id}_k_sf.png"))
     return paths
 
 
-def _case_by_id(case_id: str) -> CaseSpec:
-    if case_id not in shipped_cases():
-        raise InvalidInputError(
-            f"results name case {case_id!r}, which is not shipped: figures need its case file"
-        )
-    return load_case(case_id)
-
-
-def write_report(
-    results_dir: Path, out_dir: Path, n_jobs: int = 1, cache: Cache | None = None
-) -> list[Path]:
+def write_report(results_dir: Path, out_dir: Path) -> list[Path]:
     """Write every figure and ``report.md`` (the summary tables with the figures linked).
 
-    With a cache (the sweep's), the traced cell and the seed-0 tables reuse what the
-    sweep and the studies computed.
+    Reads result files only: ``summary.json`` (or the episodes), ``optimisers.json`` and
+    each case's ``figure_data/CASE.npz`` (:mod:`lfd_sim.bench.figure_data`, written by
+    ``bench`` and ``reproduce``). It simulates and fits nothing, and works for any case,
+    shipped or not. A case without figure data gets a line saying how to make it.
 
     Raises:
         InvalidInputError: no results, or an output directory that cannot be written.
+        ResultsFileError: a figure data file that is corrupt or of another version.
     """
     results, _ = read_results(results_dir)
     try:
@@ -245,15 +246,23 @@ def write_report(
         figures.append(
             optimiser_figure(json.loads(study_file.read_text()), out_dir / "optimisers.png")
         )
+    missing = []
     for case_id in summary["cases"]:
-        case = _case_by_id(case_id)
-        # One traced cell (seed 0, IBE) per case: its demos and every criterion's choice.
-        _, trace = trace_cell(case, 0, METHODS["ibe"], cache=cache)
-        if trace.demos is None or not trace.choices:
-            raise InvalidInputError(f"case {case.id}: seed 0 did not get as far as learning")
-        figures += path_figures(case, trace, out_dir)
-        figures += table_figures(case, trace, out_dir, n_jobs, cache)
+        path = figure_data_path(results_dir, case_id)
+        if not path.exists():
+            missing.append(case_id)
+            continue
+        data = load_figure_data(path)
+        figures += path_figures(data, out_dir)
+        figures += table_figures(data, out_dir)
     lines = [summary_markdown(summary), "## Figures", ""]
     lines += [f"![{p.stem}]({p.name})" for p in figures]
+    if missing:
+        lines += [
+            "",
+            f"No path or table figures for {', '.join(missing)}: the results hold no "
+            f"{FIGURE_DATA_DIR}/CASE.npz for them; `lfd-sim bench --resume` with the same "
+            "--out writes it.",
+        ]
     write_atomic(out_dir / "report.md", "\n".join(lines) + "\n")
     return figures

@@ -10,16 +10,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lfd_sim.bench.reproduction import (
-    Results,
+from lfd_sim.bench.report_data import Results
+from lfd_sim.bench.report_tables import (
     curvature_table,
-    figure_links,
     k_table,
-    render_report,
     sf_table,
     success_table,
     variance_table,
 )
+from lfd_sim.bench.reproduction import figure_links, render_report
 from lfd_sim.bench.results import EpisodeResult, append_result
 from lfd_sim.bench.study import sf_choices
 from lfd_sim.errors import InvalidInputError
@@ -236,3 +235,17 @@ def test_paper_report_command(tmp_path):
         [sys.executable, "-m", "lfd_sim.cli", "paper-report", *args], capture_output=True, text=True
     )
     assert done.returncode == 2 and "optimisers.json is missing" in done.stderr
+
+
+def test_every_claim_names_the_function_that_applies_its_rule():
+    import importlib
+
+    from lfd_sim.bench.paper import CLAIMS, rules_text
+
+    assert len({c.number for c in CLAIMS}) == len(CLAIMS)
+    for c in CLAIMS:
+        module, name = c.computed_by.split(".")
+        assert callable(getattr(importlib.import_module(f"lfd_sim.bench.{module}"), name))
+        assert c.rule.startswith("reproduced if")
+    # The report states each rule once, from the claims' data.
+    assert rules_text() in REPORT.read_text()

@@ -15,9 +15,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from lfd_sim.bench.gate import read_results
+from lfd_sim.bench.markdown import md_table, spread
+from lfd_sim.bench.paper import claim
 
 if TYPE_CHECKING:
-    from lfd_sim.bench.reproduction import Results
+    from lfd_sim.bench.report_data import Results
     from lfd_sim.bench.results import EpisodeResult
 
 MIN_JERK_DIR = "min-jerk"
@@ -26,12 +28,6 @@ MIN_JERK_METHODS = ("bic", "eudis", "ibe", "ibe-z", "dmp")
 SHARP = ("bic", "eudis")
 SMOOTH = ("ibe", "ibe-z", "dmp")
 CYCLE, ACCEL = "cycle_time_s", "tcp_acceleration_peak_m_s2"
-
-RULE = (
-    "9 reproduced if, with time-optimal timing, BIC's and Eudis's paired cycle time is longer "
-    "than each of IBE's, ibe-z's and DMP's on more than half of the seeds (6 comparisons), "
-    "partly if at least 3 of the 6 hold"
-)
 
 DYNAMICS_COLUMNS: tuple[tuple[str, str, float, str], ...] = (
     ("cycle time [s]", "cycle_time_s", 1.0, "{:.2f}"),
@@ -77,10 +73,8 @@ def _median(rows: list[EpisodeResult], case: str, method: str, key: str) -> floa
     return float(np.median(vals)) if vals else float("nan")
 
 
-def dynamics_table(results: Results, spread) -> list[str]:
+def dynamics_table(results: Results) -> list[str]:
     """Per case and method: success and the execution metrics, median [IQR] over seeds."""
-    from lfd_sim.bench.reproduction import _table
-
     rows = []
     for case in results.cases:
         for method in results.methods:
@@ -89,15 +83,13 @@ def dynamics_table(results: Results, spread) -> list[str]:
             for _, key, scale, fmt in DYNAMICS_COLUMNS:
                 row.append(spread(results.values(case, method, key), fmt, scale))
             rows.append(row)
-    return _table(["case", "method", "success", *(c[0] for c in DYNAMICS_COLUMNS)], rows)
+    return md_table(["case", "method", "success", *(c[0] for c in DYNAMICS_COLUMNS)], rows)
 
 
 def sharp_turn_claim(
     results: Results, min_jerk: list[EpisodeResult], cases: list[str]
 ) -> tuple[list[str], list[str], dict[str, str]]:
     """Claim 9: the summary row, its section and the verdict per case."""
-    from lfd_sim.bench.reproduction import _table
-
     rows = results.episodes
     verdicts: dict[str, str] = {}
     table = []
@@ -129,8 +121,8 @@ def sharp_turn_claim(
     if not verdicts:
         return [], [], {}
     row = [
-        "9. Sharp turns degrade execution (§5.1: speed and acceleration changes, vibration)",
-        "§5.1 (no numbers)",
+        claim("9").title,
+        claim("9").paper,
         "; ".join(
             f"{c}: median cycle time "
             + ", ".join(
@@ -157,7 +149,7 @@ def sharp_turn_claim(
         "profile (`min-jerk/`, fewer seeds), the median peak tcp acceleration of the two "
         "methods and their spills/drops.",
         "",
-        *_table(
+        *md_table(
             [
                 "case",
                 "pair",

@@ -19,23 +19,16 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from lfd_sim.bench.markdown import md_table
+from lfd_sim.bench.paper import claim
+
 if TYPE_CHECKING:
-    from lfd_sim.bench.reproduction import Results
+    from lfd_sim.bench.report_data import Results
 
 UNITS_FILE = "units.json"
 NOISE, NO_NOISE = "ibe-z", "ibe-z-nonoise"
 UNIT_CRITERIA = ("ibe", "ibe-z", "bic", "eudis", "lnk-bic")
 JERK = "executed_squared_jerk_m2_s5"
-
-UNIT_RULE = (
-    "7 reproduced if the literal IBE picks the same K in mm, cm and m on every (case, seed) "
-    "of the unit study, not reproduced otherwise"
-)
-NOISE_RULE = (
-    "8 reproduced if, paired on seeds, ibe-z with noise succeeds at least as often as "
-    "without and its reproduced path has the lower curvature in more than half of the "
-    "seeds, partly if only one of the two holds"
-)
 
 
 def read_units(results_dir: Path) -> dict[str, Any] | None:
@@ -70,8 +63,8 @@ def unit_claim(units: dict[str, Any] | None, cases: list[str]) -> tuple[list[str
     worst = max(r["bic_shift_error"] for c in units["cases"].values() for r in c.values())
     n_seeds = max(len(c) for c in units["cases"].values())
     row = [
-        "7. IBE's choice does not depend on the unit of length",
-        "IBE K 5 / 7, unit not discussed",
+        claim("7").title,
+        claim("7").paper,
         "; ".join(
             f"{c}: IBE K "
             + ", ".join(f"{_k_text(_ks(units, c, u, 'ibe'))} in {u}" for u in names)
@@ -83,8 +76,6 @@ def unit_claim(units: dict[str, Any] | None, cases: list[str]) -> tuple[list[str
         f"within {worst:.1e} relative over every refitted table), which the literal IBE turns "
         "into a penalty on ln K; bic, eudis and ibe-z are unit-free",
     ]
-    from lfd_sim.bench.reproduction import _table
-
     section = [
         "### 7. The unit of length",
         "",
@@ -95,7 +86,7 @@ def unit_claim(units: dict[str, Any] | None, cases: list[str]) -> tuple[list[str
         "the unit of length sets its penalty on K. ibe-z standardises each term over the "
         "table and is unit-free, like bic and eudis.",
         "",
-        *_table(["case", "criterion", *names], rows),
+        *md_table(["case", "criterion", *names], rows),
     ]
     return row, section
 
@@ -113,8 +104,6 @@ def _median(values: list[float]) -> float:
 
 def noise_claim(results: Results, cases: list[str], curvature_key) -> tuple[list[str], list[str]]:
     """Claim 8: the summary row and the section, or nothing if either method is absent."""
-    from lfd_sim.bench.reproduction import _table
-
     present = [c for c in results.cases if _paired(results, c)]
     if not present:
         return [], []
@@ -158,8 +147,8 @@ def noise_claim(results: Results, cases: list[str], curvature_key) -> tuple[list
         )
     shown = [c for c in cases if c in verdicts] or present
     row = [
-        "8. The Gaussian noise strategy improves the learned path",
-        "§3.1, Tables 4-7 (IBE with noise against BIC without)",
+        claim("8").title,
+        claim("8").paper,
         "; ".join(
             f"{r[0]}: success {r[2]} with noise, {r[3]} without; K {r[4]}"
             for r in rows
@@ -178,7 +167,7 @@ def noise_claim(results: Results, cases: list[str], curvature_key) -> tuple[list
         "the paper's plane [1/m]; jerk is the executed carry's integrated squared jerk "
         "[m²/s⁵]; pairs show with noise / without.",
         "",
-        *_table(
+        *md_table(
             [
                 "case",
                 "seeds",

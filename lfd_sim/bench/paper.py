@@ -1,0 +1,163 @@
+"""The paper's claims as data: each stated once, with the paper's figure and our rule.
+
+Wang, Hu, El Zaatari, Li, Zhou, *Optimised Learning from Demonstrations for Collaborative
+Robots*. The numbers the paper reports are typed here once (``PAPER_*``); everything else
+in the report is computed from result files. Each :class:`Claim` holds what the report's
+summary row says the paper claims, what the paper shows for it, and the rule that turns
+our statistics into ``reproduced`` / ``partly`` / ``not reproduced``; the functions that
+apply the rules are named in :attr:`Claim.computed_by`, and the report prints every rule
+next to the verdicts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+#: The paper's two case studies and the shipped cases that stand for them.
+PAPER_CASES = {"case1_conveyor": "case study 1", "case2_obstacles": "case study 2"}
+#: §5.1-5.2: clusters chosen by BIC, Eudis and IBE.
+PAPER_K = {
+    "case1_conveyor": {"bic": 15, "eudis": 7, "ibe": 5},
+    "case2_obstacles": {"bic": 15, "eudis": 13, "ibe": 7},
+}
+#: Tables 4-7: per-axis variance between the reproduced path and the demos [mm^2];
+#: BIC without noise (Tables 4, 6), IBE with noise (Tables 5, 7).
+PAPER_VARIANCE = {
+    "case1_conveyor": {"bic": (6.19, 5.30, 6.62), "ibe": (5.89, 4.11, 5.66)},
+    "case2_obstacles": {"bic": (41.69, 135.74, 25.81), "ibe": (11.61, 131.14, 1.45)},
+}
+#: Table 3: share of runs that found the global minimum.
+PAPER_TABLE3 = {
+    "case1_conveyor": {"sa": 0.65, "sa-rl": 0.93},
+    "case2_obstacles": {"sa": 0.68, "sa-rl": 0.90},
+}
+#: Fig. 14 projects case study 1 on the x-y plane, Fig. 18 case study 2 on x-z.
+PAPER_CURVATURE_PLANE = {"case1_conveyor": "xy", "case2_obstacles": "xz"}
+#: sf multiples counted as "near std(BIC)/std(Eudis)" for the robustness verdict.
+SF_NEAR = (0.5, 2.0)
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper.
+
+    Attributes:
+        number: Its label in the report (``"1"``, ``"2b"``, ...).
+        statement: The claim, as the summary row names it.
+        paper: What the paper reports for it (its figure, table or numbers).
+        rule: The verdict rule, from "reproduced if ...".
+        computed_by: The function that computes our statistic and applies the rule.
+    """
+
+    number: str
+    statement: str
+    paper: str
+    rule: str
+    computed_by: str
+
+    @property
+    def title(self) -> str:
+        """``"N. statement"``, the summary row's first cell."""
+        return f"{self.number}. {self.statement}"
+
+
+CLAIMS: tuple[Claim, ...] = (
+    Claim(
+        "1",
+        "IBE selects fewer clusters than BIC and Eudis",
+        "K: case 1 BIC 15, Eudis 7, IBE 5; case 2: 15, 13, 7",
+        "reproduced if the median K orders BIC > Eudis > IBE and each median is within "
+        "max(2, 30 %) of the paper's K, partly if only the order holds or only IBE is the "
+        "smallest",
+        "report_tables.k_table",
+    ),
+    Claim(
+        "2",
+        "BIC and Eudis paths keep trembling and sharp turns (higher curvature than IBE)",
+        "Fig. 13-14, 17-18 (curvature plots, no numbers)",
+        "reproduced if IBE's median curvature is below both BIC's and Eudis's, partly if below one",
+        "report_tables.curvature_table",
+    ),
+    Claim(
+        "2b",
+        "ln K · BIC underfits and loses the S-shape of case 2",
+        "Fig. 17: a feature lost",
+        "reproduced if ln K · BIC succeeds less often than BIC on case 2",
+        "reproduction.render_report",
+    ),
+    Claim(
+        "3",
+        "Variance between demos and reproduced path is lower with IBE than BIC",
+        "Tables 4-7: case 1 BIC 6.19/5.30/6.62, IBE 5.89/4.11/5.66 mm²; "
+        "case 2 BIC 41.69/135.74/25.81, IBE 11.61/131.14/1.45 mm²",
+        "reproduced if IBE's median variance is below BIC's on all three axes, partly on "
+        "one or two",
+        "report_tables.variance_table",
+    ),
+    Claim(
+        "4",
+        "SA-RL finds the global minimum far more often than SA",
+        "Table 3: SA-RL 93 % / 90 %, SA 65 % / 68 %",
+        "reproduced if SA-RL's Wilson interval lies wholly above SA's, partly if SA-RL only "
+        "has more hits",
+        "report_tables.optimiser_table",
+    ),
+    Claim(
+        "5",
+        "sf near std(BIC)/std(Eudis) is robust",
+        "Fig. 20-21 (no numbers)",
+        f"reproduced if >= 80 % of (seed, multiple) pairs in [{SF_NEAR[0]:g}, "
+        f"{SF_NEAR[1]:g}] choose the index of sf×1, partly if >= 50 %",
+        "report_tables.sf_table",
+    ),
+    Claim(
+        "6",
+        "The cut-in adapts the reproduced path to a new start point",
+        "Fig. 15 (one example)",
+        "reproduced if the lower Wilson bound of BIC's and Eudis's pooled success is >= 0.9",
+        "report_tables.cut_in_summary",
+    ),
+    Claim(
+        "7",
+        "IBE's choice does not depend on the unit of length",
+        "IBE K 5 / 7, unit not discussed",
+        "reproduced if the literal IBE picks the same K in mm, cm and m on every (case, "
+        "seed) of the unit study, not reproduced otherwise",
+        "scale_claims.unit_claim",
+    ),
+    Claim(
+        "8",
+        "The Gaussian noise strategy improves the learned path",
+        "§3.1, Tables 4-7 (IBE with noise against BIC without)",
+        "reproduced if, paired on seeds, ibe-z with noise succeeds at least as often as "
+        "without and its reproduced path has the lower curvature in more than half of the "
+        "seeds, partly if only one of the two holds",
+        "scale_claims.noise_claim",
+    ),
+    Claim(
+        "9",
+        "Sharp turns degrade execution (§5.1: speed and acceleration changes, vibration)",
+        "§5.1 (no numbers)",
+        "reproduced if, with time-optimal timing, BIC's and Eudis's paired cycle time is "
+        "longer than each of IBE's, ibe-z's and DMP's on more than half of the seeds (6 "
+        "comparisons), partly if at least 3 of the 6 hold",
+        "execution_claims.sharp_turn_claim",
+    ),
+)
+
+
+def claim(number: str) -> Claim:
+    """The claim labelled ``number``.
+
+    Raises:
+        KeyError: no such claim (the labels are those of :data:`CLAIMS`).
+    """
+    for c in CLAIMS:
+        if c.number == number:
+            return c
+    raise KeyError(f"no claim {number!r}; claims: {', '.join(c.number for c in CLAIMS)}")
+
+
+def rules_text() -> str:
+    """Every verdict rule, in claim order: ``"1 reproduced if ...; 2 ...; 9 ..."``."""
+    return "; ".join(f"{c.number} {c.rule}" for c in CLAIMS)

@@ -1,0 +1,74 @@
+"""A results directory as the reports read it: one loader for every report file.
+
+``episodes.jsonl`` (the sweep), ``optimisers.json`` (optimiser study), ``sf.json`` (sf
+study), and when present ``units.json`` (unit study), ``min-jerk/`` (the comparison
+sweep) and ``run.json`` (the command and its wall time per stage).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+
+from lfd_sim.bench.execution_claims import read_min_jerk
+from lfd_sim.bench.gate import read_results
+from lfd_sim.bench.results import EpisodeResult
+from lfd_sim.bench.scale_claims import read_units
+from lfd_sim.errors import InvalidInputError
+
+GMR_METHODS = ("bic", "eudis", "lnk-bic", "ibe", "ibe-z", "ibe-z-nonoise", "ibe-constrained")
+REPORT_FILES = ("episodes.jsonl", "optimisers.json", "sf.json")
+
+
+class Results:
+    """A results directory, grouped for the report.
+
+    Raises:
+        InvalidInputError: a missing file among :data:`REPORT_FILES`.
+    """
+
+    def __init__(self, results_dir: Path) -> None:
+        results_dir = Path(results_dir)
+        for name in REPORT_FILES:
+            if not (results_dir / name).exists():
+                raise InvalidInputError(
+                    f"{results_dir / name} is missing; the report needs {', '.join(REPORT_FILES)} "
+                    "(run `lfd-sim reproduce --out DIR` to produce them)"
+                )
+        self.dir = results_dir
+        self.episodes, _ = read_results(results_dir)
+        self.optimisers = json.loads((results_dir / "optimisers.json").read_text())
+        self.sf = json.loads((results_dir / "sf.json").read_text())
+        self.units = read_units(results_dir)
+        self.min_jerk = read_min_jerk(results_dir)
+        run_file = results_dir / "run.json"
+        self.run = json.loads(run_file.read_text()) if run_file.exists() else {}
+        cells: dict[str, dict[str, list[EpisodeResult]]] = defaultdict(lambda: defaultdict(list))
+        for r in sorted(self.episodes, key=lambda r: (r.case, r.method, r.seed)):
+            cells[r.case][r.method].append(r)
+        self.cells = cells
+        self.cases = sorted(cells)
+        methods = {m for rows in cells.values() for m in rows}
+        order = [*GMR_METHODS, "dmp"]
+        self.methods = [m for m in order if m in methods] + sorted(methods - set(order))
+
+    def get(self, case: str, method: str) -> list[EpisodeResult]:
+        """The cell results of a case and method, by seed (empty if absent)."""
+        return self.cells.get(case, {}).get(method, [])
+
+    def values(
+        self, case: str, method: str, key: str, source: str = "metrics", success_only=False
+    ) -> np.ndarray:
+        """A numeric field over seeds (missing and non-finite values dropped)."""
+        out = []
+        for r in self.get(case, method):
+            if success_only and not r.success:
+                continue
+            v = getattr(r, source).get(key)
+            if isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v):
+                out.append(float(v))
+        return np.asarray(out)

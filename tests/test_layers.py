@@ -83,7 +83,7 @@ def _layer_files():
     root = Path(__file__).resolve().parent.parent / "lfd_sim"
     return {
         layer: sorted((root / layer).rglob("*.py")) for layer in (*STATIC_FORBIDDEN, "envs", "viz")
-    } | {"cli": [root / "cli.py"]}
+    } | {"cli": sorted((root / "cli").rglob("*.py"))}
 
 
 @pytest.mark.parametrize("layer", sorted(STATIC_FORBIDDEN))

@@ -1,0 +1,421 @@
+"""What each ``lfd-sim`` command does, once its arguments are parsed: each ``cmd_*``
+calls the library and prints. Imports happen inside, so ``--help`` stays fast."""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import os
+import sys
+from pathlib import Path
+
+from lfd_sim.errors import InvalidInputError, LfdSimError
+
+BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
+
+
+def _case_list(values: list[str]):
+    """Load cases; refuse two that share an id (results are keyed by case id)."""
+    from lfd_sim.sim import load_case
+
+    cases = [load_case(v) for v in values]
+    seen: dict[str, str] = {}
+    for case in cases:
+        if case.id in seen:
+            raise InvalidInputError(
+                f"two cases have the id {case.id!r} ({seen[case.id]} and {case.source}); "
+                "results are keyed by id: give each case its own id, or pass it once"
+            )
+        seen[case.id] = case.source
+    return cases
+
+
+def _methods(text: str):
+    """Method labels from a comma-separated list: non-empty, each known, no repeats."""
+    from lfd_sim.bench import parse_method
+
+    labels = [m.strip() for m in text.split(",")]
+    if not any(labels) or not all(labels):
+        raise InvalidInputError(
+            f"--methods must be a comma-separated list of method labels, got {text!r} "
+            "(an empty entry); see `lfd-sim bench --help` for the methods"
+        )
+    methods = [parse_method(m) for m in labels]
+    names = [m.label for m in methods]
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:
+        raise InvalidInputError(f"--methods names {', '.join(repeated)} more than once")
+    return methods
+
+
+def _new_file(path: str, suffix: str) -> Path:
+    """An output file path: the given suffix, not a directory, in an existing directory."""
+    out = Path(path)
+    if out.suffix != suffix:
+        raise InvalidInputError(f"--out must name a {suffix} file, got {path}")
+    if out.is_dir():
+        raise InvalidInputError(f"--out {path} is a directory; name a {suffix} file")
+    if not out.parent.is_dir():
+        raise InvalidInputError(f"cannot write {out}: directory {out.parent} does not exist")
+    return out
+
+
+def _cache(args: argparse.Namespace, default_dir: str | None):
+    """The cache the arguments ask for: --no-cache, --cache DIR, or DEFAULT/.cache."""
+    from lfd_sim.bench.cache import Cache
+
+    if getattr(args, "no_cache", False):
+        return None
+    root = getattr(args, "cache", None) or (
+        str(Path(default_dir) / ".cache") if default_dir else None
+    )
+    if root is None:
+        return None
+    if Path(root).exists() and not Path(root).is_dir():
+        raise InvalidInputError(f"--cache {root} is a file, not a directory")
+    return Cache.at(root)
+
+
+def _output_dir(path: str, flag: str) -> Path:
+    """A directory to write into, created if needed (like ``bench --out``)."""
+    directory = Path(path)
+    if directory.exists() and not directory.is_dir():
+        raise InvalidInputError(f"{flag} {path} is a file, not a directory")
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InvalidInputError(f"cannot create {flag} {path}: {exc.strerror}") from None
+    return directory
+
+
+def cmd_cases(args: argparse.Namespace) -> int:
+    from lfd_sim.sim import load_case, shipped_cases
+
+    for cid in shipped_cases():
+        print(f"{cid:24s} {load_case(cid).description}")
+    return 0
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    for case in _case_list(args.cases):
+        print(f"ok  {case.id:24s} {case.source}  sha256 {case.content_hash[:16]}")
+    return 0
+
+
+def cmd_scene(args: argparse.Namespace) -> int:
+    from lfd_sim.bench.results import write_atomic
+    from lfd_sim.sim import build_cell, load_case
+
+    case = load_case(args.case)
+    out = _new_file(args.out or f"scenes/{case.id}.xml", ".xml")
+    cell = build_cell(case)
+    write_atomic(out, cell.xml)
+    print(f"{case.id}: {cell.model.nbody} bodies, {cell.model.ngeom} geoms -> {out}")
+    return 0
+
+
+def cmd_demos(args: argparse.Namespace) -> int:
+    from lfd_sim.sim import build_cell, generate_demonstrations, load_case
+
+    cell = build_cell(load_case(args.case))
+    recorded = generate_demonstrations(cell, args.seed, args.n)
+    if args.format == "hdf5":
+        from lfd_sim.sim.hdf5 import save_hdf5
+
+        target = save_hdf5(recorded, args.out, model_xml=cell.xml, case_hash=cell.case.content_hash)
+    else:
+        recorded.save(args.out)
+        target = Path(args.out).with_suffix(".npz")
+    print(
+        f"{recorded.demos.n_demos} demonstrations of {cell.case.id} "
+        f"({recorded.rejected} rejected for touching obstacles) -> {target}"
+    )
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from lfd_sim.bench import parse_method, run_cell
+    from lfd_sim.sim import load_case
+
+    case, method = load_case(args.case), parse_method(args.method)
+    if args.rrd:
+        from lfd_sim.viz import RecordingCell
+
+        rrd_dir = _output_dir(args.rrd, "--rrd")
+        result = RecordingCell(rrd_dir, args.timing)(case, args.seed, method)
+    else:
+        result = run_cell(case, args.seed, method, cache=_cache(args, None), timing=args.timing)
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2, sort_keys=True))
+        return 0
+    ln = result.learning
+    print(f"{result.case}  seed {result.seed}  method {result.method}")
+    print(f"  outcome: {result.outcome}" + (f" ({result.detail})" if result.detail else ""))
+    if "n_weights_per_dim" in ln:
+        print(f"  DMP with {ln['n_weights_per_dim']} weights per axis, no search")
+    elif "n_components" in ln:
+        print(
+            f"  chose K={ln['n_components']}, mu_noise={ln['mu_noise_mm']} mm, "
+            f"sigma_noise={ln['sigma_noise_mm']} mm after {ln['n_evaluations']} of "
+            f"{ln['space_size']} indices"
+        )
+    m = result.metrics
+    if m:
+        print(
+            f"  tracking error max {m['tracking_error_max_m'] * 1000:.1f} mm, "
+            f"simulated {m['episode_sim_time_s']:.1f} s"
+        )
+        if m.get("cycle_time_s") is not None:
+            print(
+                f"  cycle time {m['cycle_time_s']:.2f} s (carry {m['carry_duration_s']:.2f} s, "
+                f"{result.timing}), peak tcp acceleration "
+                f"{m['tcp_acceleration_peak_m_s2']:.2f} m/s², slip {m['slip_max_m'] * 1000:.1f} mm"
+            )
+    print(f"  wall time {result.timings['total_s']:.1f} s")
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from lfd_sim.bench import METHODS, SUITES, SweepSpec, run_sweep
+    from lfd_sim.bench.sweep import progress_bar
+    from lfd_sim.sim import load_case, shipped_cases
+
+    cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
+    n_seeds = args.seeds if args.seeds is not None else SUITES[args.suite]
+    methods = _methods(args.methods) if args.methods is not None else list(METHODS.values())
+    spec = SweepSpec(tuple(cases), tuple(range(n_seeds)), tuple(methods), timing=args.timing)
+    cell_fn = None  # each (case, seed) runs as a group, sharing its work
+    if args.rrd:
+        from lfd_sim.viz import RecordingCell
+
+        cell_fn = RecordingCell(_output_dir(args.rrd, "--rrd"), args.timing)
+    report = run_sweep(
+        spec,
+        Path(args.out),
+        workers=args.workers,
+        scheduler=args.scheduler,
+        resume=args.resume,
+        progress=progress_bar,
+        cell_fn=cell_fn,
+        cache=_cache(args, args.out),
+    )
+    if args.figure_data:
+        from lfd_sim.bench.figure_data import write_figure_data
+
+        # What `lfd-sim report` draws for each case, computed once here (report only reads).
+        write_figure_data(cases, Path(args.out), n_jobs=args.workers, cache=_cache(args, args.out))
+    for problem in report.problems:
+        print(f"lfd-sim: {problem}", file=sys.stderr)
+    print(f"{report.ran} cells run, {report.skipped} already done -> {args.out}/summary.md")
+    for case, rows in report.summary["cases"].items():
+        for method, s in rows.items():
+            print(
+                f"  {case:24s} {method:18s} {s['successes']:3d}/{s['episodes']:<3d} "
+                f"rate {s['rate']:.2f} [{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}]"
+            )
+    return 0
+
+
+def cmd_record(args: argparse.Namespace) -> int:
+    from lfd_sim.bench import parse_method
+    from lfd_sim.bench.runner import trace_cell
+    from lfd_sim.sim import load_case
+    from lfd_sim.viz import record_cell
+
+    out = _new_file(args.out, ".rrd")  # checked before the cell runs, not after
+    case, method = load_case(args.case), parse_method(args.method)
+    result, trace = trace_cell(
+        case, args.seed, method, cache=_cache(args, None), timing=args.timing
+    )
+    record_cell(trace, result, out, spawn=args.spawn)
+    size_mb = out.stat().st_size / 1e6
+    print(
+        f"{result.case} seed {result.seed} {result.method}: {result.outcome} -> {out} "
+        f"({size_mb:.1f} MB)"
+    )
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from lfd_sim.viz.figures import write_report
+
+    figures = write_report(Path(args.results), Path(args.out))
+    print(f"{len(figures)} figures and report.md -> {args.out}")
+    return 0
+
+
+def cmd_optimisers(args: argparse.Namespace) -> int:
+    from lfd_sim.bench import run_study
+    from lfd_sim.bench.study import study_markdown
+    from lfd_sim.sim import load_case, shipped_cases
+
+    cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
+    study = run_study(
+        cases, args.runs, Path(args.out), n_jobs=args.workers, cache=_cache(args, args.out)
+    )
+    print(study_markdown(study), end="")
+    return 0
+
+
+def cmd_learn(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from lfd_sim.bench.results import write_atomic
+    from lfd_sim.learning import SearchSpace, learn_path
+    from lfd_sim.learning.demo_files import read_demo_file
+
+    out = _new_file(args.out, ".npz")
+    recordings, times = read_demo_file(args.demos)
+    space = None
+    if args.mu_noise is not None or args.sigma_noise is not None or args.k_max is not None:
+        from lfd_sim.learning import as_demo_array, default_space
+
+        default = default_space(as_demo_array(recordings, times, args.n_points))
+        space = SearchSpace(
+            args.mu_noise if args.mu_noise is not None else default.mu_noise,
+            args.sigma_noise if args.sigma_noise is not None else default.sigma_noise,
+            range(args.k_min, (args.k_max or max(default.n_components)) + 1),
+        )
+    learned = learn_path(
+        recordings,
+        criterion=args.criterion,
+        optimiser=args.optimiser,
+        space=space,
+        seed=args.seed,
+        times=times,
+        n_points=args.n_points,
+    )
+    import io
+
+    buffer = io.BytesIO()
+    np.savez(
+        buffer,
+        path=learned.path,
+        weights=learned.weights,
+        means=learned.means,
+        covariances=learned.covariances,
+    )
+    write_atomic(out, buffer.getvalue())
+    summary = {k: v for k, v in learned.to_dict().items() if k not in ("path", "gmm")}
+    write_atomic(out.with_suffix(".json"), json.dumps(summary, indent=2))
+    print(
+        f"K = {learned.n_components}, mu_noise = {learned.mu_noise:.6g}, "
+        f"sigma_noise = {learned.sigma_noise:.6g} (demos' unit), {args.criterion} = "
+        f"{learned.criterion_value:.6g}, {learned.evaluations} of {learned.space_size} indices "
+        f"evaluated; path ({learned.path.shape[0]}, {learned.path.shape[1]}) -> {out}"
+    )
+    return 0
+
+
+def cmd_methods(args: argparse.Namespace) -> int:
+    from lfd_sim.bench import METHODS
+    from lfd_sim.learning import get_criterion, registered_criteria
+
+    print("methods:")
+    for m in METHODS.values():
+        print(f"  {m.name:18s} {m.description}")
+    print("criteria:")
+    for name in registered_criteria():
+        c = get_criterion(name)
+        invariant = {True: "unit-free", False: "unit-dependent", None: "?"}[c.scale_invariant]
+        print(f"  {name:18s} {c.description} [{invariant}]")
+    return 0
+
+
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from lfd_sim.bench.pipeline import ReproductionPlan, reproduce
+    from lfd_sim.bench.reproduction import write_paper_report
+    from lfd_sim.bench.sweep import progress_bar
+    from lfd_sim.sim import load_case, shipped_cases
+    from lfd_sim.viz.figures import write_report
+
+    out, figures, report = Path(args.out), Path(args.figures), Path(args.report)
+    cache = _cache(args, args.out)  # one cache: the studies and figures reuse the sweep's
+    plan = ReproductionPlan(
+        out=out,
+        cases=tuple(load_case(c) for c in shipped_cases()),
+        seeds=args.seeds,
+        runs=args.runs,
+        sf_seeds=args.sf_seeds,
+        unit_seeds=args.unit_seeds,
+        timing_seeds=args.timing_seeds,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        cache=cache,
+        command=args.command_line,
+    )
+    figures_stage = (
+        "figures",
+        lambda: write_report(out, figures, n_jobs=args.workers, cache=cache),
+    )
+    reproduce(
+        plan,
+        extra=[figures_stage],
+        progress=progress_bar,
+        announce=lambda name: print(f"== {name}", flush=True),
+    )
+    write_paper_report(out, figures, report, source=args.out)
+    print(f"results in {out}, figures in {figures}, report -> {report}")
+    return 0
+
+
+def cmd_paper_report(args: argparse.Namespace) -> int:
+    from lfd_sim.bench.reproduction import write_paper_report
+
+    write_paper_report(Path(args.results), Path(args.figures), Path(args.out), args.results)
+    print(f"report -> {args.out}")
+    return 0
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    from lfd_sim.bench import check
+
+    report = check(Path(args.results), Path(args.baseline))
+    for note in report.notes:
+        print(f"note: {note}")
+    if report.passed:
+        print(f"no regression against {args.baseline}")
+        return 0
+    for line in report.regressions:
+        print(f"REGRESSION {line}")
+    return 1
+
+
+def cmd_baseline(args: argparse.Namespace) -> int:
+    from lfd_sim.bench import write_baseline
+
+    baseline = write_baseline(Path(args.results), Path(args.out), args.suite)
+    print(f"baseline of {len(baseline['outcomes'])} cells -> {args.out}")
+    return 0
+
+
+def cmd_view(args: argparse.Namespace) -> int:
+    from lfd_sim.sim import build_cell, load_case
+
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise InvalidInputError("no display: MuJoCo's viewer needs one (set DISPLAY)")
+    import mujoco.viewer
+
+    mujoco.viewer.launch(build_cell(load_case(args.case)).model)
+    return 0
+
+
+def cmd_perf(args: argparse.Namespace) -> int:
+    from lfd_sim.bench.results import write_atomic
+
+    out = Path(args.out)
+    for name in args.which:
+        script = BENCHMARKS / f"bench_{name}.py"
+        if not script.exists():
+            raise LfdSimError(f"benchmark script {script} not found: run perf from a checkout")
+        spec = importlib.util.spec_from_file_location(f"bench_{name}", script)
+        assert spec and spec.loader
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+        result = module.main(quick=args.quick)
+        out.mkdir(parents=True, exist_ok=True)
+        write_atomic(out / f"{name}.json", json.dumps(result, indent=2))
+        print(f"== {name} ==")
+        print(json.dumps(result, indent=2))
+    return 0

@@ -1,0 +1,274 @@
+"""The argument parser of ``lfd-sim``: every command, its options and its example."""
+
+from __future__ import annotations
+
+import argparse
+
+from lfd_sim.cli import commands
+from lfd_sim.cli.arguments import (
+    CASE_HELP,
+    COUNT,
+    MAX_SEEDS,
+    SEED,
+    cache_options,
+    case_list_option,
+    cell_options,
+    int_at_least,
+    timing_options,
+    workers_options,
+)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors: what was wrong and where the help is, exit 2."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: {message} (see `{self.prog} --help`)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``lfd-sim``."""
+    from lfd_sim import __version__
+    from lfd_sim.bench import SUITES
+
+    parser = _Parser(
+        prog="lfd-sim", description="MuJoCo benchmark for GMM/GMR learning from demonstration."
+    )
+    parser.add_argument("--version", action="version", version=f"lfd-sim {__version__}")
+    sub = parser.add_subparsers(
+        dest="command", required=True, metavar="COMMAND", parser_class=_Parser
+    )
+
+    def command(
+        name: str, help_: str, example: str, func, parents: tuple = ()
+    ) -> argparse.ArgumentParser:
+        p = sub.add_parser(
+            name,
+            help=help_,
+            description=help_,
+            epilog=f"example: {example}",
+            parents=list(parents),
+        )
+        p.set_defaults(func=func)
+        return p
+
+    command("cases", "list the shipped case studies", "lfd-sim cases", commands.cmd_cases)
+    command("methods", "list the methods and the criteria", "lfd-sim methods", commands.cmd_methods)
+    p = command(
+        "learn",
+        "learn a path from your own demonstrations (.npz or .csv) with the paper's method",
+        "lfd-sim learn --demos demos.csv --criterion ibe-z --out path.npz",
+        commands.cmd_learn,
+    )
+    p.add_argument(
+        "--demos",
+        required=True,
+        help=".npz (array positions (n, T, D), optional times (n, T)) or .csv "
+        "(columns demo, t, x, y[, z]); any length unit",
+    )
+    p.add_argument("--criterion", default="ibe-z", help="criterion name or module:attr")
+    p.add_argument("--optimiser", default="sa-rl", help="sa-rl (default), sa, exhaustive, ...")
+    p.add_argument("--seed", type=SEED, default=0, help="seed (>= 0)")
+    p.add_argument(
+        "--n-points",
+        type=int_at_least(2, 100_000),
+        default=None,
+        help="common T after resampling (default: the longest demo's)",
+    )
+    p.add_argument(
+        "--mu-noise",
+        type=float,
+        nargs="+",
+        default=None,
+        help="mu_noise values, demos' unit (default: from their spread)",
+    )
+    p.add_argument(
+        "--sigma-noise",
+        type=float,
+        nargs="+",
+        default=None,
+        help="sigma_noise values, demos' unit (default: from their spread)",
+    )
+    p.add_argument("--k-min", type=int_at_least(2, 1000), default=2, help="least K")
+    p.add_argument("--k-max", type=int_at_least(2, 1000), default=None, help="largest K")
+    p.add_argument("--out", required=True, help="the .npz path (and its .json summary)")
+    p = command(
+        "validate",
+        "check case files without simulating anything (exit 2 on the first bad one)",
+        "lfd-sim validate my_case.toml case2_obstacles",
+        commands.cmd_validate,
+    )
+    p.add_argument("cases", nargs="+", metavar="CASE", help=CASE_HELP)
+    p = command(
+        "scene",
+        "write a case's whole cell as one self-contained MJCF file (opens in MuJoCo's viewer)",
+        "lfd-sim scene --case case2_obstacles --out scenes/case2_obstacles.xml",
+        commands.cmd_scene,
+    )
+    p.add_argument("--case", required=True, help=CASE_HELP)
+    p.add_argument("--out", default=None, help="the .xml file (default: scenes/CASE.xml)")
+    p = command(
+        "demos",
+        "generate and save trembling demonstrations",
+        "lfd-sim demos --case case2_obstacles --seed 0 --out demos",
+        commands.cmd_demos,
+    )
+    p.add_argument("--case", required=True, help=CASE_HELP)
+    p.add_argument("--seed", type=SEED, default=0, help="seed (>= 0)")
+    p.add_argument(
+        "--n",
+        type=int_at_least(2, 100),
+        default=None,
+        help="number of demos (default: the case's)",
+    )
+    p.add_argument(
+        "--out", required=True, help="output path (npz: writes .npz and .json; hdf5: .hdf5)"
+    )
+    p.add_argument(
+        "--format",
+        choices=["npz", "hdf5"],
+        default="npz",
+        help="npz (default) or a robomimic-style HDF5 file (needs h5py)",
+    )
+
+    p = command(
+        "run",
+        "run one episode: demos, learning, cut-in, tracked pick-and-place",
+        "lfd-sim run --case case1_conveyor --seed 0 --method ibe",
+        commands.cmd_run,
+        (cell_options(), cache_options("none")),
+    )
+    p.add_argument("--json", action="store_true", help="print the whole EpisodeResult")
+    p.add_argument("--rrd", default=None, help="also write a rerun recording into this directory")
+    p = command(
+        "record",
+        "run one episode and write its rerun recording (.rrd)",
+        "lfd-sim record --case case2_obstacles --seed 0 --method ibe --out c2.rrd",
+        commands.cmd_record,
+        (cell_options(), cache_options("none")),
+    )
+    p.add_argument("--out", required=True, help="the .rrd file to write")
+    p.add_argument("--spawn", action="store_true", help="also open the rerun viewer")
+    p = command(
+        "bench",
+        "sweep cases x seeds x methods; write episodes.jsonl and summaries",
+        "lfd-sim bench --suite quick --out results/quick",
+        commands.cmd_bench,
+        (case_list_option(), timing_options(), workers_options(True), cache_options("OUT/.cache")),
+    )
+    p.add_argument(
+        "--suite",
+        choices=list(SUITES),
+        default="quick",
+        help=", ".join(f"{name}: {n} seeds" for name, n in SUITES.items()) + " per case and method",
+    )
+    p.add_argument(
+        "--no-figure-data",
+        dest="figure_data",
+        action="store_false",
+        help="skip what `lfd-sim report` needs (each case's seed-0 trace and exhaustive table)",
+    )
+    p.add_argument(
+        "--seeds",
+        type=COUNT,
+        default=None,
+        help=f"run seeds 0..N-1, N <= {MAX_SEEDS} (overrides --suite)",
+    )
+    p.add_argument(
+        "--methods",
+        default=None,
+        help="comma-separated labels (default: every method of `lfd-sim methods`)",
+    )
+    p.add_argument("--out", required=True, help="results directory")
+    p.add_argument("--resume", action="store_true", help="skip cells already in --out")
+    p.add_argument("--rrd", default=None, help="write one recording per cell into this directory")
+    p = command(
+        "optimisers",
+        "optimiser study (paper Table 3): global-minimum success rates",
+        "lfd-sim optimisers --runs 100 --out results/optimisers",
+        commands.cmd_optimisers,
+        (case_list_option(), workers_options(False), cache_options("OUT/.cache")),
+    )
+    p.add_argument("--runs", type=COUNT, default=100, help="optimiser seeds per optimiser")
+    p.add_argument("--out", required=True)
+    p = command(
+        "reproduce",
+        "the paper reproduction: full suite, optimiser and sf studies, figures, REPORT.md",
+        "lfd-sim reproduce --out benchmarks/reproduction --figures benchmarks/report "
+        "--report benchmarks/REPORT.md",
+        commands.cmd_reproduce,
+        (workers_options(True), cache_options("OUT/.cache")),
+    )
+    p.add_argument("--out", required=True, help="results directory (resumed if it exists)")
+    p.add_argument("--figures", required=True, help="directory for the figures")
+    p.add_argument("--report", required=True, help="the markdown report to write")
+    p.add_argument("--seeds", type=COUNT, default=50, help="seeds per case and method")
+    p.add_argument("--runs", type=COUNT, default=100, help="optimiser study runs")
+    p.add_argument("--sf-seeds", type=COUNT, default=10, help="seeds of the sf study per case")
+    p.add_argument(
+        "--unit-seeds", type=COUNT, default=1, help="seeds of the unit study (mm, cm, m) per case"
+    )
+    p.add_argument(
+        "--timing-seeds",
+        type=COUNT,
+        default=10,
+        help="seeds of the comparison sweep with the min-jerk carry timing",
+    )
+    p = command(
+        "paper-report",
+        "write the reproduction report from a results directory (no simulation)",
+        "lfd-sim paper-report --results benchmarks/reproduction --figures benchmarks/report "
+        "--out benchmarks/REPORT.md",
+        commands.cmd_paper_report,
+    )
+    p.add_argument("--results", required=True)
+    p.add_argument("--figures", required=True)
+    p.add_argument("--out", required=True)
+    p = command(
+        "check",
+        "compare results with a baseline; exit 1 on a regression",
+        "lfd-sim check --results results/quick --baseline benchmarks/baseline.json",
+        commands.cmd_check,
+    )
+    p.add_argument("--results", required=True)
+    p.add_argument("--baseline", required=True)
+    p = command(
+        "baseline",
+        "write a baseline file from a results directory",
+        "lfd-sim baseline --results results/quick --out benchmarks/baseline.json",
+        commands.cmd_baseline,
+    )
+    p.add_argument("--results", required=True)
+    p.add_argument("--out", required=True)
+    p.add_argument("--suite", choices=list(SUITES), default="quick")
+    p = command(
+        "report",
+        "figures like the paper's and report.md from a results directory",
+        "lfd-sim report --results results/quick --out results/quick/report",
+        commands.cmd_report,
+    )
+    p.add_argument("--results", required=True, help="a results directory (read only)")
+    p.add_argument("--out", required=True)
+    p = command(
+        "view",
+        "open MuJoCo's interactive viewer on a case (needs a display)",
+        "lfd-sim view --case case2_obstacles",
+        commands.cmd_view,
+    )
+    p.add_argument("--case", required=True, help=CASE_HELP)
+    p = command(
+        "perf",
+        "run the speed benchmarks in benchmarks/",
+        "lfd-sim perf learning sim work --out benchmarks/results",
+        commands.cmd_perf,
+    )
+    p.add_argument(
+        "which",
+        nargs="*",
+        default=["learning", "sim", "work"],
+        choices=["learning", "sim", "work"],
+        help="which benchmarks (default: all)",
+    )
+    p.add_argument("--out", default="benchmarks/results")
+    p.add_argument("--quick", action="store_true", help="fewer repeats")
+    return parser

@@ -1,15 +1,10 @@
-"""The reproduction report: the paper's claims against our result files, side by side.
+"""The reproduction report's text: ``REPORT.md`` from a results directory.
 
-Everything in ``REPORT.md`` is computed here from a results directory:
-
-- ``episodes.jsonl``: the full suite (cases x methods x seeds), see :mod:`.results`;
-- ``optimisers.json``: the optimiser study (Table 3), see :func:`.study.run_study`;
-- ``sf.json``: the sf study (Fig. 20-21), see :func:`.study.sf_study`;
-- ``run.json`` (optional): the command that produced them and its wall time per stage.
-
-The paper's figures are the constants below, typed from the paper once; every number of
-ours is computed. Each verdict follows a rule stated next to it in the report, so a
-reader can check it against the tables.
+The results come through :class:`~.report_data.Results` (the one loader), the tables and
+verdicts from :mod:`.report_tables`, :mod:`.scale_claims` and :mod:`.execution_claims`,
+and each claim's statement, the paper's figure and the verdict rule from :mod:`.paper`.
+This module only writes prose around them; one concept (~550 lines): the report is one
+document, read top to bottom, and its sections are kept in that order here.
 """
 
 from __future__ import annotations

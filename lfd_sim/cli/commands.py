@@ -1,5 +1,6 @@
 """What each ``lfd-sim`` command does, once its arguments are parsed: each ``cmd_*``
-calls the library and prints. Imports happen inside, so ``--help`` stays fast."""
+calls the library and prints. Imports happen inside, so ``--help`` stays fast. One
+concept (~420 lines): the commands, one small function each."""
 
 from __future__ import annotations
 

@@ -8,6 +8,9 @@ the valid keys listed) so a typo never silently falls back to a default. Each fa
 is one :class:`~lfd_sim.errors.CaseFileError` naming the file, the key and what is
 expected; doubtful but valid choices give a :class:`~lfd_sim.errors.CaseWarning`.
 ``docs/CASES.md`` lists every key.
+
+One concept, one module (~600 lines): the case file's schema and its checks live together
+so that each key's type, range and cross-key rule is written once, next to its default.
 """
 
 from __future__ import annotations

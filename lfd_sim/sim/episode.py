@@ -1,5 +1,8 @@
 """The pick-and-place episode, its named phases, its success predicates and metrics.
 
+One concept (~600 lines): an episode's phases share the simulation state, the watch of
+contacts and the metrics, and splitting them would pass that state between modules.
+
 Phases, in order: ``approach`` above the object, ``descend`` (following the belt),
 ``grasp`` (close the gripper), ``lift`` 2 cm, ``carry`` along the adapted path (computed
 from where the object then is, ending above the box), ``release`` (open), ``retreat``,

@@ -23,6 +23,7 @@ setup: $(STAMP)
 
 lint: $(STAMP)
 	$(PY) -m ruff check lfd_sim tests benchmarks examples
+	$(PY) -m mypy
 
 unit: $(STAMP)
 	$(PY) -m pytest -q

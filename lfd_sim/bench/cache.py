@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lfd_sim.learning import IndexEvaluation, IndexEvaluator
+from lfd_sim.learning import DemonstrationSet, IndexEvaluation, IndexEvaluator
 from lfd_sim.learning.gmm import FIT_VERSION
 from lfd_sim.sim import CaseSpec, Demonstrations
 
@@ -37,8 +37,9 @@ def _digest(parts: dict) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _demos_fingerprint(demos) -> str:
-    return hashlib.sha256(np.ascontiguousarray(demos.positions).tobytes()).hexdigest()
+def _demos_fingerprint(demos: DemonstrationSet | np.ndarray) -> str:
+    positions = demos.positions if isinstance(demos, DemonstrationSet) else demos
+    return hashlib.sha256(np.ascontiguousarray(positions).tobytes()).hexdigest()
 
 
 def evaluator_fingerprint(evaluator: IndexEvaluator) -> dict:
@@ -98,7 +99,8 @@ class Cache:
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             tmp = path.with_name(f"{path.stem}.{os.getpid()}.tmp.npz")
-            np.savez(tmp, key=np.array(key), **arrays)
+            # numpy's stubs read **kwds as its allow_pickle flag; these are arrays by name.
+            np.savez(tmp, key=np.array(key), **arrays)  # type: ignore[arg-type]
             os.replace(tmp, path)
         except OSError:
             pass  # a cache that cannot be written only costs recomputation

@@ -143,10 +143,10 @@ def check(results_dir: Path, baseline_file: Path) -> GateReport:
         )
     extra = sorted(set(got) - set(expected))
     if extra:
-        methods = sorted({key.split("|")[1] for key in extra})
+        unchecked = sorted({key.split("|")[1] for key in extra})
         report.notes.append(
             f"{len(extra)} cells are not in the baseline and were not checked "
-            f"(methods {', '.join(methods)}); regenerate it with `make baseline`"
+            f"(methods {', '.join(unchecked)}); regenerate it with `make baseline`"
         )
     same_versions = all(r.versions == baseline.get("versions") for r in results)
     if same_versions:

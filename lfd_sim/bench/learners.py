@@ -25,12 +25,15 @@ import re
 import sys
 from dataclasses import dataclass, field
 from importlib import metadata
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import DemonstrationSet
+
+if TYPE_CHECKING:
+    from lfd_sim.bench.methods import Method
 from lfd_sim.learning.geometry import Obstacle
 
 ENTRY_POINT_GROUP = "lfd_sim.learners"
@@ -105,7 +108,7 @@ def resolve(path: str) -> Learner:
     return learner
 
 
-def plugin_method(label: str):
+def plugin_method(label: str) -> Method | None:
     """The method of a plug-in label, or None if the label names no plug-in.
 
     Raises:

@@ -67,7 +67,7 @@ class Method:
 
     def space(self, case: CaseSpec) -> SearchSpace:
         """The index space this method searches for a case."""
-        ks = range(case.search.k_min, case.search.k_max + 1)
+        ks = tuple(range(case.search.k_min, case.search.k_max + 1))
         if not self.noise:
             return SearchSpace((0.0,), (0.0,), ks)
         return SearchSpace(case.search.mu_noise, case.search.sigma_noise, ks)

@@ -30,8 +30,8 @@ from lfd_sim.bench.study import run_study, sf_study, unit_study
 from lfd_sim.bench.sweep import SweepSpec, run_sweep
 from lfd_sim.sim.case import CaseSpec
 
-#: A stage: its name and the work, which returns nothing (it writes files).
-Stage = tuple[str, Callable[[], None]]
+#: A stage: its name and the work (it writes files; what it returns is not used).
+Stage = tuple[str, Callable[[], object]]
 
 
 @dataclass(frozen=True)

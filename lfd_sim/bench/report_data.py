@@ -61,7 +61,12 @@ class Results:
         return self.cells.get(case, {}).get(method, [])
 
     def values(
-        self, case: str, method: str, key: str, source: str = "metrics", success_only=False
+        self,
+        case: str,
+        method: str,
+        key: str,
+        source: str = "metrics",
+        success_only: bool = False,
     ) -> np.ndarray:
         """A numeric field over seeds (missing and non-finite values dropped)."""
         out = []

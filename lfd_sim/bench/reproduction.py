@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 import os
 from collections import Counter
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -49,6 +50,9 @@ from lfd_sim.bench.report_tables import (
 from lfd_sim.bench.results import write_atomic
 from lfd_sim.bench.scale_claims import noise_claim, unit_claim
 from lfd_sim.learning.budget import SF_SAMPLE
+
+#: (case, method) -> (successes, episodes).
+Success = Callable[[str, str], tuple[int, int]]
 
 
 def render_report(results: Results, figures: dict[str, str], source: str | None = None) -> str:
@@ -344,7 +348,9 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
     return "\n".join(lines).rstrip() + "\n"
 
 
-def _readings(results: Results, cases: list[str], med, success) -> list[str]:
+def _readings(
+    results: Results, cases: list[str], med: Callable[..., float], success: Success
+) -> list[str]:
     """One generated sentence per claim row, with the numbers a verdict alone hides."""
 
     def same_k(case: str) -> str:
@@ -456,7 +462,7 @@ def _cases_without(results: Results, metric: str) -> list[str]:
     ]
 
 
-def _dmp_section(results: Results, success) -> list[str]:
+def _dmp_section(results: Results, success: Success) -> list[str]:
     if "dmp" not in results.methods:
         return []
     rows = []
@@ -489,7 +495,7 @@ def _dmp_section(results: Results, success) -> list[str]:
     ]
 
 
-def _constrained_section(results: Results, success) -> list[str]:
+def _constrained_section(results: Results, success: Success) -> list[str]:
     case = "case3_narrow_passage"
     if case not in results.cases:
         return []

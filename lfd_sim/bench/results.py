@@ -216,8 +216,8 @@ IQR_METRICS = ("cycle_time_s", "tcp_acceleration_peak_m_s2", "slip_max_m")
 def _quartiles(rs: list[EpisodeResult]) -> dict[str, list[float]]:
     out = {}
     for key in IQR_METRICS:
-        v = [r.metrics.get(key) for r in rs]
-        v = [float(x) for x in v if isinstance(x, int | float) and math.isfinite(x)]
+        raw = [r.metrics.get(key) for r in rs]
+        v = [float(x) for x in raw if isinstance(x, int | float) and math.isfinite(x)]
         if v:
             out[key] = [float(np.percentile(v, 25)), float(np.percentile(v, 75))]
     return out

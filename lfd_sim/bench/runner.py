@@ -25,12 +25,13 @@ from lfd_sim.baselines import fit_dmp
 from lfd_sim.bench.learners import LearnerContext, checked_path, resolve
 from lfd_sim.bench.methods import Method
 from lfd_sim.bench.results import EpisodeResult
-from lfd_sim.bench.seeds import cell_seeds
+from lfd_sim.bench.seeds import CellSeeds, cell_seeds
 from lfd_sim.errors import InvalidInputError, LfdSimError, SimulationError
 from lfd_sim.learning import (
     CRITERIA,
     ClearanceFunction,
     CutIn,
+    DemonstrationSet,
     IndexEvaluation,
     IndexEvaluator,
     NoiseStrategy,
@@ -112,22 +113,29 @@ def record_demos(case: CaseSpec, seed: int, cache: Cache | None = None) -> Demon
     return recorded
 
 
-def make_evaluator(case: CaseSpec, method: Method, demos, seeds) -> IndexEvaluator:
+def make_evaluator(
+    case: CaseSpec, method: Method, demos: DemonstrationSet, seeds: CellSeeds
+) -> IndexEvaluator:
     """The method's index evaluator on these demos (memoised; shared by traced searches)."""
     clearance = None
     if method.constrained:
         clearance = ClearanceFunction(obstacle_primitives(case), tool_radius=case.object_half_size)
+    axes = case.search.noise_axes  # three flags, checked when the case was read
     return IndexEvaluator(
         demos,
         method.space(case),
         seed=seeds.evaluator,
-        noise=NoiseStrategy(axes=case.search.noise_axes),
+        noise=NoiseStrategy(axes=(axes[0], axes[1], axes[2])),
         clearance=clearance,
     )
 
 
 def search(
-    case: CaseSpec, method: Method, evaluator: IndexEvaluator, seeds, criterion: str | None = None
+    case: CaseSpec,
+    method: Method,
+    evaluator: IndexEvaluator,
+    seeds: CellSeeds,
+    criterion: str | None = None,
 ) -> tuple[SearchResult, float | None]:
     """The method's lazy search within its budget (optionally with another criterion).
 
@@ -155,7 +163,7 @@ def learning_record(
     result: SearchResult,
     sf: float | None,
     chosen: IndexEvaluation,
-    demos,
+    demos: DemonstrationSet,
     space_size: int,
 ) -> dict[str, Any]:
     """What a results file keeps of the learning stage."""
@@ -227,7 +235,7 @@ def _learn_gmr(
     case: CaseSpec,
     method: Method,
     recorded: Demonstrations,
-    seeds,
+    seeds: CellSeeds,
     learning: dict[str, Any],
     trace: CellTrace | None,
     evaluator: IndexEvaluator,
@@ -292,7 +300,7 @@ def _learn_dmp(
 
 
 def _learn_plugin(
-    case: CaseSpec, method: Method, recorded: Demonstrations, seeds, plan: _Plan
+    case: CaseSpec, method: Method, recorded: Demonstrations, seeds: CellSeeds, plan: _Plan
 ) -> Adapt:
     """A plug-in learner, fitted at the grasp (where the path must start)."""
     learner = resolve(method.plugin)
@@ -403,7 +411,13 @@ class _Evaluators:
     """One evaluator per distinct fit configuration of a group; the constrained and
     unconstrained methods of one space share fits (:meth:`IndexEvaluator.with_clearance`)."""
 
-    def __init__(self, case: CaseSpec, demos, seeds, cache: Cache | None = None) -> None:
+    def __init__(
+        self,
+        case: CaseSpec,
+        demos: DemonstrationSet,
+        seeds: CellSeeds,
+        cache: Cache | None = None,
+    ) -> None:
         self.case, self.demos, self.seeds, self.cache = case, demos, seeds, cache
         self._plain: dict[Any, IndexEvaluator] = {}
         self._constrained: dict[Any, IndexEvaluator] = {}
@@ -472,7 +486,13 @@ def _execute_group(
     return [_result(case, seed, plan, shared, traced, timing) for plan in plans]
 
 
-def _learn(case: CaseSpec, plan: _Plan, recorded: Demonstrations, seeds, evaluators) -> None:
+def _learn(
+    case: CaseSpec,
+    plan: _Plan,
+    recorded: Demonstrations,
+    seeds: CellSeeds,
+    evaluators: _Evaluators,
+) -> None:
     t0 = time.perf_counter()
     method, learning, trace = plan.method, plan.learning, plan.trace
     try:
@@ -500,7 +520,7 @@ def _learn(case: CaseSpec, plan: _Plan, recorded: Demonstrations, seeds, evaluat
 
 
 def _episodes(
-    case: CaseSpec, cell: Cell, seeds, plans: list[_Plan], traced: bool, timing: str
+    case: CaseSpec, cell: Cell, seeds: CellSeeds, plans: list[_Plan], traced: bool, timing: str
 ) -> None:
     """Simulate the pick once, then each distinct carry path from a copy of its state."""
     ready = [p for p in plans if p.failure is None]
@@ -551,6 +571,7 @@ def _result(
 ) -> tuple[EpisodeResult, CellTrace | None]:
     outcome = plan.outcome
     if plan.failure is not None or outcome is None:
+        reason: str | None
         reason, detail = plan.failure or ("error", "the episode did not run")
         success, metrics = False, {}
     else:

@@ -14,6 +14,7 @@ its verdict rule as text.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -102,7 +103,9 @@ def _median(values: list[float]) -> float:
     return float(np.median(finite)) if finite else float("nan")
 
 
-def noise_claim(results: Results, cases: list[str], curvature_key) -> tuple[list[str], list[str]]:
+def noise_claim(
+    results: Results, cases: list[str], curvature_key: Callable[[str], str]
+) -> tuple[list[str], list[str]]:
     """Claim 8: the summary row and the section, or nothing if either method is absent."""
     present = [c for c in results.cases if _paired(results, c)]
     if not present:

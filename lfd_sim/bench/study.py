@@ -18,6 +18,7 @@ with equivariant fits only the unit-dependent criteria (literal IBE, ln K * BIC)
 from __future__ import annotations
 
 import json
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -31,6 +32,7 @@ from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.learning import (
     BUILTIN_CRITERIA,
     OPTIMISERS,
+    DemonstrationSet,
     IndexEvaluator,
     SearchSpace,
     TableStats,
@@ -72,7 +74,7 @@ def sf_choices(
         ``sf0`` (std(BIC)/std(Eudis) over the table), ``ibe`` (one ``{"index", "k",
         "eudis_mm"}`` per multiple), and ``bic``, ``eudis``, ``lnk-bic`` (one each).
     """
-    sf0 = scaling_factor([e.bic for e in table], [e.eudis for e in table])
+    sf0 = scaling_factor(np.array([e.bic for e in table]), np.array([e.eudis for e in table]))
 
     def pick(criterion: str, sf: float | None = None) -> dict[str, Any]:
         values = [criterion_value(criterion, e.n_components, e.bic, e.eudis, sf) for e in table]
@@ -119,7 +121,13 @@ def sf_study(
     return _write_study(out_dir / "sf.json", {"multiples": list(multiples), **study})
 
 
-def _per_table(cases, seeds: int, n_jobs: int, cache, choose) -> dict[str, Any]:
+def _per_table(
+    cases: Sequence[CaseSpec],
+    seeds: int,
+    n_jobs: int,
+    cache: Cache | None,
+    choose: Callable[[IndexEvaluator, list], dict[str, Any]],
+) -> dict[str, Any]:
     """``{"cases": {case: {seed: choose(evaluator, table)}}}`` over seed-s IBE tables."""
     out: dict[str, Any] = {}
     for case in cases:
@@ -226,7 +234,9 @@ def unit_choices(evaluator: IndexEvaluator, table: list, n_jobs: int = 1) -> dic
         ``{"units": {unit: {criterion: {"index", "k"}}}, "bic_shift_error": float}``.
     """
     space = evaluator.space
-    m = evaluator.noise.n_fitted_demos(evaluator.demos.n_demos) * evaluator.demos.n_points
+    demos = evaluator.demos
+    assert isinstance(demos, DemonstrationSet), "the studies run on recorded demonstrations"
+    m = evaluator.noise.n_fitted_demos(demos.n_demos) * demos.n_points
     out: dict[str, Any] = {"units": {}, "bic_shift_error": 0.0}
     for unit, mm_per_unit in UNITS.items():
         s = 1.0 / mm_per_unit
@@ -234,7 +244,7 @@ def unit_choices(evaluator: IndexEvaluator, table: list, n_jobs: int = 1) -> dic
             rows = table
         else:
             scaled = IndexEvaluator(
-                evaluator.demos.positions_mm * s,
+                demos.positions_mm * s,
                 SearchSpace(
                     tuple(v * s for v in space.mu_noise),
                     tuple(v * s for v in space.sigma_noise),

@@ -23,10 +23,11 @@ import os
 import signal
 import sys
 import threading
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Generator, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import Method
@@ -212,7 +213,9 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
         process.join(timeout=1)
 
 
-def _local(groups: Sequence[Group], workers: int, group_fn: GroupFn) -> Iterator[EpisodeResult]:
+def _local(
+    groups: Sequence[Group], workers: int, group_fn: GroupFn
+) -> Generator[EpisodeResult, None, None]:
     if workers <= 1:
         for case, seed, methods in groups:
             yield from group_fn(case, seed, methods)
@@ -234,7 +237,7 @@ def _local(groups: Sequence[Group], workers: int, group_fn: GroupFn) -> Iterator
             _terminate(pool)
 
 
-def dask_client(scheduler: str, workers: int):
+def dask_client(scheduler: str, workers: int) -> Any:  # a distributed.Client
     """A ``distributed.Client``: to ``scheduler``, or to a new LocalCluster if it is
     ``"local"`` (``workers`` processes, one thread each, on loopback, no dashboard).
 
@@ -269,7 +272,7 @@ def dask_client(scheduler: str, workers: int):
 
 def _dask(
     groups: Sequence[Group], scheduler: str, workers: int, group_fn: GroupFn
-) -> Iterator[EpisodeResult]:
+) -> Generator[EpisodeResult, None, None]:
     from distributed import as_completed as dask_completed
 
     client = dask_client(scheduler, workers)
@@ -363,7 +366,7 @@ def run_sweep(
             if cell_fn is None
             else PerCell(cell_fn)
         )
-        bar = progress(len(todo)) if progress else None
+        bar: Any = progress(len(todo)) if progress else None  # has update() and close()
         try:
             with _interrupts():
                 if scheduler is None:
@@ -391,7 +394,7 @@ def run_sweep(
     return report
 
 
-def progress_bar(total: int):
+def progress_bar(total: int) -> Any:  # a tqdm bar
     """A tqdm bar on stderr (silent when stderr is not a terminal)."""
     from tqdm import tqdm
 

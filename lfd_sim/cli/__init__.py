@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 import sys
 import warnings
+from typing import TextIO
 
 from lfd_sim.cli.parser import build_parser
 from lfd_sim.errors import LfdSimError, SweepInterrupted
@@ -18,11 +19,18 @@ from lfd_sim.errors import LfdSimError, SweepInterrupted
 __all__ = ["build_parser", "main"]
 
 
-def _one_line(exc: BaseException) -> str:
+def _one_line(exc: BaseException | str) -> str:
     return "; ".join(line.strip() for line in str(exc).splitlines() if line.strip())
 
 
-def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
     print(f"lfd-sim: warning: {_one_line(message)}", file=sys.stderr)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import os
+from collections.abc import Callable
 
 #: Seeds per case and method at most: 1000 seeds of the full suite are ~24,000 cells,
 #: about four days on 2 cores. A larger sweep is almost always a typo.
@@ -12,7 +13,7 @@ MAX_WORKERS = 512
 CASE_HELP = "shipped case id (see `lfd-sim cases`) or path to a .toml case file"
 
 
-def int_at_least(minimum: int, maximum: int | None = None):
+def int_at_least(minimum: int, maximum: int | None = None) -> Callable[[str], int]:
     """An argparse type: an integer in [minimum, maximum]."""
 
     def parse(text: str) -> int:

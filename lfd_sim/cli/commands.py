@@ -10,13 +10,19 @@ import json
 import os
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from lfd_sim.errors import InvalidInputError, LfdSimError
+
+if TYPE_CHECKING:
+    from lfd_sim.bench.cache import Cache
+    from lfd_sim.bench.methods import Method
+    from lfd_sim.sim.case import CaseSpec
 
 BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 
 
-def _case_list(values: list[str]):
+def _case_list(values: list[str]) -> list[CaseSpec]:
     """Load cases; refuse two that share an id (results are keyed by case id)."""
     from lfd_sim.sim import load_case
 
@@ -32,7 +38,7 @@ def _case_list(values: list[str]):
     return cases
 
 
-def _methods(text: str):
+def _methods(text: str) -> list[Method]:
     """Method labels from a comma-separated list: non-empty, each known, no repeats."""
     from lfd_sim.bench import parse_method
 
@@ -62,7 +68,7 @@ def _new_file(path: str, suffix: str) -> Path:
     return out
 
 
-def _cache(args: argparse.Namespace, default_dir: str | None):
+def _cache(args: argparse.Namespace, default_dir: str | None) -> Cache | None:
     """The cache the arguments ask for: --no-cache, --cache DIR, or DEFAULT/.cache."""
     from lfd_sim.bench.cache import Cache
 
@@ -276,7 +282,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
         space = SearchSpace(
             args.mu_noise if args.mu_noise is not None else default.mu_noise,
             args.sigma_noise if args.sigma_noise is not None else default.sigma_noise,
-            range(args.k_min, (args.k_max or max(default.n_components)) + 1),
+            tuple(range(args.k_min, (args.k_max or max(default.n_components)) + 1)),
         )
     learned = learn_path(
         recordings,
@@ -346,13 +352,9 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         cache=cache,
         command=args.command_line,
     )
-    figures_stage = (
-        "figures",
-        lambda: write_report(out, figures, n_jobs=args.workers, cache=cache),
-    )
     reproduce(
         plan,
-        extra=[figures_stage],
+        extra=[("figures", lambda: write_report(out, figures))],
         progress=progress_bar,
         announce=lambda name: print(f"== {name}", flush=True),
     )

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 
 from lfd_sim.cli import commands
 from lfd_sim.cli.arguments import (
@@ -40,14 +41,18 @@ def build_parser() -> argparse.ArgumentParser:
     )
 
     def command(
-        name: str, help_: str, example: str, func, parents: tuple = ()
+        name: str,
+        help_: str,
+        example: str,
+        func: Callable[[argparse.Namespace], int],
+        parents: tuple[argparse.ArgumentParser, ...] = (),
     ) -> argparse.ArgumentParser:
         p = sub.add_parser(
             name,
             help=help_,
             description=help_,
             epilog=f"example: {example}",
-            parents=list(parents),
+            parents=list(parents),  # type: ignore[arg-type]  # typeshed ties them to _Parser
         )
         p.set_defaults(func=func)
         return p

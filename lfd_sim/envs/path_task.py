@@ -20,7 +20,7 @@ and answers with a carry path, which physics then executes and scores.
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -55,7 +55,7 @@ class PathTaskEnv(gym.Env):
         n_points: Points of the action path.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": []}
+    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 (gymnasium's attribute)
 
     def __init__(self, case: str | CaseSpec = "case1_conveyor", n_points: int = 100) -> None:
         self.case = case if isinstance(case, CaseSpec) else load_case(case)
@@ -83,7 +83,9 @@ class PathTaskEnv(gym.Env):
         self._obs: dict[str, Any] | None = None
         self._start_xy: np.ndarray | None = None
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
+    def reset(
+        self, *, seed: int | None = None, options: dict | None = None
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
         super().reset(seed=seed)
         episode = int(seed) if seed is not None else int(self.np_random.integers(2**31 - 1))
         seeds = cell_seeds(self.case.id, episode)
@@ -111,7 +113,7 @@ class PathTaskEnv(gym.Env):
         }
         return self._copy_obs(), {"episode_seed": episode, "rejected_demos": recorded.rejected}
 
-    def step(self, action):
+    def step(self, action: np.ndarray) -> tuple[dict[str, Any], float, bool, bool, dict[str, Any]]:
         if self._obs is None or self._start_xy is None:
             raise InvalidInputError("call reset() before step()")
         action = np.asarray(action, dtype=np.float64)

@@ -48,7 +48,7 @@ def cut_in_frame(start: np.ndarray, path_start: np.ndarray, path_end: np.ndarray
         raise InvalidInputError("the reproduced path starts and ends at the same point")
     x = x / np.linalg.norm(x)
     y = (start - path_start) - np.dot(start - path_start, x) * x
-    if np.linalg.norm(y) < 1e-9 * max(1.0, np.linalg.norm(start - path_start)):
+    if np.linalg.norm(y) < 1e-9 * max(1.0, float(np.linalg.norm(start - path_start))):
         # a lies on the line O_s O_e: any normal will do; prefer one in the horizontal plane.
         helper = np.array([0.0, 0.0, 1.0]) if abs(x[2]) < 0.9 else np.array([1.0, 0.0, 0.0])
         y = np.cross(helper, x)

@@ -199,15 +199,15 @@ class IndexEvaluator:
         Workers run with one BLAS/OpenMP thread each: small GMM fits are slower, not
         faster, with more threads. Results do not depend on ``n_jobs``.
         """
-        indices = [tuple(int(i) for i in idx) for idx in indices]
+        indices = [(int(idx[0]), int(idx[1]), int(idx[2])) for idx in indices]
         # Only what has no fit yet goes to the workers: fits preloaded from a cache or
         # shared with another evaluator are not recomputed.
-        missing = [idx for idx in dict.fromkeys(indices) if self.space.flat(idx) not in self._fits]  # type: ignore[arg-type]
+        missing = [idx for idx in dict.fromkeys(indices) if self.space.flat(idx) not in self._fits]
         n_jobs = max(1, min(int(n_jobs), len(missing), os.cpu_count() or 1))
         if n_jobs == 1:
             with single_threaded():
                 for idx in missing:
-                    self.evaluate(idx)  # type: ignore[arg-type]
+                    self.evaluate(idx)
         elif missing:
             chunks = [missing[i::n_jobs] for i in range(n_jobs)]
             with ProcessPoolExecutor(max_workers=n_jobs) as pool:
@@ -216,7 +216,7 @@ class IndexEvaluator:
                         flat = self.space.flat(ev.index)
                         self._fits.setdefault(flat, replace(ev, clearance=None))
                         self._cache[flat] = ev
-        return [self.evaluate(idx) for idx in indices]  # type: ignore[arg-type]
+        return [self.evaluate(idx) for idx in indices]
 
     def evaluate_all(self, n_jobs: int = 1) -> list[IndexEvaluation]:
         """The exhaustive table, in flat order."""

@@ -173,7 +173,7 @@ def default_space(demos: np.ndarray) -> SearchSpace:
     s = spread(demos)
     n, t_len, _ = demos.shape
     k_max = max(2, min(K_RANGE[1], n * t_len))
-    ks = range(K_RANGE[0], k_max + 1)
+    ks = tuple(range(K_RANGE[0], k_max + 1))
     if not (s > 0 and math.isfinite(s)):
         return SearchSpace((0.0,), (0.0,), ks)
     return SearchSpace(

@@ -21,6 +21,7 @@ import math
 import re
 import tomllib
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 from importlib import resources
 from pathlib import Path
@@ -435,7 +436,9 @@ def _demos(table: Any, where: _Where) -> DemoSpec:
         def pos(v: Any, k: str) -> float:
             return _number(v, k, where, positive=True)
 
-        convert = {f.name: nonneg for f in fields(HandMotionModel)}
+        convert: dict[str, Callable[[Any, str], Any]] = {
+            f.name: nonneg for f in fields(HandMotionModel)
+        }
         convert.update(
             duration_s=pos,
             sample_rate_hz=lambda v, k: _number(v, k, where, positive=True, maximum=10_000),

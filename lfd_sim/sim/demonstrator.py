@@ -11,6 +11,7 @@ one that touches an obstacle is rejected and redrawn, and the rejections are cou
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -58,7 +59,7 @@ class Demonstrations:
         return arrays
 
     @classmethod
-    def from_arrays(cls, arrays, metadata: dict) -> Demonstrations:
+    def from_arrays(cls, arrays: Mapping[str, np.ndarray], metadata: dict) -> Demonstrations:
         """Inverse of :meth:`to_arrays` (``arrays``: a mapping such as an open ``.npz``).
 
         Raises:
@@ -78,7 +79,8 @@ class Demonstrations:
         """Write ``path`` (.npz arrays) and ``path`` with .json (metadata)."""
         path = Path(path).with_suffix(".npz")
         try:
-            np.savez_compressed(path, **self.to_arrays())
+            # numpy's stubs read **kwds as its allow_pickle flag; these are arrays by name.
+            np.savez_compressed(path, **self.to_arrays())  # type: ignore[arg-type]
             path.with_suffix(".json").write_text(json.dumps(self.metadata, indent=2))
         except OSError as exc:
             raise InvalidInputError(
@@ -142,7 +144,9 @@ def generate_demonstrations(
     if n < 2:
         raise InvalidInputError(f"at least 2 demonstrations are needed, got {n}")
     control_dt = 1.0 / spec.motion.sample_rate_hz
-    raw, times, hands = [], [], []
+    raw: list[np.ndarray] = []
+    times: list[np.ndarray] = []
+    hands: list[np.ndarray] = []
     rejected = 0
     while len(raw) < n:
         via = np.array(spec.via, dtype=np.float64)

@@ -411,7 +411,7 @@ class PickAndPlace:
                 "unreachable",
                 (t, f"IK fell {lag * 1000:.0f} mm behind its target during {phase}"),
             )
-        if sim.contact.time is not None:
+        if sim.contact.time is not None and sim.contact.pair is not None:
             pair = sim.contact.pair
             failures.setdefault("collision", (sim.contact.time, f"contact {pair[0]} / {pair[1]}"))
         if object_left_gripper(phase, obj, tcp_sim):

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -29,7 +30,7 @@ from lfd_sim.learning.demos import DemonstrationSet
 from lfd_sim.sim.demonstrator import Demonstrations
 
 
-def _h5py():
+def _h5py() -> Any:  # the h5py module, imported on demand
     try:
         import h5py
     except ImportError:

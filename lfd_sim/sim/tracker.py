@@ -122,6 +122,7 @@ class IKSolver:
             solution = qpsolvers.solve_problem(problem, solver="daqp")
             if not solution.found:
                 raise mink.NoSolutionFound("daqp")
+            assert solution.x is not None  # found
             return solution.x / self.dt
         # qpsolvers' daqp branch for inequalities only: bounds h above, -1e30 below.
         n_ineq = G.shape[0]

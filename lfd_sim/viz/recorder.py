@@ -21,7 +21,9 @@ step. NOTE: MuJoCo quaternions are wxyz, rerun's are xyzw.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -33,6 +35,10 @@ from lfd_sim.bench.runner import CellTrace
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning.geometry import min_clearance
 from lfd_sim.sim.scene import obstacle_primitives
+
+if TYPE_CHECKING:
+    from lfd_sim.bench.methods import Method
+    from lfd_sim.sim.case import CaseSpec
 
 APP_ID = "lfd-sim"
 SIM_TIME = "sim_time"
@@ -67,6 +73,7 @@ def log_geom(
     colour = _rgba(model, g)
     quat = rr.Quaternion(xyzw=wxyz_to_xyzw(quat_wxyz))
     kind = model.geom_type[g]
+    arch: rr.AsComponents
     if kind == mujoco.mjtGeom.mjGEOM_BOX:
         arch = rr.Boxes3D(
             half_sizes=[size], centers=[pos], quaternions=[quat], colors=[colour], fill_mode="solid"
@@ -136,7 +143,9 @@ def log_scene(
     return entities
 
 
-def _strips(rec: rr.RecordingStream, path: str, points: np.ndarray, colour, radius: float):
+def _strips(
+    rec: rr.RecordingStream, path: str, points: np.ndarray, colour: Sequence[int], radius: float
+) -> None:
     rec.log(path, rr.LineStrips3D([points], colors=[colour], radii=[radius]), static=True)
 
 
@@ -350,7 +359,7 @@ class RecordingCell:
         if not _writable(self.out_dir):
             raise InvalidInputError(f"recording directory {self.out_dir} is not writable")
 
-    def __call__(self, case, seed: int, method) -> EpisodeResult:
+    def __call__(self, case: CaseSpec, seed: int, method: Method) -> EpisodeResult:
         from lfd_sim.bench.runner import trace_cell
 
         result, trace = trace_cell(case, seed, method, timing=self.timing)

@@ -84,6 +84,7 @@ class SARLPolish(SARL):
             # the mu and sigma axes alone missed diagonal near-ties: IBE's minimum and
             # runner-up often share K and differ in both mu_noise and sigma_noise.
             best = rec.best_index
+            assert best is not None
             plane = [(i, j) for i in range(n_mu) for j in range(n_sigma)]
             for i, j in sorted(
                 plane, key=lambda ij: (abs(ij[0] - best[0]) + abs(ij[1] - best[1]), ij)

@@ -150,3 +150,21 @@ def test_even_in_length_spaces_points_evenly(path, n):
     assert np.linalg.norm(np.diff(out, axis=0), axis=1).sum() <= length * (1 + 1e-9)
     with pytest.raises(InvalidInputError, match="2 distinct points"):
         even_in_length(np.ones((5, 3)), 10)
+
+
+def test_curvature_at_scale_is_exact_on_a_crowded_circle_ends_included():
+    from lfd_sim.learning import curvature_at_scale
+
+    # Sampled like a path that slows down at both ends: crowded there, sparse inside.
+    u = 0.5 - 0.5 * np.cos(np.linspace(0.0, np.pi, 300))
+    radius = 0.2
+    theta = 1.5 * np.pi * u
+    circle = np.stack([radius * np.cos(theta), radius * np.sin(theta), np.zeros_like(u)], axis=1)
+    s, kappa = curvature_at_scale(circle, 0.01)
+    assert s[-1] == pytest.approx(1.5 * np.pi * radius, rel=1e-4)
+    np.testing.assert_allclose(kappa, 1.0 / radius, rtol=1e-9)
+    # A straight line has none, however it is sampled.
+    line = np.stack([u, 2 * u, -u], axis=1)
+    assert np.abs(curvature_at_scale(line, 0.01)[1]).max() < 1e-9
+    with pytest.raises(InvalidInputError, match="baseline"):
+        curvature_at_scale(circle, 0.0)

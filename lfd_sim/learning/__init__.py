@@ -40,6 +40,7 @@ if TYPE_CHECKING:
     from lfd_sim.learning.learn import LearnedPath, as_demo_array, default_space, learn_path
     from lfd_sim.learning.metrics import (
         curvature,
+        curvature_at_scale,
         demo_variance,
         even_in_length,
         integrated_squared_jerk,
@@ -104,6 +105,7 @@ __all__ = [
     "budget",
     "criterion_value",
     "curvature",
+    "curvature_at_scale",
     "cut_in",
     "default_space",
     "demo_variance",

@@ -7,6 +7,7 @@ jerk needs a time step.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -59,16 +60,70 @@ def curvature(path: np.ndarray, plane: str | None = None) -> np.ndarray:
         path = path[:, PLANES[plane]]
     if path.shape[0] < 3:
         return np.zeros(path.shape[0])
-    a, b, c = path[:-2], path[1:-1], path[2:]  # each interior point with its neighbours
+    inner = _menger(path[:-2], path[1:-1], path[2:])  # each interior point, its neighbours
+    return np.concatenate([inner[:1], inner, inner[-1:]])
+
+
+def _menger(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Inverse radius of the circle through a[j], b[j], c[j] (kappa = 4 area / (|ab| |bc| |ca|)),
+    shape (M,); 0 for coincident points. a, b, c: shape (M, 2) or (M, 3)."""
     ab, bc, ca = b - a, c - b, a - c
-    if path.shape[1] == 2:
+    if a.shape[1] == 2:
         twice_area = np.abs(ab[:, 0] * bc[:, 1] - ab[:, 1] * bc[:, 0])
     else:
         twice_area = np.linalg.norm(np.cross(ab, bc), axis=1)
     sides = np.linalg.norm(ab, axis=1) * np.linalg.norm(bc, axis=1) * np.linalg.norm(ca, axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        inner = np.where(sides > 1e-300, 2.0 * twice_area / np.maximum(sides, 1e-300), 0.0)
-    return np.concatenate([inner[:1], inner, inner[-1:]])
+        return np.where(sides > 1e-300, 2.0 * twice_area / np.maximum(sides, 1e-300), 0.0)
+
+
+def curvature_at_scale(
+    path: np.ndarray, baseline: float, plane: str | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Curvature over a length scale: at each point, the inverse radius of the circle
+    through it and the nearest points at least ``baseline`` before and after it along
+    the path (at the ends: the next two points ``baseline`` and ``2 baseline`` on).
+
+    Unlike :func:`curvature` (immediate neighbours), this does not depend on how densely
+    the path is sampled: a time-sampled path crowds its points where it slows down, and a
+    micrometre of wobble between crowded neighbours reads as a huge curvature, while
+    resampling a polyline evenly puts collinear points (zero curvature) inside each
+    segment. Three points of a circle still give that circle exactly.
+
+    Args:
+        path: Points, shape (N >= 3, 3) (or (N, 2)), in [unit].
+        baseline: Arc length to each side, in [unit], > 0.
+        plane: ``"xy"``, ``"xz"`` or ``"yz"`` to project first.
+
+    Returns:
+        (arc length at each point, shape (N,), in [unit]; curvature, shape (N,), in
+        [1/unit]; 0 where the path is shorter than two baselines).
+    """
+    path = _check_path(path)
+    if not (baseline > 0 and math.isfinite(baseline)):
+        raise InvalidInputError(f"baseline must be a positive length, got {baseline!r}")
+    if plane is not None:
+        if plane not in PLANES or path.shape[1] != 3:
+            raise InvalidInputError(
+                f"plane must be one of {sorted(PLANES)} for a 3-D path, got {plane!r}"
+            )
+        path = path[:, PLANES[plane]]
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    n = path.shape[0]
+    if s[-1] < 2 * baseline:
+        return s, np.zeros(n)
+    i = np.arange(n)
+    before = np.searchsorted(s, s - baseline, side="right") - 1  # last point >= baseline back
+    after = np.searchsorted(s, s + baseline, side="left")  # first point >= baseline on
+    # Ends: no point far enough on one side, so take two on the other side.
+    start = before < 0
+    end = after >= n
+    first = np.searchsorted(s, s + 2 * baseline, side="left")
+    last = np.searchsorted(s, s - 2 * baseline, side="right") - 1
+    a = np.where(start, i, np.where(end, last, before))
+    b = np.where(start, after, np.where(end, before, i))
+    c = np.where(start, np.minimum(first, n - 1), np.where(end, i, after))
+    return s, _menger(path[a], path[b], path[c])
 
 
 def integrated_squared_jerk(path: np.ndarray, dt: float) -> float:

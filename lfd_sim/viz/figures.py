@@ -36,7 +36,7 @@ from lfd_sim.bench.figure_data import (
 from lfd_sim.bench.gate import read_results
 from lfd_sim.bench.results import summarise, summary_markdown, write_atomic
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning import curvature, even_in_length
+from lfd_sim.learning import curvature_at_scale
 
 #: One colour per method (and per criterion of the same name) in every figure.
 COLOURS = {
@@ -64,28 +64,22 @@ def colour(method: str) -> str:
     return _SPARE[sum(map(ord, method)) % len(_SPARE)]
 
 
-#: Spacing of the even-in-length resampling before curvature, in [m].
-CURVATURE_SPACING_M = 0.002
+#: Arc length to each side of a point over which the curvature figures measure, in [m].
+CURVATURE_BASELINE_M = 0.01
 
 
 def curvature_along_length(path_m: np.ndarray, plane: str) -> tuple[np.ndarray, np.ndarray]:
     """Curvature of a path projected on a plane, against arc length on that plane.
 
-    The path is resampled every :data:`CURVATURE_SPACING_M` along its projected length
-    before the 3-point-circle curvature (:func:`lfd_sim.learning.curvature`). Sampled in
-    time, a GMR path crowds its points where it slows down (at its ends), and a
-    millimetre of numerical wobble between crowded points reads as 10^4 /m; evenly in
-    length, curvature is the path's geometry alone.
+    The 3-point circle through each point and the points 10 mm of arc before and after
+    it (:func:`lfd_sim.learning.curvature_at_scale`): independent of how densely the path
+    is sampled. Sampled in time, a GMR path crowds its points where it slows down (at its
+    ends), and immediate neighbours there read a micrometre of wobble as 10^4 /m.
 
     Returns:
         (arc length s, shape (N,), in [m]; curvature, shape (N,), in [1/m]).
     """
-    flat = np.array(path_m, dtype=np.float64)
-    flat[:, {"xy": 2, "xz": 1, "yz": 0}[plane]] = 0.0
-    length = float(np.linalg.norm(np.diff(flat, axis=0), axis=1).sum())
-    n = max(3, int(round(length / CURVATURE_SPACING_M)) + 1)
-    even = even_in_length(flat, n)
-    return np.linspace(0.0, length, n), curvature(even)
+    return curvature_at_scale(path_m, CURVATURE_BASELINE_M, plane)
 
 
 def _save(fig: plt.Figure, path: Path) -> Path:
@@ -176,10 +170,8 @@ def path_figures(data: FigureData, out_dir: Path) -> list[Path]:
             )
         ax.set_yscale("log")
         ax.set_title(f"{case_id}: curvature on the {plane} plane")
-        ax.set_xlabel(
-            f"arc length on the {plane} plane [m] (even {CURVATURE_SPACING_M * 1e3:g} mm)"
-        )
-        ax.set_ylabel("curvature [1/m] (3-point circle)")
+        ax.set_xlabel(f"arc length on the {plane} plane [m]")
+        ax.set_ylabel("curvature [1/m] (circle over ±10 mm)")
     axes[0].legend(fontsize=8)
     paths.append(_save(fig, out_dir / f"{case_id}_curvature.png"))
     return paths

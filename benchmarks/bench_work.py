@@ -35,6 +35,18 @@ def _median_ratio(old, new, repeats: int) -> tuple[float, float, float]:
     return a, b, a / b
 
 
+def _per_call(fn, n: int):
+    """A timer: the mean wall time of ``n`` calls of ``fn``, in [s]."""
+
+    def run() -> float:
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        return (time.perf_counter() - t0) / n
+
+    return run
+
+
 def group_vs_cells(case_ids: list[str], seeds: list[int]) -> dict:
     """run_group of every method against run_cell per method; results must be equal."""
     methods = list(METHODS.values())
@@ -151,19 +163,10 @@ def em_flat_vs_broadcast(repeats: int) -> dict:
         return -0.5 * (d * np.log(2 * np.pi) + maha) + (log_det + np.log(weights))[None, :]
 
     assert np.array_equal(broadcast(), _em.weighted_log_prob(x, weights, means, prec))
-    n = 300
-
-    def timed(fn):
-        def run() -> float:
-            t0 = time.perf_counter()
-            for _ in range(n):
-                fn()
-            return (time.perf_counter() - t0) / n
-
-        return run
-
     a, b, r = _median_ratio(
-        timed(broadcast), timed(lambda: _em.weighted_log_prob(x, weights, means, prec)), repeats
+        _per_call(broadcast, 300),
+        _per_call(lambda: _em.weighted_log_prob(x, weights, means, prec), 300),
+        repeats,
     )
     return {"estep_broadcast_s": a, "estep_flat_s": b, "estep_speedup": r}
 
@@ -182,18 +185,9 @@ def normalise_columns_vs_reduction(repeats: int) -> dict:
 
     old, new = reduction(), _em.normalise(wlp)
     assert all(np.array_equal(a, b) for a, b in zip(old, new, strict=True))
-    n = 500
-
-    def timed(fn):
-        def run() -> float:
-            t0 = time.perf_counter()
-            for _ in range(n):
-                fn()
-            return (time.perf_counter() - t0) / n
-
-        return run
-
-    a, b, r = _median_ratio(timed(reduction), timed(lambda: _em.normalise(wlp)), repeats)
+    a, b, r = _median_ratio(
+        _per_call(reduction, 500), _per_call(lambda: _em.normalise(wlp), 500), repeats
+    )
     return {"normalise_reduction_s": a, "normalise_columns_s": b, "normalise_speedup": r}
 
 

@@ -59,7 +59,7 @@ def results(tmp_path_factory):
 
 
 def test_report_writes_every_figure_as_a_real_image(results, tmp_path):
-    figures = write_report(results, tmp_path / "report", n_jobs=2)
+    figures = write_report(results, tmp_path / "report")
     names = sorted(p.name for p in figures)
     assert names == sorted(
         [

@@ -99,7 +99,7 @@ def ibe_terms_table(results: Results) -> list[str]:
     for case in results.cases:
         rs = results.get(case, "ibe")
         term1 = ibe_term(results, case)
-        term2 = [r.learning["eudis_mm"] for r in rs if r.learning.get("eudis_mm") is not None]
+        term2 = [s.eudis_mm for r in rs if (s := r.learning_record.search) is not None]
         bic = results.values(case, "ibe", "bic", "learning")
         sf = results.values(case, "ibe", "sf", "learning")
         sf0 = np.array([row["sf0"] for row in results.sf["cases"].get(case, {}).values()])
@@ -326,10 +326,5 @@ def _is_round(m: float) -> bool:
 
 def ibe_term(results: Results, case: str) -> np.ndarray:
     """ln K * BIC / sf at IBE's choice, per seed [mm]."""
-    return np.array(
-        [
-            math.log(r.learning["n_components"]) * r.learning["bic"] / r.learning["sf"]
-            for r in results.get(case, "ibe")
-            if r.learning.get("sf") and r.learning.get("bic") is not None
-        ]
-    )
+    terms = [r.learning_record.ibe_first_term_mm for r in results.get(case, "ibe")]
+    return np.array([t for t in terms if t is not None])

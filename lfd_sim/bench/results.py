@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from lfd_sim.bench.records import LearningRecord
 from lfd_sim.errors import InvalidInputError, ResultsFileError
 from lfd_sim.sim.reasons import RESULT_REASONS
 
@@ -67,6 +68,11 @@ class EpisodeResult:
     def key(self) -> tuple[str, str, int]:
         """(case, method, seed): what identifies a cell."""
         return (self.case, self.method, self.seed)
+
+    @property
+    def learning_record(self) -> LearningRecord:
+        """The learning stage, typed (:class:`~.records.LearningRecord`)."""
+        return LearningRecord.from_dict(self.learning)
 
     @property
     def outcome(self) -> str:

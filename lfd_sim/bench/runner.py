@@ -24,6 +24,7 @@ import numpy as np
 from lfd_sim.baselines import fit_dmp
 from lfd_sim.bench.learners import LearnerContext, checked_path, resolve
 from lfd_sim.bench.methods import Method
+from lfd_sim.bench.records import AxisValues, LearningRecord, PathCurvature, SearchRecord
 from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.bench.seeds import CellSeeds, cell_seeds
 from lfd_sim.errors import InvalidInputError, LfdSimError, SimulationError
@@ -158,45 +159,41 @@ def search(
     return result, objective.sf
 
 
-def learning_record(
-    method: Method,
-    result: SearchResult,
-    sf: float | None,
-    chosen: IndexEvaluation,
-    demos: DemonstrationSet,
-    space_size: int,
-) -> dict[str, Any]:
-    """What a results file keeps of the learning stage."""
-    return {
-        **chosen.to_dict(),
-        "criterion": method.criterion,
-        "criterion_value": result.best_value if math.isfinite(result.best_value) else None,
-        "feasible": math.isfinite(result.best_value),
-        "sf": sf,
-        "n_evaluations": result.n_evaluations,
-        "space_size": space_size,
-        "budget_exhausted": result.budget_exhausted,
-        **per_axis("variance", reproduction_variance(chosen.path_mm, demos.positions_mm)),
-    }
+def search_record(
+    result: SearchResult, sf: float | None, chosen: IndexEvaluation, space_size: int
+) -> SearchRecord:
+    """What a results file keeps of a GMR search: its choice and its cost."""
+    return SearchRecord(
+        index=chosen.index,
+        mu_noise_mm=chosen.mu_noise,
+        sigma_noise_mm=chosen.sigma_noise,
+        n_components=chosen.n_components,
+        bic=chosen.bic,
+        eudis_mm=chosen.eudis,
+        log_likelihood=chosen.log_likelihood,
+        converged=chosen.converged,
+        clearance_m=chosen.clearance,
+        criterion_value=result.best_value if math.isfinite(result.best_value) else None,
+        feasible=math.isfinite(result.best_value),
+        sf=sf,
+        n_evaluations=result.n_evaluations,
+        space_size=space_size,
+        budget_exhausted=result.budget_exhausted,
+    )
 
 
-def per_axis(prefix: str, values_mm2: np.ndarray) -> dict[str, float]:
-    """``{PREFIX_x_mm2: ..., PREFIX_y_mm2: ..., PREFIX_z_mm2: ...}`` of a (3,) array."""
-    return {f"{prefix}_{axis}_mm2": float(v) for axis, v in zip("xyz", values_mm2, strict=True)}
-
-
-def reproduced_curvature(path_m: np.ndarray) -> dict[str, float]:
+def reproduced_curvature(path_m: np.ndarray) -> PathCurvature:
     """Curvature [1/m] of a reproduced path (before any adaptation), resampled evenly in
     length first: a time-sampled path slows down near its ends, where curvature of the
-    raw samples is noise. Keys ``reproduced_curvature_{3d,xy,xz}_{mean,max}_per_m``."""
+    raw samples is noise."""
     even = even_in_length(path_m, path_m.shape[0])
     out = {}
     for plane in (None, "xy", "xz"):
         kappa = curvature(even, plane)
         name = plane or "3d"
-        out[f"reproduced_curvature_{name}_mean_per_m"] = float(kappa.mean())
-        out[f"reproduced_curvature_{name}_max_per_m"] = float(kappa.max())
-    return out
+        out[f"mean_{name}_per_m"] = float(kappa.mean())
+        out[f"max_{name}_per_m"] = float(kappa.max())
+    return PathCurvature(**out)
 
 
 @dataclass(eq=False)
@@ -236,8 +233,7 @@ def _learn_gmr(
     method: Method,
     recorded: Demonstrations,
     seeds: CellSeeds,
-    learning: dict[str, Any],
-    trace: CellTrace | None,
+    plan: _Plan,
     evaluator: IndexEvaluator,
 ) -> tuple[Adapt, IndexEvaluation]:
     """Search (mu, sigma, K), reproduce the chosen path; the cut-in adapts it at the grasp.
@@ -245,13 +241,17 @@ def _learn_gmr(
     Returns:
         The adaptation (grasp point -> carry path) and the chosen index's evaluation.
     """
+    trace = plan.trace
     found, sf = search(case, method, evaluator, seeds)
     chosen = evaluator.evaluate(found.best_index)
-    learning.update(
-        learning_record(method, found, sf, chosen, recorded.demos, evaluator.space.size)
+    plan.learning = replace(
+        plan.learning,
+        criterion=method.criterion,
+        search=search_record(found, sf, chosen, evaluator.space.size),
+        variance=AxisValues.of(reproduction_variance(chosen.path_mm, recorded.demos.positions_mm)),
     )
     path_m = chosen.path_mm / 1000.0
-    learning.update(reproduced_curvature(path_m))
+    plan.learning = replace(plan.learning, curvature=reproduced_curvature(path_m))
     if trace is not None:
         t0 = time.perf_counter()
         trace.demos, trace.search, trace.chosen = recorded, found, chosen
@@ -272,21 +272,19 @@ def _learn_gmr(
     return adapt, chosen
 
 
-def _learn_dmp(
-    recorded: Demonstrations, learning: dict[str, Any], trace: CellTrace | None
-) -> Adapt:
+def _learn_dmp(recorded: Demonstrations, plan: _Plan) -> Adapt:
     """Fit the DMP; at the grasp its start is set to the grasp point."""
+    trace = plan.trace
     policy = fit_dmp(recorded.demos)
     reproduced = policy.rollout()  # from the demos' own start, for the variance of Tables 4-7
     variance = reproduction_variance(reproduced * 1000.0, recorded.demos.positions_mm)
-    learning.update(
-        {
-            "criterion": None,
-            "n_weights_per_dim": policy.n_weights_per_dim,
-            **per_axis("variance", variance),
-        }
+    plan.learning = replace(
+        plan.learning,
+        criterion=None,
+        n_weights_per_dim=policy.n_weights_per_dim,
+        variance=AxisValues.of(variance),
     )
-    learning.update(reproduced_curvature(reproduced))
+    plan.learning = replace(plan.learning, curvature=reproduced_curvature(reproduced))
     if trace is not None:
         trace.demos = recorded
 
@@ -305,7 +303,7 @@ def _learn_plugin(
     """A plug-in learner, fitted at the grasp (where the path must start)."""
     learner = resolve(method.plugin)
     demos = recorded.demos
-    plan.learning.update({"criterion": None, "learner": method.plugin})
+    plan.learning = replace(plan.learning, criterion=None, learner=method.plugin)
     context_seed = int(seeds.optimiser.generate_state(1)[0])
     goal = demos.positions[:, -1].mean(axis=0)
 
@@ -322,7 +320,7 @@ def _learn_plugin(
         plan.timings["learning_s"] = plan.timings.get("learning_s", 0.0) + (
             time.perf_counter() - t0
         )
-        plan.learning.update(reproduced_curvature(path))
+        plan.learning = replace(plan.learning, curvature=reproduced_curvature(path))
         if plan.trace is not None:
             plan.trace.adapted = path
         return path
@@ -389,7 +387,7 @@ class _Plan:
 
     method: Method
     trace: CellTrace | None
-    learning: dict[str, Any] = field(default_factory=dict)
+    learning: LearningRecord = field(default_factory=LearningRecord)
     timings: dict[str, float] = field(default_factory=dict)
     adapt: Adapt | None = None
     path_key: bytes | None = None  # equal keys -> identical carry paths -> one episode
@@ -494,23 +492,24 @@ def _learn(
     evaluators: _Evaluators,
 ) -> None:
     t0 = time.perf_counter()
-    method, learning, trace = plan.method, plan.learning, plan.trace
+    method, trace = plan.method, plan.trace
     try:
         if method.searches:
             plan.adapt, chosen = _learn_gmr(
-                case, method, recorded, seeds, learning, trace, evaluators.get(method)
+                case, method, recorded, seeds, plan, evaluators.get(method)
             )
             plan.path_key = chosen.path_mm.tobytes()
         elif method.learner == "plugin":
             plan.adapt = _learn_plugin(case, method, recorded, seeds, plan)
         else:
-            plan.adapt = _learn_dmp(recorded, learning, trace)
-        learning["demo_rejections"] = recorded.rejected
+            plan.adapt = _learn_dmp(recorded, plan)
         # The floor of the Tables 4-7 variance: no path is closer to the demos than
         # their own pointwise mean.
         demos_mm = recorded.demos.positions_mm
         floor = reproduction_variance(demos_mm.mean(axis=0), demos_mm)
-        learning.update(per_axis("demo_spread", floor))
+        plan.learning = replace(
+            plan.learning, demo_rejections=recorded.rejected, demo_spread=AxisValues.of(floor)
+        )
     except Exception as exc:
         plan.failure = _failure(exc)
     plan.timings["learning_s"] = time.perf_counter() - t0
@@ -590,7 +589,7 @@ def _result(
         success=success,
         reason=reason,
         detail=detail,
-        learning=_jsonable(plan.learning),
+        learning=_jsonable(plan.learning.to_dict()),
         metrics=_jsonable(metrics),
         timings=timings,
         versions=versions(),

@@ -116,9 +116,9 @@ def noise_claim(
         key = curvature_key(case)
         wins = sum(a.success for a, _ in pairs), sum(b.success for _, b in pairs)
         smoother = sum(a.learning.get(key, np.inf) < b.learning.get(key, np.inf) for a, b in pairs)
+        chosen = [a.learning_record.search for a, _ in pairs]
         with_noise = sum(
-            (a.learning.get("sigma_noise_mm") or 0) > 0 or (a.learning.get("mu_noise_mm") or 0) != 0
-            for a, _ in pairs
+            s is not None and (s.sigma_noise_mm > 0 or s.mu_noise_mm != 0) for s in chosen
         )
         ok = (wins[0] >= wins[1], smoother > len(pairs) / 2)
         verdicts[case] = "reproduced" if all(ok) else "partly" if any(ok) else "not reproduced"

@@ -156,16 +156,16 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(result.to_dict(), indent=2, sort_keys=True))
         return 0
-    ln = result.learning
+    learned = result.learning_record
     print(f"{result.case}  seed {result.seed}  method {result.method}")
     print(f"  outcome: {result.outcome}" + (f" ({result.detail})" if result.detail else ""))
-    if "n_weights_per_dim" in ln:
-        print(f"  DMP with {ln['n_weights_per_dim']} weights per axis, no search")
-    elif "n_components" in ln:
+    if learned.n_weights_per_dim is not None:
+        print(f"  DMP with {learned.n_weights_per_dim} weights per axis, no search")
+    elif (found := learned.search) is not None:
         print(
-            f"  chose K={ln['n_components']}, mu_noise={ln['mu_noise_mm']} mm, "
-            f"sigma_noise={ln['sigma_noise_mm']} mm after {ln['n_evaluations']} of "
-            f"{ln['space_size']} indices"
+            f"  chose K={found.n_components}, mu_noise={found.mu_noise_mm} mm, "
+            f"sigma_noise={found.sigma_noise_mm} mm after {found.n_evaluations} of "
+            f"{found.space_size} indices"
         )
     m = result.metrics
     if m:

@@ -1,0 +1,86 @@
+"""The typed learning record: it reads every committed result and writes it back exactly."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+
+from lfd_sim.bench.records import AxisValues, LearningRecord, PathCurvature, SearchRecord
+from lfd_sim.errors import ResultsFileError
+
+RESULTS = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduction"
+
+
+def _committed():
+    for name in ("episodes.jsonl", "min-jerk/episodes.jsonl"):
+        for line in (RESULTS / name).read_text().splitlines():
+            yield json.loads(line)
+
+
+def test_every_committed_learning_record_round_trips_exactly():
+    n = 0
+    for row in _committed():
+        record = LearningRecord.from_dict(row["learning"])
+        assert record.to_dict() == row["learning"], (row["case"], row["method"], row["seed"])
+        assert record.extra == {}
+        if row["method"] == "dmp":
+            assert record.search is None and record.n_weights_per_dim == 20
+        else:
+            assert record.search is not None and record.criterion is not None
+        n += 1
+    assert n == 2250
+
+
+def test_a_record_of_a_failure_before_learning_writes_nothing():
+    assert LearningRecord().to_dict() == {}
+    assert LearningRecord.from_dict({}) == LearningRecord()
+
+
+def test_the_dmp_and_plugin_records_name_no_criterion():
+    dmp = LearningRecord(n_weights_per_dim=20, variance=AxisValues(1.0, 2.0, 3.0))
+    assert dmp.to_dict() == {
+        "criterion": None,
+        "n_weights_per_dim": 20,
+        "variance_x_mm2": 1.0,
+        "variance_y_mm2": 2.0,
+        "variance_z_mm2": 3.0,
+    }
+    plugin = LearningRecord(learner="mypkg:Learner")
+    assert plugin.to_dict() == {"criterion": None, "learner": "mypkg:Learner"}
+
+
+def test_ibe_first_term_and_unknown_keys():
+    search = SearchRecord(
+        index=(2, 1, 5),
+        mu_noise_mm=0.0,
+        sigma_noise_mm=1.0,
+        n_components=7,
+        bic=3.0e4,
+        eudis_mm=2.5,
+        log_likelihood=-1.0e4,
+        converged=True,
+        clearance_m=None,
+        criterion_value=10.0,
+        feasible=True,
+        sf=120.0,
+        n_evaluations=75,
+        space_size=500,
+        budget_exhausted=True,
+    )
+    curvature = PathCurvature(1.0, 2.0, 3.0, 4.0, 5.0, 6.0)
+    record = LearningRecord(criterion="ibe", search=search, curvature=curvature)
+    assert record.ibe_first_term_mm == pytest.approx(math.log(7) * 3.0e4 / 120.0)
+    data = {**record.to_dict(), "future_key_mm": 1.5}
+    again = LearningRecord.from_dict(data)
+    assert again.extra == {"future_key_mm": 1.5} and again.to_dict() == data
+    assert data["index"] == [2, 1, 5] and data["reproduced_curvature_xz_max_per_m"] == 6.0
+
+
+def test_a_malformed_record_is_a_clear_error():
+    with pytest.raises(ResultsFileError, match="malformed"):
+        LearningRecord.from_dict({"index": [1, 2, 3]})  # the rest of the search is missing
+    with pytest.raises(ResultsFileError, match="malformed"):
+        LearningRecord.from_dict({"variance_x_mm2": 1.0})

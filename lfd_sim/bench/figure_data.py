@@ -194,12 +194,22 @@ def write_figure_data(
     results_dir: Path,
     n_jobs: int = 1,
     cache: Cache | None = None,
-) -> list[Path]:
-    """Compute and store each case's figure data, skipping cases whose file is current."""
-    written = []
+) -> tuple[list[Path], list[str]]:
+    """Compute and store each case's figure data, skipping cases whose file is current.
+
+    Returns:
+        (the files on disk; one line per case left without figure data, because its
+        seed 0 failed before learning: the sweep's results stand, only its figures lack).
+    """
+    written, problems = [], []
     for case in cases:
         path = figure_data_path(results_dir, case.id)
         if not figure_data_is_current(path, case):
-            save_figure_data(compute_figure_data(case, n_jobs, cache), results_dir)
+            try:
+                data = compute_figure_data(case, n_jobs, cache)
+            except InvalidInputError as exc:
+                problems.append(f"no figure data for {case.id}: {exc}")
+                continue
+            save_figure_data(data, results_dir)
         written.append(path)
-    return written
+    return written, problems

@@ -211,7 +211,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from lfd_sim.bench.figure_data import write_figure_data
 
         # What `lfd-sim report` draws for each case, computed once here (report only reads).
-        write_figure_data(cases, Path(args.out), n_jobs=args.workers, cache=_cache(args, args.out))
+        _, problems = write_figure_data(
+            cases, Path(args.out), n_jobs=args.workers, cache=_cache(args, args.out)
+        )
+        report.problems += problems
     for problem in report.problems:
         print(f"lfd-sim: {problem}", file=sys.stderr)
     print(f"{report.ran} cells run, {report.skipped} already done -> {args.out}/summary.md")

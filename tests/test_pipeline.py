@@ -46,3 +46,13 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
     assert {p: (out / p).read_bytes() for p in before} == before
     assert run["stages"]["sweep"]["invocations"] == 2
     assert run["stages"]["optimisers"]["invocations"] == 1
+
+    # A study made by an older version of an optimiser is redone, not reported as today's.
+    study = json.loads((out / "optimisers.json").read_text())
+    study["cases"]["case4_moving_conveyor"]["sa-rl-polish"]["version"] = 1
+    (out / "optimisers.json").write_text(json.dumps(study))
+    announced.clear()
+    reproduce(plan, announce=announced.append)
+    assert announced == ["sweep", "min-jerk", "optimisers", "figure-data"]
+    again = json.loads((out / "optimisers.json").read_text())
+    assert again["cases"]["case4_moving_conveyor"]["sa-rl-polish"]["version"] == 2

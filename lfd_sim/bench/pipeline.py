@@ -28,6 +28,7 @@ from lfd_sim.bench.methods import METHODS
 from lfd_sim.bench.results import write_atomic
 from lfd_sim.bench.study import run_study, sf_study, unit_study
 from lfd_sim.bench.sweep import SweepSpec, run_sweep
+from lfd_sim.learning.optimisers import make_optimiser
 from lfd_sim.sim.case import CaseSpec
 
 #: A stage: its name and the work (it writes files; what it returns is not used).
@@ -77,6 +78,19 @@ def _runs(case_rows: dict) -> int:
     return max(r["runs"] for r in case_rows.values())
 
 
+def _optimisers_done(path: Path, runs: int) -> bool:
+    """The optimiser study is on file at this size and by the optimisers' current
+    versions (a study of an older optimiser is redone, not reported as today's)."""
+    if not _study_done(path, _runs, runs):
+        return False
+    rows = json.loads(path.read_text())["cases"].values()
+    return all(
+        r.get("version") == make_optimiser(name).version
+        for case_rows in rows
+        for name, r in case_rows.items()
+    )
+
+
 def stages(plan: ReproductionPlan, progress: Callable | None = None) -> list[Stage]:
     """The reproduction's own stages still to run, in order."""
     out, cases, cache = plan.out, list(plan.cases), plan.cache
@@ -106,7 +120,7 @@ def stages(plan: ReproductionPlan, progress: Callable | None = None) -> list[Sta
         ("sweep", sweep(full, out)),
         ("min-jerk", sweep(comparison, out / MIN_JERK_DIR)),
     ]
-    if not _study_done(out / "optimisers.json", _runs, plan.runs):
+    if not _optimisers_done(out / "optimisers.json", plan.runs):
         out_stages.append(
             ("optimisers", lambda: run_study(cases, plan.runs, out, plan.workers, cache))
         )

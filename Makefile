@@ -41,7 +41,7 @@ bench: $(STAMP)
 	$(LFD) bench --suite quick --out results/quick --resume
 
 # The paper reproduction (issue 6): full suite (50 seeds), optimiser study (100 runs),
-# sf study, figures and benchmarks/REPORT.md. About an hour on 2 cores; resumes.
+# sf study, figures and benchmarks/REPORT.md. About 23 minutes on 2 cores; resumes.
 reproduce: $(STAMP)
 	$(LFD) reproduce --out benchmarks/reproduction --figures benchmarks/report \
 		--report benchmarks/REPORT.md

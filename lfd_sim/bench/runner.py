@@ -121,12 +121,11 @@ def make_evaluator(
     clearance = None
     if method.constrained:
         clearance = ClearanceFunction(obstacle_primitives(case), tool_radius=case.object_half_size)
-    axes = case.search.noise_axes  # three flags, checked when the case was read
     return IndexEvaluator(
         demos,
         method.space(case),
         seed=seeds.evaluator,
-        noise=NoiseStrategy(axes=(axes[0], axes[1], axes[2])),
+        noise=NoiseStrategy(axes=case.search.noise_axes),
         clearance=clearance,
     )
 

@@ -68,20 +68,6 @@ class IndexEvaluation:
     gmm_means: np.ndarray | None = field(default=None, repr=False)
     gmm_covariances: np.ndarray | None = field(default=None, repr=False)
 
-    def to_dict(self) -> dict[str, object]:
-        """JSON-friendly summary (the path left out)."""
-        return {
-            "index": list(self.index),
-            "mu_noise_mm": self.mu_noise,
-            "sigma_noise_mm": self.sigma_noise,
-            "n_components": self.n_components,
-            "bic": self.bic,
-            "eudis_mm": self.eudis,
-            "log_likelihood": self.log_likelihood,
-            "converged": self.converged,
-            "clearance_m": self.clearance,
-        }
-
 
 def _child_seed(root: np.random.SeedSequence, *key: int) -> np.random.SeedSequence:
     return np.random.SeedSequence(root.entropy, spawn_key=(*root.spawn_key, *key))

@@ -201,7 +201,7 @@ class SearchSpec:
     sigma_noise: tuple[float, ...] = (0.0, 1.0, 2.0, 3.0, 4.0)
     k_min: int = 2
     k_max: int = 21
-    noise_axes: tuple[bool, ...] = (True, True, True)
+    noise_axes: tuple[bool, bool, bool] = (True, True, True)
     theta_m: float = 0.02
 
 
@@ -516,12 +516,12 @@ def _obstacle_name(value: Any, key: str, where: _Where) -> str:
 
 
 def _search(table: Any, where: _Where) -> SearchSpec:
-    def flags(value: Any, key: str) -> tuple[bool, ...]:
+    def flags(value: Any, key: str) -> tuple[bool, bool, bool]:
         if not (
             isinstance(value, list) and len(value) == 3 and all(isinstance(v, bool) for v in value)
         ):
             raise where.fail(key, "3 booleans (noise on x, y, z)", value)
-        return tuple(value)
+        return (value[0], value[1], value[2])
 
     return _take(
         table,

@@ -197,6 +197,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from lfd_sim.viz import RecordingCell
 
         cell_fn = RecordingCell(_output_dir(args.rrd, "--rrd"), args.timing)
+    cache = _cache(args, args.out)
     report = run_sweep(
         spec,
         Path(args.out),
@@ -205,15 +206,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
         resume=args.resume,
         progress=progress_bar,
         cell_fn=cell_fn,
-        cache=_cache(args, args.out),
+        cache=cache,
     )
     if args.figure_data:
         from lfd_sim.bench.figure_data import write_figure_data
 
         # What `lfd-sim report` draws for each case, computed once here (report only reads).
-        _, problems = write_figure_data(
-            cases, Path(args.out), n_jobs=args.workers, cache=_cache(args, args.out)
-        )
+        _, problems = write_figure_data(cases, Path(args.out), n_jobs=args.workers, cache=cache)
         report.problems += problems
     for problem in report.problems:
         print(f"lfd-sim: {problem}", file=sys.stderr)

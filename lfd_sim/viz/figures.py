@@ -71,10 +71,11 @@ CURVATURE_BASELINE_M = 0.01
 def curvature_along_length(path_m: np.ndarray, plane: str) -> tuple[np.ndarray, np.ndarray]:
     """Curvature of a path projected on a plane, against arc length on that plane.
 
-    The 3-point circle through each point and the points 10 mm of arc before and after
-    it (:func:`lfd_sim.learning.curvature_at_scale`): independent of how densely the path
-    is sampled. Sampled in time, a GMR path crowds its points where it slows down (at its
-    ends), and immediate neighbours there read a micrometre of wobble as 10^4 /m.
+    The 3-point circle through each point and the points :data:`CURVATURE_BASELINE_M` of
+    arc before and after it (:func:`lfd_sim.learning.curvature_at_scale`): independent of
+    how densely the path is sampled. Sampled in time, a GMR path crowds its points where
+    it slows down (at its ends), and immediate neighbours there read a micrometre of
+    wobble as 10^4 /m.
 
     Returns:
         (arc length s, shape (N,), in [m]; curvature, shape (N,), in [1/m]).
@@ -171,7 +172,7 @@ def path_figures(data: FigureData, out_dir: Path) -> list[Path]:
         ax.set_yscale("log")
         ax.set_title(f"{case_id}: curvature on the {plane} plane")
         ax.set_xlabel(f"arc length on the {plane} plane [m]")
-        ax.set_ylabel("curvature [1/m] (circle over ±10 mm)")
+        ax.set_ylabel(f"curvature [1/m] (circle over ±{CURVATURE_BASELINE_M * 1e3:g} mm)")
     axes[0].legend(fontsize=8)
     paths.append(_save(fig, out_dir / f"{case_id}_curvature.png"))
     return paths

@@ -14,7 +14,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from lfd_sim.learning import cut_in
-from lfd_sim.learning.synthetic import smooth_path
+from lfd_sim.learning.data.synthetic import smooth_path
 from lfd_sim.sim import IKSolver, build_cell, generate_demonstrations, load_case, run_episode
 
 

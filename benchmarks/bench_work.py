@@ -18,8 +18,8 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from lfd_sim.bench import METHODS, run_cell, run_group
-from lfd_sim.learning import _em
-from lfd_sim.learning.synthetic import smooth_path
+from lfd_sim.learning.data.synthetic import smooth_path
+from lfd_sim.learning.mixture import _em
 from lfd_sim.sim import IKSolver, build_cell, load_case
 from lfd_sim.sim.physics import CellSim
 from lfd_sim.sim.tracker import TOOL_DOWN
@@ -195,8 +195,8 @@ _TABLE_SCRIPT = """
 import sys, time
 from threadpoolctl import threadpool_limits
 from lfd_sim.learning import IndexEvaluator, SearchSpace, synthetic_demonstrations
-from lfd_sim.learning import evaluator as module
-from lfd_sim.learning.synthetic import smooth_path
+from lfd_sim.learning.search import evaluator as module
+from lfd_sim.learning.data.synthetic import smooth_path
 if sys.argv[1] == "plain":  # the limit as it was: entered before scikit-learn is loaded
     module.single_threaded = lambda: threadpool_limits(1)
 via = [[0, 0, 300], [200, 100, 400], [400, 0, 300]]
@@ -229,9 +229,9 @@ def table_threads(repeats: int, n_sigma: int) -> dict:
 def search_hits(runs: int) -> dict:
     """SA-RL against SA-RL with the polish: how often each returns the exhaustive minimum
     of one IBE table, at 15 % and 8 % of the table (lazy sf sample included)."""
-    from lfd_sim.bench.runner import SF_SAMPLE
-    from lfd_sim.bench.study import ibe_table
     from lfd_sim.learning import make_objective, make_optimiser
+    from lfd_sim.learning.search.budget import SF_SAMPLE
+    from lfd_sim.studies.tables import ibe_table
 
     evaluator, table = ibe_table(load_case("case2_obstacles"), 0, n_jobs=2)
     out: dict = {}
@@ -256,7 +256,8 @@ def search_hits(runs: int) -> dict:
 def startup(repeats: int) -> dict:
     """``lfd-sim cases`` against importing what the package imported eagerly before."""
     eager = (
-        "import lfd_sim.learning.gmm, lfd_sim.learning.synthetic, lfd_sim.learning.evaluator, "
+        "import lfd_sim.learning.mixture.gmm, lfd_sim.learning.data.synthetic, "
+        "lfd_sim.learning.search.evaluator, "
         "lfd_sim.sim.scene, lfd_sim.sim.episode, lfd_sim.bench.runner"
     )
 

@@ -1,7 +1,8 @@
 """lfd-sim: a MuJoCo benchmark for GMM/GMR learning from demonstration.
 
 Layers import one way: :mod:`lfd_sim.learning` (numpy, scipy, scikit-learn) <-
-:mod:`lfd_sim.sim` (mujoco, mink, dm_control) <- :mod:`lfd_sim.bench` <- ``cli``/``viz``.
+:mod:`lfd_sim.sim` (mujoco, mink, dm_control) <- :mod:`lfd_sim.bench` (running cells) <-
+:mod:`lfd_sim.report` (reading results) <- :mod:`lfd_sim.studies` <- ``cli``/``viz``.
 Nothing heavy happens at import time.
 """
 

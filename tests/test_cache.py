@@ -9,8 +9,8 @@ from lfd_sim.bench import METHODS, run_group
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.runner import make_evaluator
 from lfd_sim.bench.seeds import cell_seeds
-from lfd_sim.bench.study import ibe_table
 from lfd_sim.sim import load_case
+from lfd_sim.studies.tables import ibe_table
 
 CASE = load_case("case1_conveyor")
 METHODS_USED = [METHODS["bic"], METHODS["ibe"], METHODS["dmp"]]

@@ -10,7 +10,7 @@ from lfd_sim.bench import METHODS, parse_method, run_cell
 from lfd_sim.bench.runner import trace_cell
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import DemonstrationSet
-from lfd_sim.learning.synthetic import smooth_path, synthetic_demonstrations
+from lfd_sim.learning.data.synthetic import smooth_path, synthetic_demonstrations
 from lfd_sim.sim import load_case
 
 VIA = np.array([[0.40, 0.00, 0.10], [0.50, 0.10, 0.30], [0.60, 0.30, 0.20]])

@@ -22,7 +22,7 @@ from lfd_sim.learning import (
     registered_criteria,
     stack_time_position,
 )
-from lfd_sim.learning.criteria import TableStats
+from lfd_sim.learning.search.criteria import TableStats
 
 
 @pytest.fixture(scope="module")

@@ -12,14 +12,10 @@ import numpy as np
 import pytest
 
 from lfd_sim.bench import METHODS, SweepSpec, run_sweep
-from lfd_sim.bench.figure_data import (
-    figure_data_path,
-    load_figure_data,
-    save_figure_data,
-    write_figure_data,
-)
 from lfd_sim.errors import InvalidInputError, ResultsFileError
+from lfd_sim.report.figure_data import figure_data_path, load_figure_data, save_figure_data
 from lfd_sim.sim import load_case
+from lfd_sim.studies.figure_data import write_figure_data
 from lfd_sim.viz.figures import curvature_along_length, write_report
 
 USER_CASE = "my_conveyor"
@@ -87,8 +83,8 @@ def test_the_report_path_imports_no_simulator_and_fits_nothing(results, tmp_path
         "import sys; from pathlib import Path; from lfd_sim.viz.figures import write_report; "
         f"write_report(Path({str(results)!r}), Path({str(tmp_path / 'r')!r})); "
         "bad = [m for m in ('mujoco', 'mink', 'dm_control', 'rerun', 'sklearn', "
-        "'lfd_sim.sim.episode', 'lfd_sim.bench.runner', 'lfd_sim.learning.gmm', "
-        "'lfd_sim.baselines.dmp') if m in sys.modules]; assert not bad, bad"
+        "'lfd_sim.sim.episode', 'lfd_sim.bench.runner', 'lfd_sim.learning.mixture.gmm', "
+        "'lfd_sim.baselines.dmp', 'lfd_sim.studies') if m in sys.modules]; assert not bad, bad"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
 

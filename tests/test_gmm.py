@@ -87,6 +87,6 @@ def test_planar_and_constant_demos_still_fit():
     )
 )
 def test_row_max_equals_numpy_max_bit_for_bit(a: np.ndarray) -> None:
-    from lfd_sim.learning._em import row_max
+    from lfd_sim.learning.mixture._em import row_max
 
     np.testing.assert_array_equal(row_max(a), a.max(axis=1))

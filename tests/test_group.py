@@ -123,7 +123,7 @@ def test_a_resumed_sweep_runs_only_the_missing_methods_of_a_group(tmp_path):
 def test_the_direct_daqp_step_equals_mink_solve_ik_bit_for_bit():
     import mink
 
-    from lfd_sim.learning.synthetic import smooth_path
+    from lfd_sim.learning.data.synthetic import smooth_path
     from lfd_sim.sim import IKSolver
     from lfd_sim.sim.tracker import TCP_SITE, TOOL_DOWN
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import json
 
 from lfd_sim.bench.cache import Cache
-from lfd_sim.bench.pipeline import ReproductionPlan, reproduce
 from lfd_sim.sim import load_case
+from lfd_sim.studies.pipeline import ReproductionPlan, reproduce
 
 
 def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):

@@ -10,17 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lfd_sim.bench.report_data import Results
-from lfd_sim.bench.report_tables import (
-    curvature_table,
-    k_table,
-    sf_table,
-    success_table,
-    variance_table,
-)
-from lfd_sim.bench.reproduction import figure_links, render_report
 from lfd_sim.bench.results import EpisodeResult, append_result
-from lfd_sim.bench.study import sf_choices
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import (
     IndexEvaluator,
@@ -28,7 +18,17 @@ from lfd_sim.learning import (
     criterion_value,
     scaling_factor,
 )
-from lfd_sim.learning.synthetic import synthetic_demonstrations
+from lfd_sim.learning.data.synthetic import synthetic_demonstrations
+from lfd_sim.report.data import Results
+from lfd_sim.report.reproduction import figure_links, render_report
+from lfd_sim.report.tables import (
+    curvature_table,
+    k_table,
+    sf_table,
+    success_table,
+    variance_table,
+)
+from lfd_sim.studies.sf import sf_choices
 
 ROOT = Path(__file__).resolve().parents[1]
 REPORT = ROOT / "benchmarks" / "REPORT.md"
@@ -240,12 +240,12 @@ def test_paper_report_command(tmp_path):
 def test_every_claim_names_the_function_that_applies_its_rule():
     import importlib
 
-    from lfd_sim.bench.paper import CLAIMS, rules_text
+    from lfd_sim.report.paper import CLAIMS, rules_text
 
     assert len({c.number for c in CLAIMS}) == len(CLAIMS)
     for c in CLAIMS:
         module, name = c.computed_by.split(".")
-        assert callable(getattr(importlib.import_module(f"lfd_sim.bench.{module}"), name))
+        assert callable(getattr(importlib.import_module(f"lfd_sim.report.{module}"), name))
         assert c.rule.startswith("reproduced if")
     # The report states each rule once, from the claims' data.
     assert rules_text() in REPORT.read_text()

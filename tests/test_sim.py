@@ -12,7 +12,7 @@ from scipy.signal import butter, sosfiltfilt, welch
 
 from lfd_sim.errors import CaseFileError, InvalidInputError
 from lfd_sim.learning import cut_in
-from lfd_sim.learning.synthetic import smooth_path
+from lfd_sim.learning.data.synthetic import smooth_path
 from lfd_sim.sim import (
     Demonstrations,
     build_cell,

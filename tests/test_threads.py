@@ -18,7 +18,7 @@ from lfd_sim.learning import single_threaded
 assert "sklearn" not in sys.modules, "the test needs a process without scikit-learn"
 with single_threaded():
     import numpy as np
-    from lfd_sim.learning.gmm import fit_gmm
+    from lfd_sim.learning.mixture.gmm import fit_gmm
     data = np.random.default_rng(0).normal(size=(200, 4))
     fit_gmm(data, 3, random_state=0)  # imports scikit-learn inside the limit
     print(json.dumps([(i["internal_api"], i["num_threads"]) for i in threadpool_info()]))

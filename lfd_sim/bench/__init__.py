@@ -1,6 +1,9 @@
-"""Benchmark orchestration: methods, the cell runner, sweeps, results, the gate.
+"""Running cells: methods, plug-in learners, the cell runner, sweeps, the cache, results,
+their records and the gate.
 
-Imports :mod:`lfd_sim.learning` and :mod:`lfd_sim.sim`; prints nothing.
+Imports :mod:`lfd_sim.learning`, :mod:`lfd_sim.baselines` and :mod:`lfd_sim.sim`; prints
+nothing. Studies over these cells are :mod:`lfd_sim.studies`; reading their results is
+:mod:`lfd_sim.report`.
 """
 
 from __future__ import annotations
@@ -14,7 +17,6 @@ if TYPE_CHECKING:
     from lfd_sim.bench.methods import METHODS, Method, parse_method
     from lfd_sim.bench.results import EpisodeResult, load_results, summarise, wilson_interval
     from lfd_sim.bench.runner import run_cell, run_group
-    from lfd_sim.bench.study import run_study
     from lfd_sim.bench.sweep import SweepSpec, run_sweep
     from lfd_sim.errors import SchedulerError
 
@@ -37,7 +39,6 @@ __all__ = [
     "parse_method",
     "run_cell",
     "run_group",
-    "run_study",
     "run_sweep",
     "summarise",
     "wilson_interval",

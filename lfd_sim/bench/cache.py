@@ -25,8 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
+from lfd_sim.bench.versions import versions
 from lfd_sim.learning import DemonstrationSet, IndexEvaluation, IndexEvaluator
-from lfd_sim.learning.gmm import FIT_VERSION
+from lfd_sim.learning.mixture.gmm import FIT_VERSION
 from lfd_sim.sim import CaseSpec, Demonstrations
 
 FORMAT = 1
@@ -73,8 +74,6 @@ class Cache:
 
     @classmethod
     def at(cls, root: str | Path) -> Cache:
-        from lfd_sim.bench.runner import versions
-
         return cls(Path(root), tuple(sorted(versions().items())))
 
     def _path(self, kind: str, key: str) -> Path:

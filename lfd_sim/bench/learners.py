@@ -25,19 +25,17 @@ import re
 import sys
 from dataclasses import dataclass, field
 from importlib import metadata
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import DemonstrationSet
-
-if TYPE_CHECKING:
-    from lfd_sim.bench.methods import Method
-from lfd_sim.learning.geometry import Obstacle
+from lfd_sim.learning.path.geometry import Obstacle
 
 ENTRY_POINT_GROUP = "lfd_sim.learners"
-_PATH = re.compile(r"^[A-Za-z_][\w.]*:[A-Za-z_]\w*$")
+#: A plug-in or criterion path, ``module:attr``.
+PLUGIN_PATH = re.compile(r"^[A-Za-z_][\w.]*:[A-Za-z_]\w*$")
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,10 +72,8 @@ def _import(path: str) -> Any:
     try:
         module = importlib.import_module(module_name)
     except ImportError as exc:
-        from lfd_sim.bench.methods import METHODS
-
         raise InvalidInputError(
-            f"{path!r} is no method of lfd-sim ({', '.join(METHODS)}) and its module "
+            f"{path!r} is no method of lfd-sim (`lfd-sim methods` lists them) and its module "
             f"{module_name!r} cannot be imported as a plug-in learner ({exc})"
         ) from None
     try:
@@ -86,7 +82,7 @@ def _import(path: str) -> Any:
         raise InvalidInputError(f"module {module_name!r} has no attribute {attr!r}") from None
 
 
-def _entry_point(name: str) -> str | None:
+def entry_point(name: str) -> str | None:
     for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
         if ep.name == name:
             return ep.value
@@ -106,34 +102,6 @@ def resolve(path: str) -> Learner:
             f"{path} is not a learner: it needs fit(demos, context) -> path (N, 3) [m]"
         )
     return learner
-
-
-def plugin_method(label: str) -> Method | None:
-    """The method of a plug-in label, or None if the label names no plug-in.
-
-    Raises:
-        InvalidInputError: a ``module:attr`` label that cannot be imported.
-    """
-    from lfd_sim.bench.methods import Method
-
-    if _PATH.match(label):
-        path = label
-    else:
-        path = _entry_point(label) or ""
-        if not path:
-            return None
-    if not _PATH.match(path):
-        return None
-    resolve(path)  # fail now, at the boundary, not inside every cell
-    return Method(
-        name=label,
-        criterion="none",
-        noise=False,
-        optimiser="none",
-        learner="plugin",
-        plugin=path,
-        description=f"plug-in learner {path}",
-    )
 
 
 def checked_path(path: Any, label: str) -> np.ndarray:

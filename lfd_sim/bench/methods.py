@@ -16,15 +16,13 @@ is used as is.
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass, replace
 
+from lfd_sim.bench.learners import PLUGIN_PATH, entry_point, resolve
 from lfd_sim.errors import InvalidInputError, did_you_mean
 from lfd_sim.learning import OPTIMISERS, SearchSpace
-from lfd_sim.learning.criteria import is_criterion_path
+from lfd_sim.learning.search.criteria import is_criterion_path
 from lfd_sim.sim.case import CaseSpec
-
-_PATH = re.compile(r"^[A-Za-z_][\w.]*:[A-Za-z_]\w*$")
 
 
 @dataclass(frozen=True)
@@ -119,13 +117,39 @@ METHODS: dict[str, Method] = {
 def criterion_method(label: str) -> Method | None:
     """The method of a user's criterion named ``module:attr``, or None if the label
     names no criterion: searched like ``ibe`` (noise grid, SA-RL, the sf sample)."""
-    if not _PATH.match(label) or not is_criterion_path(label):
+    if not PLUGIN_PATH.match(label) or not is_criterion_path(label):
         return None
     return Method(
         name=label,
         criterion=label,
         noise=True,
         description=f"noise + user criterion {label}",
+    )
+
+
+def plugin_method(label: str) -> Method | None:
+    """The method of a plug-in label, or None if the label names no plug-in.
+
+    Raises:
+        InvalidInputError: a ``module:attr`` label that cannot be imported.
+    """
+    if PLUGIN_PATH.match(label):
+        path = label
+    else:
+        path = entry_point(label) or ""
+        if not path:
+            return None
+    if not PLUGIN_PATH.match(path):
+        return None
+    resolve(path)  # fail now, at the boundary, not inside every cell
+    return Method(
+        name=label,
+        criterion="none",
+        noise=False,
+        optimiser="none",
+        learner="plugin",
+        plugin=path,
+        description=f"plug-in learner {path}",
     )
 
 
@@ -137,8 +161,6 @@ def parse_method(label: str) -> Method:
     """
     name, _, optimiser = label.strip().partition(":")
     if name not in METHODS:
-        from lfd_sim.bench.learners import plugin_method
-
         criterion = criterion_method(label.strip())
         if criterion is not None:
             return criterion

@@ -16,7 +16,6 @@ import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from functools import lru_cache
-from importlib import metadata
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -27,6 +26,7 @@ from lfd_sim.bench.methods import Method
 from lfd_sim.bench.records import AxisValues, LearningRecord, PathCurvature, SearchRecord
 from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.bench.seeds import CellSeeds, cell_seeds
+from lfd_sim.bench.versions import versions
 from lfd_sim.errors import InvalidInputError, LfdSimError, SimulationError
 from lfd_sim.learning import (
     CRITERIA,
@@ -45,7 +45,7 @@ from lfd_sim.learning import (
     reproduction_variance,
     single_threaded,
 )
-from lfd_sim.learning.budget import SF_SAMPLE, budget
+from lfd_sim.learning.search.budget import SF_SAMPLE, budget
 from lfd_sim.sim import (
     Demonstrations,
     EpisodeOutcome,
@@ -60,31 +60,6 @@ from lfd_sim.sim.scene import Cell
 
 if TYPE_CHECKING:
     from lfd_sim.bench.cache import Cache
-
-PACKAGES = (
-    "lfd-sim",
-    "numpy",
-    "scipy",
-    "scikit-learn",
-    "mujoco",
-    "mink",
-    "daqp",
-    "dm-control",
-    "movement-primitives",
-    "toppra",
-)
-
-
-@lru_cache(maxsize=1)
-def versions() -> dict[str, str]:
-    """Versions of the packages results depend on."""
-    out = {}
-    for name in PACKAGES:
-        try:
-            out[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            out[name] = "absent"
-    return out
 
 
 @lru_cache(maxsize=8)

@@ -209,7 +209,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         cache=cache,
     )
     if args.figure_data:
-        from lfd_sim.bench.figure_data import write_figure_data
+        from lfd_sim.studies.figure_data import write_figure_data
 
         # What `lfd-sim report` draws for each case, computed once here (report only reads).
         _, problems = write_figure_data(cases, Path(args.out), n_jobs=args.workers, cache=cache)
@@ -255,9 +255,8 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 
 def cmd_optimisers(args: argparse.Namespace) -> int:
-    from lfd_sim.bench import run_study
-    from lfd_sim.bench.study import study_markdown
     from lfd_sim.sim import load_case, shipped_cases
+    from lfd_sim.studies import run_study, study_markdown
 
     cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
     study = run_study(
@@ -272,7 +271,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
 
     from lfd_sim.bench.results import write_atomic
     from lfd_sim.learning import SearchSpace, learn_path
-    from lfd_sim.learning.demo_files import read_demo_file
+    from lfd_sim.learning.data.demo_files import read_demo_file
 
     out = _new_file(args.out, ".npz")
     recordings, times = read_demo_file(args.demos)
@@ -333,10 +332,10 @@ def cmd_methods(args: argparse.Namespace) -> int:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    from lfd_sim.bench.pipeline import ReproductionPlan, reproduce
-    from lfd_sim.bench.reproduction import write_paper_report
     from lfd_sim.bench.sweep import progress_bar
+    from lfd_sim.report.reproduction import write_paper_report
     from lfd_sim.sim import load_case, shipped_cases
+    from lfd_sim.studies.pipeline import ReproductionPlan, reproduce
     from lfd_sim.viz.figures import write_report
 
     out, figures, report = Path(args.out), Path(args.figures), Path(args.report)
@@ -366,7 +365,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def cmd_paper_report(args: argparse.Namespace) -> int:
-    from lfd_sim.bench.reproduction import write_paper_report
+    from lfd_sim.report.reproduction import write_paper_report
 
     write_paper_report(Path(args.results), Path(args.figures), Path(args.out), args.results)
     print(f"report -> {args.out}")

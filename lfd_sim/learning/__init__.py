@@ -13,8 +13,39 @@ from typing import TYPE_CHECKING
 from lfd_sim._lazy import attach
 
 if TYPE_CHECKING:
-    from lfd_sim.learning.budget import budget
-    from lfd_sim.learning.criteria import (
+    from lfd_sim.learning.data.demos import DemonstrationSet, stack_time_position
+    from lfd_sim.learning.data.noise import NoiseStrategy
+    from lfd_sim.learning.data.synthetic import HandMotionModel, synthetic_demonstrations
+    from lfd_sim.learning.learn import LearnedPath, as_demo_array, default_space, learn_path
+    from lfd_sim.learning.mixture.gmm import (
+        DEFAULT_REG_COVAR,
+        FittedGMM,
+        bic,
+        fit_gmm,
+        n_free_parameters,
+    )
+    from lfd_sim.learning.mixture.gmr import gmr
+    from lfd_sim.learning.mixture.regressor import GaussianMixtureRegressor
+    from lfd_sim.learning.path.cutin import CutIn, cut_in
+    from lfd_sim.learning.path.geometry import (
+        Box,
+        ClearanceFunction,
+        Cylinder,
+        Sphere,
+        min_clearance,
+    )
+    from lfd_sim.learning.path.metrics import (
+        curvature,
+        curvature_at_scale,
+        demo_variance,
+        even_in_length,
+        integrated_squared_jerk,
+        path_length,
+        reproduction_variance,
+        summarise_path,
+    )
+    from lfd_sim.learning.search.budget import budget
+    from lfd_sim.learning.search.criteria import (
         BUILTIN_CRITERIA,
         CRITERIA,
         Criterion,
@@ -26,30 +57,13 @@ if TYPE_CHECKING:
         registered_criteria,
         scaling_factor,
     )
-    from lfd_sim.learning.cutin import CutIn, cut_in
-    from lfd_sim.learning.demos import DemonstrationSet, stack_time_position
-    from lfd_sim.learning.evaluator import (
+    from lfd_sim.learning.search.evaluator import (
         IndexEvaluation,
         IndexEvaluator,
         Objective,
         make_objective,
     )
-    from lfd_sim.learning.geometry import Box, ClearanceFunction, Cylinder, Sphere, min_clearance
-    from lfd_sim.learning.gmm import DEFAULT_REG_COVAR, FittedGMM, bic, fit_gmm, n_free_parameters
-    from lfd_sim.learning.gmr import gmr
-    from lfd_sim.learning.learn import LearnedPath, as_demo_array, default_space, learn_path
-    from lfd_sim.learning.metrics import (
-        curvature,
-        curvature_at_scale,
-        demo_variance,
-        even_in_length,
-        integrated_squared_jerk,
-        path_length,
-        reproduction_variance,
-        summarise_path,
-    )
-    from lfd_sim.learning.noise import NoiseStrategy
-    from lfd_sim.learning.optimisers import (
+    from lfd_sim.learning.search.optimisers import (
         OPTIMISERS,
         SARL,
         Exhaustive,
@@ -62,9 +76,7 @@ if TYPE_CHECKING:
         make_optimiser,
         sa_with_mutation,
     )
-    from lfd_sim.learning.regressor import GaussianMixtureRegressor
-    from lfd_sim.learning.space import Index, SearchSpace
-    from lfd_sim.learning.synthetic import HandMotionModel, synthetic_demonstrations
+    from lfd_sim.learning.search.space import Index, SearchSpace
     from lfd_sim.learning.threads import single_threaded
 
 __getattr__, __dir__ = attach(__name__, __file__)

@@ -17,13 +17,13 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.errors import DemonstrationError, InvalidInputError
-from lfd_sim.learning.budget import SF_SAMPLE, budget
 from lfd_sim.learning.checks import as_finite_array
-from lfd_sim.learning.criteria import get_criterion
-from lfd_sim.learning.demos import recording_times
-from lfd_sim.learning.evaluator import IndexEvaluator, make_objective
-from lfd_sim.learning.optimisers import make_optimiser
-from lfd_sim.learning.space import SearchSpace
+from lfd_sim.learning.data.demos import recording_times
+from lfd_sim.learning.search.budget import SF_SAMPLE, budget
+from lfd_sim.learning.search.criteria import get_criterion
+from lfd_sim.learning.search.evaluator import IndexEvaluator, make_objective
+from lfd_sim.learning.search.optimisers import make_optimiser
+from lfd_sim.learning.search.space import SearchSpace
 
 #: Default noise grid, as fractions of the demonstrations' spread (see default_space).
 MU_FRACTIONS = (-0.1, -0.05, 0.0, 0.05, 0.1)

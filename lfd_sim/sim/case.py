@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.errors import CaseFileError, CaseWarning, did_you_mean
-from lfd_sim.learning.synthetic import HandMotionModel
+from lfd_sim.learning.data.synthetic import HandMotionModel
 
 #: Bounds a case must respect; each is a physical or practical limit, not a tuning.
 #: UR5e reach from the shoulder axis (datasheet: 850 mm).

@@ -2,7 +2,7 @@
 
 A person drags the arm along a hand path through the case's via-points (minimum-jerk
 speed profile, per-demo variation of start, via-points, duration and speed profile, with
-tremor and occasional jerks: :mod:`lfd_sim.learning.synthetic`). The simulated arm
+tremor and occasional jerks: :mod:`lfd_sim.learning.data.synthetic`). The simulated arm
 follows that hand through mink IK and physics; the demonstration is the tcp path the
 arm actually followed, plus sensor noise. So every demo is reachable by construction;
 one that touches an obstacle is rejected and redrawn, and the rejections are counted.
@@ -21,8 +21,8 @@ import numpy as np
 from lfd_sim import __version__
 from lfd_sim.errors import InvalidInputError, SimulationError
 from lfd_sim.learning.checks import as_rng
-from lfd_sim.learning.demos import DemonstrationSet
-from lfd_sim.learning.synthetic import hand_path
+from lfd_sim.learning.data.demos import DemonstrationSet
+from lfd_sim.learning.data.synthetic import hand_path
 from lfd_sim.sim.physics import GRIPPER_OPEN, CellSim
 from lfd_sim.sim.scene import HOME_Q, Cell
 from lfd_sim.sim.tracker import IKSolver, min_jerk_profile

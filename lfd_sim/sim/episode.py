@@ -35,9 +35,9 @@ import mujoco
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning.geometry import min_clearance
-from lfd_sim.learning.metrics import integrated_squared_jerk, summarise_path
-from lfd_sim.learning.synthetic import minimum_jerk
+from lfd_sim.learning.data.synthetic import minimum_jerk
+from lfd_sim.learning.path.geometry import min_clearance
+from lfd_sim.learning.path.metrics import integrated_squared_jerk, summarise_path
 from lfd_sim.sim.physics import GRIPPER_CLOSED, GRIPPER_OPEN, CellSim, ContactWatch
 from lfd_sim.sim.scene import HOME_Q, Cell, obstacle_primitives
 from lfd_sim.sim.timing import JointLimits, JointTrajectory, time_optimal

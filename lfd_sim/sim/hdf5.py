@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning.demos import DemonstrationSet
+from lfd_sim.learning.data.demos import DemonstrationSet
 from lfd_sim.sim.demonstrator import Demonstrations
 
 

@@ -26,7 +26,7 @@ import mujoco
 import numpy as np
 
 from lfd_sim.errors import SceneError
-from lfd_sim.learning.geometry import Box, Cylinder, Obstacle
+from lfd_sim.learning.path.geometry import Box, Cylinder, Obstacle
 from lfd_sim.sim.case import CaseSpec, ObstacleSpec
 
 with warnings.catch_warnings():

@@ -18,7 +18,7 @@ import mink
 import numpy as np
 import qpsolvers
 
-from lfd_sim.learning.synthetic import minimum_jerk
+from lfd_sim.learning.data.synthetic import minimum_jerk
 from lfd_sim.sim.scene import ARM_JOINTS, HOME_Q, OBSTACLE_PREFIX, ROBOT_PREFIX, Cell
 
 TCP_SITE = "ur5e/gripper/tcp"

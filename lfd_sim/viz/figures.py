@@ -3,7 +3,7 @@
 From ``episodes.jsonl``: success rates with Wilson intervals per case and method. From
 ``optimisers.json`` when present: the optimiser study's success rates. For each case in
 the results, from its figure data (``figure_data/CASE.npz``, seed 0; nothing is
-simulated or fitted here, see :mod:`lfd_sim.bench.figure_data`):
+simulated or fitted here, see :mod:`lfd_sim.report.figure_data`):
 
 - ``CASE_paths.png``: demonstrations, each criterion's reproduced path and the DMP
   baseline's, projected on the paper's planes (x-y and x-z) (Fig. 12/13/16/17);
@@ -27,16 +27,16 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.ticker import MaxNLocator
 
-from lfd_sim.bench.figure_data import (
+from lfd_sim.bench.gate import read_results
+from lfd_sim.bench.results import summarise, summary_markdown, write_atomic
+from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning import curvature_at_scale
+from lfd_sim.report.figure_data import (
     FIGURE_DATA_DIR,
     FigureData,
     figure_data_path,
     load_figure_data,
 )
-from lfd_sim.bench.gate import read_results
-from lfd_sim.bench.results import summarise, summary_markdown, write_atomic
-from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning import curvature_at_scale
 
 #: One colour per method (and per criterion of the same name) in every figure.
 COLOURS = {
@@ -219,7 +219,7 @@ def write_report(results_dir: Path, out_dir: Path) -> list[Path]:
     """Write every figure and ``report.md`` (the summary tables with the figures linked).
 
     Reads result files only: ``summary.json`` (or the episodes), ``optimisers.json`` and
-    each case's ``figure_data/CASE.npz`` (:mod:`lfd_sim.bench.figure_data`, written by
+    each case's ``figure_data/CASE.npz`` (:mod:`lfd_sim.report.figure_data`, written by
     ``bench`` and ``reproduce``). It simulates and fits nothing, and works for any case,
     shipped or not. A case without figure data gets a line saying how to make it.
 

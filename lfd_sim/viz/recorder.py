@@ -33,7 +33,7 @@ import rerun.blueprint as rrb
 from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.bench.runner import CellTrace
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning.geometry import min_clearance
+from lfd_sim.learning.path.geometry import min_clearance
 from lfd_sim.sim.scene import obstacle_primitives
 
 if TYPE_CHECKING:

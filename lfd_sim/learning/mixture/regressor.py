@@ -11,8 +11,8 @@ from sklearn.mixture import GaussianMixture
 from sklearn.utils._param_validation import Interval
 from sklearn.utils.validation import check_is_fitted, validate_data
 
-from lfd_sim.learning.gmm import DEFAULT_REG_COVAR, bic
-from lfd_sim.learning.gmr import gmr
+from lfd_sim.learning.mixture.gmm import DEFAULT_REG_COVAR, bic
+from lfd_sim.learning.mixture.gmr import gmr
 
 
 class GaussianMixtureRegressor(RegressorMixin, BaseEstimator):

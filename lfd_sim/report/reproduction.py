@@ -1,7 +1,7 @@
 """The reproduction report's text: ``REPORT.md`` from a results directory.
 
-The results come through :class:`~.report_data.Results` (the one loader), the tables and
-verdicts from :mod:`.report_tables`, :mod:`.scale_claims` and :mod:`.execution_claims`,
+The results come through :class:`~.data.Results` (the one loader), the tables and
+verdicts from :mod:`.tables`, :mod:`.scale_claims` and :mod:`.execution_claims`,
 and each claim's statement, the paper's figure and the verdict rule from :mod:`.paper`.
 This module only writes prose around them; one concept (~550 lines): the report is one
 document, read top to bottom, and its sections are kept in that order here.
@@ -17,9 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-from lfd_sim.bench.execution_claims import dynamics_table, sharp_turn_claim
-from lfd_sim.bench.markdown import md_table, median_of, rate, spread, verdict_cell
-from lfd_sim.bench.paper import (
+from lfd_sim.bench.results import write_atomic
+from lfd_sim.learning.search.budget import SF_SAMPLE
+from lfd_sim.report.data import GMR_METHODS, Results
+from lfd_sim.report.execution_claims import dynamics_table, sharp_turn_claim
+from lfd_sim.report.markdown import md_table, median_of, rate, spread, verdict_cell
+from lfd_sim.report.paper import (
     PAPER_CASES,
     PAPER_CURVATURE_PLANE,
     PAPER_K,
@@ -29,8 +32,8 @@ from lfd_sim.bench.paper import (
     claim,
     rules_text,
 )
-from lfd_sim.bench.report_data import GMR_METHODS, Results
-from lfd_sim.bench.report_tables import (
+from lfd_sim.report.scale_claims import noise_claim, unit_claim
+from lfd_sim.report.tables import (
     curvature_key,
     curvature_table,
     cut_in_summary,
@@ -47,9 +50,6 @@ from lfd_sim.bench.report_tables import (
     unit_multiple,
     variance_table,
 )
-from lfd_sim.bench.results import write_atomic
-from lfd_sim.bench.scale_claims import noise_claim, unit_claim
-from lfd_sim.learning.budget import SF_SAMPLE
 
 #: (case, method) -> (successes, episodes).
 Success = Callable[[str, str], tuple[int, int]]
@@ -242,7 +242,7 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         "",
     ]
     lines += [
-        "Verdict rules (stated in `lfd_sim/bench/paper.py`, each applied by the function "
+        "Verdict rules (stated in `lfd_sim/report/paper.py`, each applied by the function "
         f"it names): {rules_text()}.",
         "",
         "### 1. Number of clusters",

@@ -21,12 +21,12 @@ import numpy as np
 
 from lfd_sim.errors import BudgetExhausted, InvalidInputError
 from lfd_sim.learning.checks import as_finite_array, as_rng, as_seed_sequence
-from lfd_sim.learning.criteria import Criterion, TableStats, eudis, get_criterion
-from lfd_sim.learning.demos import DemonstrationSet, stack_time_position
-from lfd_sim.learning.gmm import DEFAULT_REG_COVAR, check_n_components, fit_gmm
-from lfd_sim.learning.gmr import gmr
-from lfd_sim.learning.noise import NoiseStrategy
-from lfd_sim.learning.space import Index, SearchSpace
+from lfd_sim.learning.data.demos import DemonstrationSet, stack_time_position
+from lfd_sim.learning.data.noise import NoiseStrategy
+from lfd_sim.learning.mixture.gmm import DEFAULT_REG_COVAR, check_n_components, fit_gmm
+from lfd_sim.learning.mixture.gmr import gmr
+from lfd_sim.learning.search.criteria import Criterion, TableStats, eudis, get_criterion
+from lfd_sim.learning.search.space import Index, SearchSpace
 from lfd_sim.learning.threads import single_threaded
 
 #: A path in [mm], shape (T, 3) -> its minimum clearance to obstacles, in [m].

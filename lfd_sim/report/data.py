@@ -11,17 +11,34 @@ import json
 import math
 from collections import defaultdict
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from lfd_sim.bench.execution_claims import read_min_jerk
 from lfd_sim.bench.gate import read_results
 from lfd_sim.bench.results import EpisodeResult
-from lfd_sim.bench.scale_claims import read_units
 from lfd_sim.errors import InvalidInputError
 
 GMR_METHODS = ("bic", "eudis", "lnk-bic", "ibe", "ibe-z", "ibe-z-nonoise", "ibe-constrained")
 REPORT_FILES = ("episodes.jsonl", "optimisers.json", "sf.json")
+#: The comparison sweep (the same cells timed by the arc-length profile), a subdirectory.
+MIN_JERK_DIR = "min-jerk"
+#: The unit study's file.
+UNITS_FILE = "units.json"
+
+
+def read_min_jerk(results_dir: Path) -> list[EpisodeResult]:
+    """The comparison sweep's results, or [] if the directory has none."""
+    path = Path(results_dir) / MIN_JERK_DIR
+    if not (path / "episodes.jsonl").exists():
+        return []
+    return read_results(path)[0]
+
+
+def read_units(results_dir: Path) -> dict[str, Any] | None:
+    """The unit study, or None if the directory has none."""
+    path = Path(results_dir) / UNITS_FILE
+    return json.loads(path.read_text()) if path.exists() else None
 
 
 class Results:

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from lfd_sim.learning.evaluator import Objective
-from lfd_sim.learning.optimisers.base import Optimiser, _Recorder
+from lfd_sim.learning.search.evaluator import Objective
+from lfd_sim.learning.search.optimisers.base import Optimiser, _Recorder
 
 
 @dataclass

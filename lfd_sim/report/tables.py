@@ -1,4 +1,4 @@
-"""The report's tables, each computed from a :class:`~.report_data.Results`, and the
+"""The report's tables, each computed from a :class:`~.data.Results`, and the
 verdict of its claim by the rule :mod:`.paper` states (claims 1-6)."""
 
 from __future__ import annotations
@@ -8,16 +8,16 @@ from collections import Counter
 
 import numpy as np
 
-from lfd_sim.bench.markdown import md_table, median_of, rate, spread
-from lfd_sim.bench.paper import (
+from lfd_sim.bench.results import wilson_interval
+from lfd_sim.report.data import GMR_METHODS, Results
+from lfd_sim.report.markdown import md_table, median_of, rate, spread
+from lfd_sim.report.paper import (
     PAPER_CURVATURE_PLANE,
     PAPER_K,
     PAPER_TABLE3,
     PAPER_VARIANCE,
     SF_NEAR,
 )
-from lfd_sim.bench.report_data import GMR_METHODS, Results
-from lfd_sim.bench.results import wilson_interval
 
 
 def success_table(results: Results) -> list[str]:

@@ -5,11 +5,11 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from lfd_sim.errors import InvalidInputError, did_you_mean
-from lfd_sim.learning.optimisers.annealing import SimulatedAnnealing, sa_with_mutation
-from lfd_sim.learning.optimisers.base import Optimiser, SearchResult, TraceStep
-from lfd_sim.learning.optimisers.polish import SARLPolish
-from lfd_sim.learning.optimisers.sarl import SARL
-from lfd_sim.learning.optimisers.simple import Exhaustive, RandomSearch
+from lfd_sim.learning.search.optimisers.annealing import SimulatedAnnealing, sa_with_mutation
+from lfd_sim.learning.search.optimisers.base import Optimiser, SearchResult, TraceStep
+from lfd_sim.learning.search.optimisers.polish import SARLPolish
+from lfd_sim.learning.search.optimisers.sarl import SARL
+from lfd_sim.learning.search.optimisers.simple import Exhaustive, RandomSearch
 
 #: The optimisers by name: each a factory taking the dataclass fields as keywords.
 _REGISTRY: dict[str, Callable[..., Optimiser]] = {

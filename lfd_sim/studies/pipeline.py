@@ -2,7 +2,7 @@
 
 Stages, in order: the full sweep (every shipped case and method, ``seeds`` seeds), the
 min-jerk comparison sweep, the optimiser study, the sf study, the unit study and each
-case's figure data (:mod:`lfd_sim.bench.figure_data`, skipped when current); a
+case's figure data (:mod:`lfd_sim.studies.figure_data`, skipped when current); a
 caller adds its own stages after them (the CLI adds the figures, which live in
 :mod:`lfd_sim.viz`). Every stage resumes: the sweeps per cell, the studies as a whole
 (a study file on disk at the requested size is not redone). ``run.json`` in the output
@@ -22,14 +22,19 @@ from pathlib import Path
 from typing import Any
 
 from lfd_sim.bench.cache import Cache
-from lfd_sim.bench.execution_claims import MIN_JERK_DIR, MIN_JERK_METHODS
-from lfd_sim.bench.figure_data import write_figure_data
 from lfd_sim.bench.methods import METHODS
 from lfd_sim.bench.results import write_atomic
-from lfd_sim.bench.study import run_study, sf_study, unit_study
 from lfd_sim.bench.sweep import SweepSpec, run_sweep
-from lfd_sim.learning.optimisers import make_optimiser
+from lfd_sim.learning import make_optimiser
+from lfd_sim.report.data import MIN_JERK_DIR, UNITS_FILE
 from lfd_sim.sim.case import CaseSpec
+from lfd_sim.studies.figure_data import write_figure_data
+from lfd_sim.studies.optimisers import run_study
+from lfd_sim.studies.sf import sf_study
+from lfd_sim.studies.units import unit_study
+
+#: Methods the comparison sweep runs under the arc-length profile (claim 9 pairs them).
+MIN_JERK_METHODS = ("bic", "eudis", "ibe", "ibe-z", "dmp")
 
 #: A stage: its name and the work (it writes files; what it returns is not used).
 Stage = tuple[str, Callable[[], object]]
@@ -128,7 +133,7 @@ def stages(plan: ReproductionPlan, progress: Callable | None = None) -> list[Sta
         out_stages.append(
             ("sf", lambda: sf_study(cases, plan.sf_seeds, out, n_jobs=plan.workers, cache=cache))
         )
-    if not _study_done(out / "units.json", len, plan.unit_seeds):
+    if not _study_done(out / UNITS_FILE, len, plan.unit_seeds):
         out_stages.append(
             (
                 "units",

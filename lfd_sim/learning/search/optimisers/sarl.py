@@ -27,10 +27,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning.evaluator import Objective
-from lfd_sim.learning.optimisers.annealing import SimulatedAnnealing
-from lfd_sim.learning.optimisers.base import _Recorder
-from lfd_sim.learning.space import AXES, Index
+from lfd_sim.learning.search.evaluator import Objective
+from lfd_sim.learning.search.optimisers.annealing import SimulatedAnnealing
+from lfd_sim.learning.search.optimisers.base import _Recorder
+from lfd_sim.learning.search.space import AXES, Index
 
 #: Actions of Table 1: left, right, up, down, as (row, column) steps.
 ACTIONS: tuple[tuple[int, int], ...] = ((0, -1), (0, 1), (-1, 0), (1, 0))

@@ -69,14 +69,14 @@ CLAIMS: tuple[Claim, ...] = (
         "reproduced if the median K orders BIC > Eudis > IBE and each median is within "
         "max(2, 30 %) of the paper's K, partly if only the order holds or only IBE is the "
         "smallest",
-        "report_tables.k_table",
+        "tables.k_table",
     ),
     Claim(
         "2",
         "BIC and Eudis paths keep trembling and sharp turns (higher curvature than IBE)",
         "Fig. 13-14, 17-18 (curvature plots, no numbers)",
         "reproduced if IBE's median curvature is below both BIC's and Eudis's, partly if below one",
-        "report_tables.curvature_table",
+        "tables.curvature_table",
     ),
     Claim(
         "2b",
@@ -92,7 +92,7 @@ CLAIMS: tuple[Claim, ...] = (
         "case 2 BIC 41.69/135.74/25.81, IBE 11.61/131.14/1.45 mm²",
         "reproduced if IBE's median variance is below BIC's on all three axes, partly on "
         "one or two",
-        "report_tables.variance_table",
+        "tables.variance_table",
     ),
     Claim(
         "4",
@@ -100,7 +100,7 @@ CLAIMS: tuple[Claim, ...] = (
         "Table 3: SA-RL 93 % / 90 %, SA 65 % / 68 %",
         "reproduced if SA-RL's Wilson interval lies wholly above SA's, partly if SA-RL only "
         "has more hits",
-        "report_tables.optimiser_table",
+        "tables.optimiser_table",
     ),
     Claim(
         "5",
@@ -108,14 +108,14 @@ CLAIMS: tuple[Claim, ...] = (
         "Fig. 20-21 (no numbers)",
         f"reproduced if >= 80 % of (seed, multiple) pairs in [{SF_NEAR[0]:g}, "
         f"{SF_NEAR[1]:g}] choose the index of sf×1, partly if >= 50 %",
-        "report_tables.sf_table",
+        "tables.sf_table",
     ),
     Claim(
         "6",
         "The cut-in adapts the reproduced path to a new start point",
         "Fig. 15 (one example)",
         "reproduced if the lower Wilson bound of BIC's and Eudis's pooled success is >= 0.9",
-        "report_tables.cut_in_summary",
+        "tables.cut_in_summary",
     ),
     Claim(
         "7",

@@ -22,9 +22,9 @@ from typing import ClassVar
 import numpy as np
 
 from lfd_sim.errors import BudgetExhausted
-from lfd_sim.learning.evaluator import Objective
-from lfd_sim.learning.optimisers.base import _Recorder
-from lfd_sim.learning.optimisers.sarl import SARL
+from lfd_sim.learning.search.evaluator import Objective
+from lfd_sim.learning.search.optimisers.base import _Recorder
+from lfd_sim.learning.search.optimisers.sarl import SARL
 
 
 @dataclass

@@ -9,22 +9,17 @@ The claim is tested on both, paired on seeds (same demos, same start point).
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from lfd_sim.bench.gate import read_results
-from lfd_sim.bench.markdown import md_table, spread
-from lfd_sim.bench.paper import claim
+from lfd_sim.report.markdown import md_table, spread
+from lfd_sim.report.paper import claim
 
 if TYPE_CHECKING:
-    from lfd_sim.bench.report_data import Results
     from lfd_sim.bench.results import EpisodeResult
+    from lfd_sim.report.data import Results
 
-MIN_JERK_DIR = "min-jerk"
-#: Methods the comparison sweep runs under the arc-length profile.
-MIN_JERK_METHODS = ("bic", "eudis", "ibe", "ibe-z", "dmp")
 SHARP = ("bic", "eudis")
 SMOOTH = ("ibe", "ibe-z", "dmp")
 CYCLE, ACCEL = "cycle_time_s", "tcp_acceleration_peak_m_s2"
@@ -38,14 +33,6 @@ DYNAMICS_COLUMNS: tuple[tuple[str, str, float, str], ...] = (
     ("peak torque / limit", "torque_peak_share", 1.0, "{:.3f}"),
     ("slip [mm]", "slip_max_m", 1000.0, "{:.2f}"),
 )
-
-
-def read_min_jerk(results_dir: Path) -> list[EpisodeResult]:
-    """The comparison sweep's results, or [] if the directory has none."""
-    path = Path(results_dir) / MIN_JERK_DIR
-    if not (path / "episodes.jsonl").exists():
-        return []
-    return read_results(path)[0]
 
 
 def _by_seed(rows: list[EpisodeResult], case: str, method: str) -> dict[int, EpisodeResult]:

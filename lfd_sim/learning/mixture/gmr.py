@@ -12,8 +12,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning._em import batched_cholesky, normalise
 from lfd_sim.learning.checks import as_finite_array
+from lfd_sim.learning.mixture._em import batched_cholesky, normalise
 
 
 def _index_array(idx: Sequence[int] | np.ndarray, n_features: int, name: str) -> np.ndarray:

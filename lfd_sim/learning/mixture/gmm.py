@@ -19,8 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning._em import fit_em, standardise
 from lfd_sim.learning.checks import as_finite_array
+from lfd_sim.learning.mixture._em import fit_em, standardise
 
 #: Default ``reg_covar``, relative: column j's covariance diagonal gets
 #: ``reg_covar * var_j``, var_j being that column's variance over the fitted points (a

@@ -13,29 +13,20 @@ its verdict rule as text.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from lfd_sim.bench.markdown import md_table
-from lfd_sim.bench.paper import claim
+from lfd_sim.report.markdown import md_table
+from lfd_sim.report.paper import claim
 
 if TYPE_CHECKING:
-    from lfd_sim.bench.report_data import Results
+    from lfd_sim.report.data import Results
 
-UNITS_FILE = "units.json"
 NOISE, NO_NOISE = "ibe-z", "ibe-z-nonoise"
 UNIT_CRITERIA = ("ibe", "ibe-z", "bic", "eudis", "lnk-bic")
 JERK = "executed_squared_jerk_m2_s5"
-
-
-def read_units(results_dir: Path) -> dict[str, Any] | None:
-    """The unit study, or None if the directory has none."""
-    path = Path(results_dir) / UNITS_FILE
-    return json.loads(path.read_text()) if path.exists() else None
 
 
 def _ks(units: dict[str, Any], case: str, unit: str, criterion: str) -> list[int]:

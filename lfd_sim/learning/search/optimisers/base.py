@@ -1,4 +1,4 @@
-"""The optimiser interface: minimise an :class:`~lfd_sim.learning.evaluator.Objective`."""
+"""The optimiser interface: minimise an :class:`~lfd_sim.learning.search.evaluator.Objective`."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ import numpy as np
 
 from lfd_sim.errors import BudgetExhausted
 from lfd_sim.learning.checks import as_rng
-from lfd_sim.learning.evaluator import Objective
-from lfd_sim.learning.space import Index
+from lfd_sim.learning.search.evaluator import Objective
+from lfd_sim.learning.search.space import Index
 
 
 @dataclass(frozen=True)

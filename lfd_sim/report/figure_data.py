@@ -1,14 +1,15 @@
-"""What the per-case figures show, computed once next to the results and read back.
+"""What the per-case figures show, as a results file: its fields, and how it is written
+and read back.
 
 The figures (:mod:`lfd_sim.viz.figures`) and ``lfd-sim report`` only read result files:
-they never simulate or fit. Everything a case's figures need is computed here, by
-``bench`` and ``reproduce`` after their sweep, and stored in ``FIGURE_DATA_DIR/CASE.npz``
-inside the results directory:
+they never simulate or fit. Everything a case's figures need is computed by
+:mod:`lfd_sim.studies.figure_data` (``bench`` and ``reproduce`` call it after their
+sweep) and stored in ``FIGURE_DATA_DIR/CASE.npz`` inside the results directory:
 
 - the traced cell (seed 0, method ``ibe``): the recorded demonstrations and every
   criterion's chosen path on the same evaluator, plus the DMP's rollout;
 - the seed-0 exhaustive IBE table: BIC over the whole grid, and IBE's choice at each sf
-  multiple of the sf study (:func:`lfd_sim.bench.study.sf_choices`).
+  multiple of the sf study (:func:`lfd_sim.studies.tables.sf_choices`).
 
 It works for a user's case file as for a shipped case: the report needs no case file.
 """
@@ -25,10 +26,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from lfd_sim.bench.results import write_atomic
-from lfd_sim.errors import InvalidInputError, ResultsFileError
+from lfd_sim.errors import ResultsFileError
 
 if TYPE_CHECKING:  # reading figure data (the report) imports neither the simulator nor fits
-    from lfd_sim.bench.cache import Cache
     from lfd_sim.sim.case import CaseSpec
 
 #: Subdirectory of a results directory holding one ``CASE.npz`` per case.
@@ -73,46 +73,6 @@ class FigureData:
 def figure_data_path(results_dir: Path, case_id: str) -> Path:
     """Where a case's figure data lives in a results directory."""
     return Path(results_dir) / FIGURE_DATA_DIR / f"{case_id}.npz"
-
-
-def compute_figure_data(case: CaseSpec, n_jobs: int = 1, cache: Cache | None = None) -> FigureData:
-    """Trace seed 0 with ``ibe``, fit the DMP, and take the seed-0 exhaustive table.
-
-    With the sweep's cache the traced learning and the table reuse its fits.
-
-    Raises:
-        InvalidInputError: seed 0 failed before learning (no demonstrations or choices).
-    """
-    from lfd_sim.baselines import fit_dmp
-    from lfd_sim.bench.methods import METHODS
-    from lfd_sim.bench.runner import trace_cell
-    from lfd_sim.bench.study import SF_MULTIPLES, ibe_table, sf_choices
-
-    _, trace = trace_cell(case, 0, METHODS["ibe"], cache=cache)
-    if trace.demos is None or not trace.choices:
-        raise InvalidInputError(f"case {case.id}: seed 0 did not get as far as learning")
-    paths = {c: ev.path_mm / 1000.0 for c, ev in trace.choices.items()}
-    labels = {c: f"{c} (K={ev.n_components})" for c, ev in trace.choices.items()}
-    policy = fit_dmp(trace.demos.demos)
-    paths["dmp"] = policy.rollout()
-    labels["dmp"] = f"dmp ({policy.n_weights_per_dim} weights/axis)"
-    evaluator, table = ibe_table(case, 0, n_jobs, cache)
-    space = evaluator.space
-    choices = sf_choices(evaluator, table, SF_MULTIPLES)
-    return FigureData(
-        case_id=case.id,
-        case_hash=case.content_hash,
-        demos_m=np.asarray(trace.demos.demos.positions, dtype=np.float64),
-        paths_m=paths,
-        labels=labels,
-        mu_noise_mm=np.array(space.mu_noise),
-        sigma_noise_mm=np.array(space.sigma_noise),
-        n_components=np.array(space.n_components),
-        bic=np.array([e.bic for e in table]).reshape(space.shape),
-        sf_multiples=np.array(SF_MULTIPLES),
-        sf_k=np.array([c["k"] for c in choices["ibe"]]),
-        sf_eudis_mm=np.array([c["eudis_mm"] for c in choices["ibe"]]),
-    )
 
 
 _ARRAYS = (
@@ -187,29 +147,3 @@ def figure_data_is_current(path: Path, case: CaseSpec) -> bool:
         return load_figure_data(path).case_hash == case.content_hash
     except ResultsFileError:
         return False
-
-
-def write_figure_data(
-    cases: list[CaseSpec] | tuple[CaseSpec, ...],
-    results_dir: Path,
-    n_jobs: int = 1,
-    cache: Cache | None = None,
-) -> tuple[list[Path], list[str]]:
-    """Compute and store each case's figure data, skipping cases whose file is current.
-
-    Returns:
-        (the files on disk; one line per case left without figure data, because its
-        seed 0 failed before learning: the sweep's results stand, only its figures lack).
-    """
-    written, problems = [], []
-    for case in cases:
-        path = figure_data_path(results_dir, case.id)
-        if not figure_data_is_current(path, case):
-            try:
-                data = compute_figure_data(case, n_jobs, cache)
-            except InvalidInputError as exc:
-                problems.append(f"no figure data for {case.id}: {exc}")
-                continue
-            save_figure_data(data, results_dir)
-        written.append(path)
-    return written, problems

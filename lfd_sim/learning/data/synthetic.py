@@ -20,7 +20,7 @@ import numpy as np
 
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning.checks import as_finite_array, as_rng
-from lfd_sim.learning.demos import DemonstrationSet
+from lfd_sim.learning.data.demos import DemonstrationSet
 
 
 @dataclass(frozen=True)

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning.evaluator import Objective
-from lfd_sim.learning.optimisers.base import Optimiser, _Recorder
-from lfd_sim.learning.space import Index, SearchSpace
+from lfd_sim.learning.search.evaluator import Objective
+from lfd_sim.learning.search.optimisers.base import Optimiser, _Recorder
+from lfd_sim.learning.search.space import Index, SearchSpace
 
 
 def random_neighbour(space: SearchSpace, index: Index, rng: np.random.Generator) -> Index:

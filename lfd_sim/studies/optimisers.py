@@ -1,0 +1,94 @@
+"""Optimiser study (paper Table 3), per case: demonstrations of seed 0, the exhaustive IBE
+table as ground truth, then R runs of each optimiser in lazy mode (sf from a 15-index
+sample, charged) within the 15 % budget. A run succeeds when its value is the table's
+minimum under the same sf (ties within 1e-9 relative). The exhaustive optimiser is the
+reference: it always succeeds and evaluates the whole table.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lfd_sim.bench.cache import Cache
+from lfd_sim.bench.results import write_atomic
+from lfd_sim.learning import OPTIMISERS, make_objective, make_optimiser
+from lfd_sim.learning.search.budget import SF_SAMPLE, budget
+from lfd_sim.sim.case import CaseSpec
+from lfd_sim.studies.tables import ibe_table
+
+
+def study_case(
+    case: CaseSpec,
+    runs: int,
+    n_jobs: int = 1,
+    optimisers: tuple[str, ...] = OPTIMISERS,
+    cache: Cache | None = None,
+) -> dict[str, Any]:
+    """Success rates of each optimiser on one case's IBE landscape."""
+    evaluator, table = ibe_table(case, 0, n_jobs, cache)
+    space = evaluator.space
+    limit = budget(space.size)
+    out: dict[str, Any] = {}
+    for name in optimisers:
+        hits, evaluations = 0, []
+        n_runs = 1 if name == "exhaustive" else runs
+        for r in range(n_runs):
+            objective = make_objective(
+                evaluator,
+                "ibe",
+                mode="lazy",
+                rng=10_000 + r,
+                sf_sample=SF_SAMPLE,
+                max_evaluations=None if name == "exhaustive" else limit,
+            )
+            truth = min(objective.value_of(e) for e in table)
+            result = make_optimiser(name).minimise(objective, rng=r)
+            hits += result.best_value <= truth + 1e-9 * abs(truth)
+            evaluations.append(result.n_evaluations)
+        out[name] = {
+            "version": make_optimiser(name).version,
+            "runs": n_runs,
+            "hits": hits,
+            "success_rate": hits / n_runs,
+            "mean_evaluations": float(np.mean(evaluations)),
+            "table_size": space.size,
+            "budget": space.size if name == "exhaustive" else limit,
+        }
+    return out
+
+
+def study_markdown(study: dict[str, Any]) -> str:
+    """The study as a markdown table."""
+    lines = [
+        "# Optimiser study (paper Table 3)",
+        "",
+        "| case | optimiser | runs | hits | success rate | mean evaluations | table size |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for case, rows in study["cases"].items():
+        for name, r in rows.items():
+            lines.append(
+                f"| {case} | {name} | {r['runs']} | {r['hits']} | "
+                f"{r['success_rate']:.2f} | {r['mean_evaluations']:.1f} | "
+                f"{r['table_size']} |"
+            )
+    return "\n".join(lines) + "\n"
+
+
+def run_study(
+    cases: list[CaseSpec],
+    runs: int,
+    out_dir: Path,
+    n_jobs: int = 1,
+    cache: Cache | None = None,
+) -> dict:
+    """Run the study for every case; write ``optimisers.json`` and ``optimisers.md``."""
+    study = {"cases": {case.id: study_case(case, runs, n_jobs, cache=cache) for case in cases}}
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_atomic(out_dir / "optimisers.json", json.dumps(study, indent=2))
+    write_atomic(out_dir / "optimisers.md", study_markdown(study))
+    return study

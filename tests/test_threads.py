@@ -32,3 +32,42 @@ def test_limit_covers_the_openmp_runtime_loaded_with_scikit_learn() -> None:
     pools = json.loads(out.strip().splitlines()[-1])
     assert any(api == "openmp" for api, _ in pools), pools
     assert all(n == 1 for _, n in pools), pools
+
+
+PUBLIC = """
+import json, sys
+import numpy as np
+import sklearn.cluster
+from threadpoolctl import threadpool_info
+from lfd_sim.learning import GaussianMixtureRegressor, SearchSpace, learn_path
+
+seen = []
+def record(original):
+    def wrapped(*args, **kwargs):
+        pools = [i["num_threads"] for i in threadpool_info() if i["internal_api"] == "openmp"]
+        seen.append(max(pools))
+        return original(*args, **kwargs)
+    return wrapped
+
+# Every K-means of the package's fits, and of scikit-learn's GaussianMixture under the
+# estimator, is KMeans.fit; the caller has set no limit, so the library must.
+sklearn.cluster.KMeans.fit = record(sklearn.cluster.KMeans.fit)
+t = np.linspace(0, 2 * np.pi, 130)
+demos = np.stack([np.c_[t, np.sin(t) + 0.02 * k] for k in range(4)])
+learn_path(demos, space=SearchSpace((0.0,), (0.0, 0.05), tuple(range(2, 6))), seed=0)
+x = np.linspace(0, 1, 200)[:, None]
+GaussianMixtureRegressor(n_components=3, random_state=0).fit(x, np.sin(6 * x[:, 0]))
+print(json.dumps(seen))
+"""
+
+
+def test_the_public_fits_limit_threads_themselves() -> None:
+    # Where the machine has one core, OpenMP's default team has one thread anyway.
+    import os
+
+    out = subprocess.run(
+        [sys.executable, "-c", PUBLIC], check=True, capture_output=True, text=True
+    ).stdout
+    seen = json.loads(out.strip().splitlines()[-1])
+    assert seen, "no K-means was observed: the probe does not see the fits"
+    assert set(seen) == {1}, (seen, os.cpu_count())

@@ -24,6 +24,7 @@ from lfd_sim.learning.search.criteria import get_criterion
 from lfd_sim.learning.search.evaluator import IndexEvaluator, make_objective
 from lfd_sim.learning.search.optimisers import make_optimiser
 from lfd_sim.learning.search.space import SearchSpace
+from lfd_sim.learning.threads import single_threaded
 
 #: Default noise grid, as fractions of the demonstrations' spread (see default_space).
 MU_FRACTIONS = (-0.1, -0.05, 0.0, 0.05, 0.1)
@@ -235,8 +236,14 @@ def learn_path(
         sf_sample=min(SF_SAMPLE, grid.size),
         max_evaluations=None if eager else limit,
     )
-    result = make_optimiser(optimiser).minimise(objective, rng=np.random.default_rng(search_seed))
-    chosen = evaluator.evaluate(result.best_index)
+    # One native thread for the search's small fits, whatever the caller's limits: on two
+    # cores scikit-learn's K-means otherwise spins an OpenMP team per call and each fit
+    # takes ~100x longer (learning/threads.py).
+    with single_threaded():
+        result = make_optimiser(optimiser).minimise(
+            objective, rng=np.random.default_rng(search_seed)
+        )
+        chosen = evaluator.evaluate(result.best_index)
     return LearnedPath(
         path=chosen.path_mm,
         n_components=chosen.n_components,

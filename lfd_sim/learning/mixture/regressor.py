@@ -13,6 +13,7 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 
 from lfd_sim.learning.mixture.gmm import DEFAULT_REG_COVAR, bic
 from lfd_sim.learning.mixture.gmr import gmr
+from lfd_sim.learning.threads import single_threaded
 
 
 class GaussianMixtureRegressor(RegressorMixin, BaseEstimator):
@@ -88,13 +89,15 @@ class GaussianMixtureRegressor(RegressorMixin, BaseEstimator):
             tol=self.tol,
             random_state=self.random_state,
         )
-        gm.fit(joint)
+        with single_threaded():  # small fits: one native thread is faster (threads.py)
+            gm.fit(joint)
+            score = gm.score(joint)
         self.weights_ = gm.weights_
         self.means_ = gm.means_
         self.covariances_ = gm.covariances_
         self.n_outputs_ = y2.shape[1]
         m, d = joint.shape
-        self.bic_ = float(bic(gm.score(joint) * m, self.n_components, d, m))
+        self.bic_ = float(bic(score * m, self.n_components, d, m))
         self.converged_ = bool(gm.converged_)
         self.n_iter_ = int(gm.n_iter_)
         return self

@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 LFD := $(PY) -m lfd_sim.cli
 GATE_DIR ?= build/gate
 
-.PHONY: setup test lint unit gate bench perf baseline reproduce clean test-py312
+.PHONY: setup test lint unit gate bench perf baseline reproduce media clean test-py312
 
 LOCK := requirements/lock.txt
 
@@ -40,11 +40,15 @@ test: lint unit gate
 bench: $(STAMP)
 	$(LFD) bench --suite quick --out results/quick --resume
 
-# The paper reproduction (issue 6): full suite (50 seeds), optimiser study (100 runs),
-# sf study, figures and benchmarks/REPORT.md. About 23 minutes on 2 cores; resumes.
+# The paper reproduction: full suite (50 seeds), optimiser, sf and unit studies, figures,
+# the README's gallery and benchmarks/REPORT.md. About 24 minutes on 2 cores; resumes.
 reproduce: $(STAMP)
 	$(LFD) reproduce --out benchmarks/reproduction --figures benchmarks/report \
-		--report benchmarks/REPORT.md
+		--report benchmarks/REPORT.md --media benchmarks/media
+
+# The README's gallery alone: one GIF per paper case, the criteria side by side (~1 min).
+media: $(STAMP)
+	$(LFD) media --out benchmarks/media
 
 perf: $(STAMP)
 	$(LFD) perf learning sim work --out benchmarks/results

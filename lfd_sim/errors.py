@@ -46,6 +46,11 @@ class ResultsFileError(InvalidInputError):
     """A results file (``episodes.jsonl``) or a baseline does not follow its schema."""
 
 
+class RenderError(LfdSimError):
+    """Frames cannot be rendered or a video cannot be written: no offscreen OpenGL
+    platform, or the video extra is not installed (the message names what to install)."""
+
+
 class SchedulerError(LfdSimError):
     """The Dask scheduler could not be reached or started."""
 

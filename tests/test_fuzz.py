@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import importlib
 import io
 import math
 import tomllib
@@ -158,6 +159,21 @@ def accepted(*args, **kwargs):
     raise Accepted
 
 
+# The commands import their work lazily. A module first imported while a stand-in is in
+# place binds the stand-in for good (monkeypatch restores attributes, not the names other
+# modules took meanwhile), and a later test then calls it: load every module that binds
+# one of the names below at import time before any stand-in is set.
+for _module in (
+    "lfd_sim.bench.runner",
+    "lfd_sim.studies.figure_data",
+    "lfd_sim.studies.pipeline",
+    "lfd_sim.viz.recorder",
+    "lfd_sim.viz.video",
+    "lfd_sim.viz.figures",
+):
+    importlib.import_module(_module)
+
+
 WORK = [
     "lfd_sim.bench.run_sweep",
     "lfd_sim.bench.run_cell",
@@ -170,13 +186,18 @@ WORK = [
     "lfd_sim.report.reproduction.write_paper_report",
     "lfd_sim.sim.generate_demonstrations",
     "lfd_sim.viz.RecordingCell",
+    # Filming starts by choosing the GL platform (a subprocess probe): work, here.
+    "lfd_sim.sim.gl.select_gl_platform",
+    "lfd_sim.viz.video.write_gallery",
 ]
 OPTIONS = {
     "cases": [],
     "validate": ["CASE"],
     "demos": ["--case", "--seed", "--n", "--out"],
-    "run": ["--case", "--seed", "--method", "--json", "--rrd"],
-    "record": ["--case", "--seed", "--method", "--out", "--spawn"],
+    "run": ["--case", "--seed", "--method", "--json", "--rrd", "--video", "--video-size"],
+    "record": ["--case", "--seed", "--method", "--out", "--spawn", "--video", "--no-video"],
+    "video": ["--case", "--seed", "--methods", "--out", "--tail", "--video-size", "--follow-tcp"],
+    "media": ["--out"],
     "bench": [
         "--suite",
         "--case",
@@ -186,6 +207,8 @@ OPTIONS = {
         "--workers",
         "--resume",
         "--rrd",
+        "--video",
+        "--video-seeds",
     ],
     "optimisers": ["--case", "--runs", "--out", "--workers"],
     "reproduce": ["--out", "--figures", "--report", "--seeds", "--runs", "--sf-seeds", "--workers"],
@@ -218,6 +241,11 @@ VALUES = [
     "x.toml",
     "out.rrd",
     "out.txt",
+    "x.mp4",
+    "out.gif",
+    "640x480",
+    "641x480",
+    "0,1",
     "results",
     "DIR",
     "FILE",
@@ -226,7 +254,7 @@ VALUES = [
     "full",
     "--",
 ]
-FLAGS = {"--json", "--spawn", "--resume", "--no-cache"}
+FLAGS = {"--json", "--spawn", "--resume", "--no-cache", "--no-video", "--follow-tcp"}
 
 
 @st.composite

@@ -9,15 +9,17 @@ import importlib.util
 import json
 import os
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from lfd_sim.cli.arguments import cache_of, methods_of, new_file
+from lfd_sim.cli.video_commands import film_sweep_cells, render_options, say_video, video_target
 from lfd_sim.errors import InvalidInputError, LfdSimError
 
 if TYPE_CHECKING:
-    from lfd_sim.bench.cache import Cache
-    from lfd_sim.bench.methods import Method
     from lfd_sim.sim.case import CaseSpec
+    from lfd_sim.viz.video import VideoInfo
 
 BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
 
@@ -36,52 +38,6 @@ def _case_list(values: list[str]) -> list[CaseSpec]:
             )
         seen[case.id] = case.source
     return cases
-
-
-def _methods(text: str) -> list[Method]:
-    """Method labels from a comma-separated list: non-empty, each known, no repeats."""
-    from lfd_sim.bench import parse_method
-
-    labels = [m.strip() for m in text.split(",")]
-    if not any(labels) or not all(labels):
-        raise InvalidInputError(
-            f"--methods must be a comma-separated list of method labels, got {text!r} "
-            "(an empty entry); see `lfd-sim bench --help` for the methods"
-        )
-    methods = [parse_method(m) for m in labels]
-    names = [m.label for m in methods]
-    repeated = sorted({n for n in names if names.count(n) > 1})
-    if repeated:
-        raise InvalidInputError(f"--methods names {', '.join(repeated)} more than once")
-    return methods
-
-
-def _new_file(path: str, suffix: str) -> Path:
-    """An output file path: the given suffix, not a directory, in an existing directory."""
-    out = Path(path)
-    if out.suffix != suffix:
-        raise InvalidInputError(f"--out must name a {suffix} file, got {path}")
-    if out.is_dir():
-        raise InvalidInputError(f"--out {path} is a directory; name a {suffix} file")
-    if not out.parent.is_dir():
-        raise InvalidInputError(f"cannot write {out}: directory {out.parent} does not exist")
-    return out
-
-
-def _cache(args: argparse.Namespace, default_dir: str | None) -> Cache | None:
-    """The cache the arguments ask for: --no-cache, --cache DIR, or DEFAULT/.cache."""
-    from lfd_sim.bench.cache import Cache
-
-    if getattr(args, "no_cache", False):
-        return None
-    root = getattr(args, "cache", None) or (
-        str(Path(default_dir) / ".cache") if default_dir else None
-    )
-    if root is None:
-        return None
-    if Path(root).exists() and not Path(root).is_dir():
-        raise InvalidInputError(f"--cache {root} is a file, not a directory")
-    return Cache.at(root)
 
 
 def _output_dir(path: str, flag: str) -> Path:
@@ -115,7 +71,7 @@ def cmd_scene(args: argparse.Namespace) -> int:
     from lfd_sim.sim import build_cell, load_case
 
     case = load_case(args.case)
-    out = _new_file(args.out or f"scenes/{case.id}.xml", ".xml")
+    out = new_file(args.out or f"scenes/{case.id}.xml", (".xml",))
     cell = build_cell(case)
     write_atomic(out, cell.xml)
     print(f"{case.id}: {cell.model.nbody} bodies, {cell.model.ngeom} geoms -> {out}")
@@ -142,20 +98,39 @@ def cmd_demos(args: argparse.Namespace) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    video = video_target(args.video) if args.video else None
+    # The GL platform is chosen before anything imports MuJoCo (the imports below do).
+    options = render_options(args) if video is not None else None
     from lfd_sim.bench import parse_method, run_cell
     from lfd_sim.sim import load_case
 
+    rrd_dir = _output_dir(args.rrd, "--rrd") if args.rrd else None
     case, method = load_case(args.case), parse_method(args.method)
-    if args.rrd:
-        from lfd_sim.viz import RecordingCell
+    video_info, video_error = None, None
+    if rrd_dir is not None or video is not None:
+        from lfd_sim.bench.runner import trace_cell
 
-        rrd_dir = _output_dir(args.rrd, "--rrd")
-        result = RecordingCell(rrd_dir, args.timing)(case, args.seed, method)
+        result, trace = trace_cell(
+            case, args.seed, method, cache=cache_of(args, None), timing=args.timing
+        )
+        clip = None
+        if video is not None:
+            from lfd_sim.viz.video import cell_video
+
+            try:  # the cell's result stands (and is printed) whatever the video does
+                video_info = cell_video(trace, result, video, options)
+                clip = video.read_bytes() if video.suffix.lower() == ".mp4" else None
+            except LfdSimError as exc:
+                video_error = exc
+        if rrd_dir is not None:
+            from lfd_sim.viz import record_cell, record_path
+
+            record_cell(trace, result, record_path(rrd_dir, result), video=clip)
     else:
-        result = run_cell(case, args.seed, method, cache=_cache(args, None), timing=args.timing)
+        result = run_cell(case, args.seed, method, cache=cache_of(args, None), timing=args.timing)
     if args.json:
         print(json.dumps(result.to_dict(), indent=2, sort_keys=True))
-        return 0
+        return _video_outcome(video_info, video_error, quiet=True)
     learned = result.learning_record
     print(f"{result.case}  seed {result.seed}  method {result.method}")
     print(f"  outcome: {result.outcome}" + (f" ({result.detail})" if result.detail else ""))
@@ -180,24 +155,42 @@ def cmd_run(args: argparse.Namespace) -> int:
                 f"{m['tcp_acceleration_peak_m_s2']:.2f} m/s², slip {m['slip_max_m'] * 1000:.1f} mm"
             )
     print(f"  wall time {result.timings['total_s']:.1f} s")
+    return _video_outcome(video_info, video_error)
+
+
+def _video_outcome(info: VideoInfo | None, error: LfdSimError | None, quiet: bool = False) -> int:
+    """Report the video of a command whose main work is done: 2 if it failed."""
+    if error is not None:
+        print(f"lfd-sim: no video: {str(error).splitlines()[0]}", file=sys.stderr)
+        return 2
+    if info is not None and not quiet:
+        say_video(info)
     return 0
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    # The GL platform is chosen before anything imports MuJoCo (the imports below do).
+    options = render_options(args) if args.video else None
     from lfd_sim.bench import METHODS, SUITES, SweepSpec, run_sweep
     from lfd_sim.bench.sweep import progress_bar
     from lfd_sim.sim import load_case, shipped_cases
 
     cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
     n_seeds = args.seeds if args.seeds is not None else SUITES[args.suite]
-    methods = _methods(args.methods) if args.methods is not None else list(METHODS.values())
+    methods = methods_of(args.methods) if args.methods is not None else list(METHODS.values())
     spec = SweepSpec(tuple(cases), tuple(range(n_seeds)), tuple(methods), timing=args.timing)
+    video_dir = _output_dir(args.video, "--video") if args.video else None
+    video_seeds = tuple(s for s in args.video_seeds if s < n_seeds)
     cell_fn = None  # each (case, seed) runs as a group, sharing its work
     if args.rrd:
         from lfd_sim.viz import RecordingCell
 
-        cell_fn = RecordingCell(_output_dir(args.rrd, "--rrd"), args.timing)
-    cache = _cache(args, args.out)
+        # With --video too, the recorded cells of --video-seeds are filmed as they run,
+        # their clips written to the video directory and put into their recordings.
+        cell_fn = RecordingCell(
+            _output_dir(args.rrd, "--rrd"), args.timing, options, video_seeds, video_dir
+        )
+    cache = cache_of(args, args.out)
     report = run_sweep(
         spec,
         Path(args.out),
@@ -214,6 +207,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
         # What `lfd-sim report` draws for each case, computed once here (report only reads).
         _, problems = write_figure_data(cases, Path(args.out), n_jobs=args.workers, cache=cache)
         report.problems += problems
+    if video_dir is not None and options is not None and cell_fn is None:
+        from lfd_sim.bench import load_results
+
+        swept, _ = load_results(Path(args.out) / "episodes.jsonl")
+        report.problems += film_sweep_cells(spec, swept, video_dir, video_seeds, options, cache)
     for problem in report.problems:
         print(f"lfd-sim: {problem}", file=sys.stderr)
     print(f"{report.ran} cells run, {report.skipped} already done -> {args.out}/summary.md")
@@ -227,22 +225,37 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def cmd_record(args: argparse.Namespace) -> int:
+    out = new_file(args.out, (".rrd",))  # checked before the cell runs, not after
+    video = video_target(args.video, (".mp4",)) if args.video else None
+    # The clip goes into the recording unless --no-video: the GL platform is chosen (or
+    # refused, with what to install) before the cell runs.
+    options = render_options(args) if (video is not None or args.embed_video) else None
     from lfd_sim.bench import parse_method
     from lfd_sim.bench.runner import trace_cell
     from lfd_sim.sim import load_case
     from lfd_sim.viz import record_cell
 
-    out = _new_file(args.out, ".rrd")  # checked before the cell runs, not after
     case, method = load_case(args.case), parse_method(args.method)
     result, trace = trace_cell(
-        case, args.seed, method, cache=_cache(args, None), timing=args.timing
+        case, args.seed, method, cache=cache_of(args, None), timing=args.timing
     )
-    record_cell(trace, result, out, spawn=args.spawn)
+    clip, info = None, None
+    if options is not None and trace.outcome is not None:
+        import tempfile
+
+        from lfd_sim.viz.video import cell_video
+
+        with tempfile.TemporaryDirectory() as tmp:
+            info = cell_video(trace, result, video or Path(tmp) / "clip.mp4", options)
+            clip = info.path.read_bytes()
+    record_cell(trace, result, out, spawn=args.spawn, video=clip)
     size_mb = out.stat().st_size / 1e6
     print(
         f"{result.case} seed {result.seed} {result.method}: {result.outcome} -> {out} "
-        f"({size_mb:.1f} MB)"
+        f"({size_mb:.1f} MB{', with its video' if clip is not None else ''})"
     )
+    if info is not None and video is not None:
+        say_video(info)
     return 0
 
 
@@ -260,7 +273,7 @@ def cmd_optimisers(args: argparse.Namespace) -> int:
 
     cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
     study = run_study(
-        cases, args.runs, Path(args.out), n_jobs=args.workers, cache=_cache(args, args.out)
+        cases, args.runs, Path(args.out), n_jobs=args.workers, cache=cache_of(args, args.out)
     )
     print(study_markdown(study), end="")
     return 0
@@ -273,7 +286,7 @@ def cmd_learn(args: argparse.Namespace) -> int:
     from lfd_sim.learning import SearchSpace, learn_path
     from lfd_sim.learning.data.demo_files import read_demo_file
 
-    out = _new_file(args.out, ".npz")
+    out = new_file(args.out, (".npz",))
     recordings, times = read_demo_file(args.demos)
     space = None
     if args.mu_noise is not None or args.sigma_noise is not None or args.k_max is not None:
@@ -332,6 +345,10 @@ def cmd_methods(args: argparse.Namespace) -> int:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
+    if args.media:  # the gallery renders: the GL platform is chosen before MuJoCo loads
+        from lfd_sim.sim.gl import select_gl_platform
+
+        select_gl_platform()
     from lfd_sim.bench.sweep import progress_bar
     from lfd_sim.report.reproduction import write_paper_report
     from lfd_sim.sim import load_case, shipped_cases
@@ -339,7 +356,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     from lfd_sim.viz.figures import write_report
 
     out, figures, report = Path(args.out), Path(args.figures), Path(args.report)
-    cache = _cache(args, args.out)  # one cache: the studies and figures reuse the sweep's
+    cache = cache_of(args, args.out)  # one cache: the studies and figures reuse the sweep's
     plan = ReproductionPlan(
         out=out,
         cases=tuple(load_case(c) for c in shipped_cases()),
@@ -353,9 +370,16 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         cache=cache,
         command=args.command_line,
     )
+    extra: list[tuple[str, Callable[[], object]]] = [
+        ("figures", lambda: write_report(out, figures))
+    ]
+    if args.media:
+        from lfd_sim.viz.video import write_gallery
+
+        extra.append(("media", lambda: write_gallery(Path(args.media))))
     reproduce(
         plan,
-        extra=[("figures", lambda: write_report(out, figures))],
+        extra=extra,
         progress=progress_bar,
         announce=lambda name: print(f"== {name}", flush=True),
     )
@@ -406,6 +430,10 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 
 def cmd_perf(args: argparse.Namespace) -> int:
+    if "video" in args.which:  # the GL platform is chosen before MuJoCo is imported
+        from lfd_sim.sim.gl import select_gl_platform
+
+        select_gl_platform()
     from lfd_sim.bench.results import write_atomic
 
     out = Path(args.out)

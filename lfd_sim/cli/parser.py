@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable
 
-from lfd_sim.cli import commands
+from lfd_sim.cli import commands, video_commands
 from lfd_sim.cli.arguments import (
     CASE_HELP,
     COUNT,
@@ -15,7 +15,9 @@ from lfd_sim.cli.arguments import (
     case_list_option,
     cell_options,
     int_at_least,
+    seed_list,
     timing_options,
+    video_options,
     workers_options,
 )
 
@@ -141,25 +143,44 @@ def build_parser() -> argparse.ArgumentParser:
         "run one episode: demos, learning, cut-in, tracked pick-and-place",
         "lfd-sim run --case case1_conveyor --seed 0 --method ibe",
         commands.cmd_run,
-        (cell_options(), cache_options("none")),
+        (cell_options(), cache_options("none"), video_options()),
     )
     p.add_argument("--json", action="store_true", help="print the whole EpisodeResult")
     p.add_argument("--rrd", default=None, help="also write a rerun recording into this directory")
+    p.add_argument(
+        "--video",
+        default=None,
+        help="also film the episode: FILE.mp4 (or .gif), real time at 30 fps, headless; "
+        "with --rrd the clip goes into the recording too",
+    )
     p = command(
         "record",
         "run one episode and write its rerun recording (.rrd)",
         "lfd-sim record --case case2_obstacles --seed 0 --method ibe --out c2.rrd",
         commands.cmd_record,
-        (cell_options(), cache_options("none")),
+        (cell_options(), cache_options("none"), video_options()),
     )
     p.add_argument("--out", required=True, help="the .rrd file to write")
+    p.add_argument("--video", default=None, help="also write the episode's clip as FILE.mp4")
+    p.add_argument(
+        "--no-video",
+        dest="embed_video",
+        action="store_false",
+        help="record without the clip (the recording then needs no OpenGL)",
+    )
     p.add_argument("--spawn", action="store_true", help="also open the rerun viewer")
     p = command(
         "bench",
         "sweep cases x seeds x methods; write episodes.jsonl and summaries",
         "lfd-sim bench --suite quick --out results/quick",
         commands.cmd_bench,
-        (case_list_option(), timing_options(), workers_options(True), cache_options("OUT/.cache")),
+        (
+            case_list_option(),
+            timing_options(),
+            workers_options(True),
+            cache_options("OUT/.cache"),
+            video_options(),
+        ),
     )
     p.add_argument(
         "--suite",
@@ -187,6 +208,44 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="results directory")
     p.add_argument("--resume", action="store_true", help="skip cells already in --out")
     p.add_argument("--rrd", default=None, help="write one recording per cell into this directory")
+    p.add_argument(
+        "--video",
+        default=None,
+        help="film each (case, method) of --video-seeds into this directory as "
+        "CASE__METHOD__seedN.mp4 (after the sweep; with --rrd, as it records them)",
+    )
+    p.add_argument(
+        "--video-seeds",
+        type=seed_list,
+        default=(0,),
+        help="comma-separated seeds to film with --video (default 0)",
+    )
+    p = command(
+        "video",
+        "film one cell of several methods side by side (same demos and start), headless",
+        "lfd-sim video --case case2_obstacles --methods bic,ibe,ibe-z,dmp --seed 0 --out c2.mp4",
+        video_commands.cmd_video,
+        (cell_options(with_method=False), cache_options("none"), video_options()),
+    )
+    p.add_argument(
+        "--methods",
+        default="bic,eudis,ibe,ibe-z",
+        help="comma-separated method labels, one tile each (default bic,eudis,ibe,ibe-z)",
+    )
+    p.add_argument("--out", required=True, help="the video: FILE.mp4 (or .gif)")
+    p.add_argument(
+        "--tail",
+        type=float,
+        default=None,
+        help="seconds to show after the carry starts (default: until the longest episode ends)",
+    )
+    p = command(
+        "media",
+        "write the README's gallery: one GIF per paper case comparing the criteria",
+        "lfd-sim media --out benchmarks/media",
+        video_commands.cmd_media,
+    )
+    p.add_argument("--out", default="benchmarks/media", help="directory of the GIFs")
     p = command(
         "optimisers",
         "optimiser study (paper Table 3): global-minimum success rates",
@@ -218,6 +277,11 @@ def build_parser() -> argparse.ArgumentParser:
         type=COUNT,
         default=10,
         help="seeds of the comparison sweep with the min-jerk carry timing",
+    )
+    p.add_argument(
+        "--media",
+        default=None,
+        help="also write the README's gallery GIFs into this directory (needs OpenGL)",
     )
     p = command(
         "paper-report",
@@ -271,8 +335,8 @@ def build_parser() -> argparse.ArgumentParser:
         "which",
         nargs="*",
         default=["learning", "sim", "work"],
-        choices=["learning", "sim", "work"],
-        help="which benchmarks (default: all)",
+        choices=["learning", "sim", "work", "video"],
+        help="which benchmarks (default: learning sim work; video needs an OpenGL platform)",
     )
     p.add_argument("--out", default="benchmarks/results")
     p.add_argument("--quick", action="store_true", help="fewer repeats")

@@ -16,6 +16,12 @@ and answers with a carry path, which physics then executes and scores.
 - ``step`` tracks it on the simulated UR5e (mink IK, MuJoCo) and returns reward 1.0 on
   success else 0.0, ``terminated=True``, and ``info = {"is_success", "reason",
   "metrics"}`` (no wall-clock values, so reruns are identical).
+- Rendering (headless, :mod:`lfd_sim.sim.render`; set ``MUJOCO_GL=egl`` or ``osmesa``
+  before importing): ``render_mode="rgb_array"`` returns the last frame, (480, 640, 3)
+  uint8, of the cell after ``reset`` or at the end of ``step``; ``"rgb_array_list"``
+  returns every frame since ``reset``, the episode in real time at ``render_fps``. Frames
+  are drawn from the states the episode recorded, with the action's path and the
+  demonstrations in the scene; rendering changes no outcome.
 """
 
 from __future__ import annotations
@@ -30,7 +36,10 @@ from lfd_sim.bench.runner import cached_cell, episode_start_xy
 from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.sim import CaseSpec, generate_demonstrations, load_case, run_episode, shipped_cases
-from lfd_sim.sim.episode import object_start_position
+from lfd_sim.sim.episode import EpisodeOutcome, object_start_position
+from lfd_sim.sim.physics import CellSim
+from lfd_sim.sim.render import FrameRenderer, Overlay, RenderOptions, annotate, episode_frames
+from lfd_sim.sim.scene import HOME_Q
 
 ENV_VERSION = 0
 #: The workspace the action is scaled to, in [m] (world frame): the UR5e's reach around
@@ -38,6 +47,8 @@ ENV_VERSION = 0
 WORKSPACE_LOW = np.array([-0.85, -0.85, 0.0])
 WORKSPACE_HIGH = np.array([0.85, 0.85, 0.85])
 MAX_OBSTACLES = 8
+#: Frames per second of simulated time of ``render_mode="rgb_array_list"``.
+RENDER_FPS = 30
 _KINDS = {"box": 1.0, "cylinder": 2.0, "human": 3.0}
 _BOUND = 10.0  # [m]: generous finite bounds of the observation boxes
 
@@ -55,9 +66,23 @@ class PathTaskEnv(gym.Env):
         n_points: Points of the action path.
     """
 
-    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 (gymnasium's attribute)
+    metadata: dict[str, Any] = {  # noqa: RUF012 (gymnasium's attribute)
+        "render_modes": ["rgb_array", "rgb_array_list"],
+        "render_fps": RENDER_FPS,
+    }
 
-    def __init__(self, case: str | CaseSpec = "case1_conveyor", n_points: int = 100) -> None:
+    def __init__(
+        self,
+        case: str | CaseSpec = "case1_conveyor",
+        n_points: int = 100,
+        render_mode: str | None = None,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise InvalidInputError(
+                f"render_mode must be one of {self.metadata['render_modes']} or None, "
+                f"got {render_mode!r}"
+            )
+        self.render_mode = render_mode
         self.case = case if isinstance(case, CaseSpec) else load_case(case)
         if len(self.case.obstacles) > MAX_OBSTACLES:
             raise InvalidInputError(
@@ -82,6 +107,8 @@ class PathTaskEnv(gym.Env):
         self._cell = cached_cell(self.case)
         self._obs: dict[str, Any] | None = None
         self._start_xy: np.ndarray | None = None
+        self._renderer: FrameRenderer | None = None
+        self._frames: list[np.ndarray] = []
 
     def reset(
         self, *, seed: int | None = None, options: dict | None = None
@@ -111,6 +138,13 @@ class PathTaskEnv(gym.Env):
             "obstacles": obstacles,
             "n_obstacles": len(self.case.obstacles),
         }
+        self._frames = []
+        if self.render_mode is not None:
+            # The cell as the episode will start: arm at home, object at rest on the belt.
+            start = CellSim(self._cell)
+            start.reset(HOME_Q, self._obs["start"])
+            overlay = Overlay(demos_m=self._obs["demos"], caption=f"{self.case.id} seed {episode}")
+            self._frames = [self._render_state(start.data.qpos.copy(), overlay)]
         return self._copy_obs(), {"episode_seed": episode, "rejected_demos": recorded.rejected}
 
     def step(self, action: np.ndarray) -> tuple[dict[str, Any], float, bool, bool, dict[str, Any]]:
@@ -124,10 +158,51 @@ class PathTaskEnv(gym.Env):
         path = WORKSPACE_LOW + (np.clip(action, -1.0, 1.0) + 1.0) / 2 * (
             WORKSPACE_HIGH - WORKSPACE_LOW
         )
-        outcome = run_episode(self._cell, path, self._start_xy)
+        outcome = run_episode(
+            self._cell, path, self._start_xy, record_bodies=self.render_mode is not None
+        )
+        if self.render_mode is not None:
+            self._frames = self._render_episode(outcome, path)
         metrics = {k: v for k, v in outcome.metrics.items() if k != "wall_time_s"}
         info = {"is_success": outcome.success, "reason": outcome.reason, "metrics": metrics}
         return self._copy_obs(), float(outcome.success), True, False, info
+
+    def render(self) -> np.ndarray | list[np.ndarray] | None:  # type: ignore[override]
+        """The last frame (``"rgb_array"``) or every frame since reset (``"rgb_array_list"``)."""
+        if self.render_mode is None:
+            return None
+        if not self._frames:
+            raise InvalidInputError("call reset() before render()")
+        return self._frames[-1] if self.render_mode == "rgb_array" else list(self._frames)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        super().close()
+
+    def _renderer_of(self) -> FrameRenderer:
+        if self._renderer is None:
+            self._renderer = FrameRenderer(self._cell, RenderOptions(fps=RENDER_FPS))
+        return self._renderer
+
+    def _render_state(self, qpos: np.ndarray, overlay: Overlay) -> np.ndarray:
+        return self._renderer_of().frame(qpos, overlay)
+
+    def _render_episode(self, outcome: EpisodeOutcome, path: np.ndarray) -> list[np.ndarray]:
+        assert self._obs is not None
+        text = "success" if outcome.success else f"{outcome.reason}: {outcome.detail}"[:70]
+        overlay = Overlay(
+            path_m=path,
+            demos_m=self._obs["demos"],
+            caption=f"{self.case.id}",
+            outcome=text,
+        )
+        frames = episode_frames(self._renderer_of(), outcome, overlay)
+        if self.render_mode == "rgb_array":  # only the last frame is asked for: render one
+            assert outcome.qpos is not None
+            return [annotate(self._render_state(outcome.qpos[-1], overlay), overlay.caption, text)]
+        return list(frames)
 
     def _copy_obs(self) -> dict[str, Any]:
         assert self._obs is not None

@@ -223,6 +223,23 @@ class PayloadSpec:
 
 
 @dataclass(frozen=True)
+class CameraSpec:
+    """The fixed camera of a case's videos (MuJoCo's free camera): it looks at
+    ``lookat`` [m] from ``distance`` [m], turned ``azimuth`` [deg] about the vertical and
+    ``elevation`` [deg] above the horizon (negative: looking down)."""
+
+    lookat: tuple[float, ...] = (0.2, 0.1, 0.15)
+    distance: float = 1.6
+    azimuth: float = 120.0
+    elevation: float = -50.0
+
+
+#: Keys that change no result (what videos show): kept out of the content hash, so that
+#: adding a camera to a case leaves its results, baseline rows and cache entries valid.
+PRESENTATION_KEYS = ("camera",)
+
+
+@dataclass(frozen=True)
 class CaseSpec:
     """A whole case study."""
 
@@ -239,6 +256,7 @@ class CaseSpec:
     object_mass: float = 0.1
     tracking_tolerance_m: float = 0.02
     payload: PayloadSpec | None = None
+    camera: CameraSpec | None = None
     source: str = ""
     #: SHA-256 of the case's parsed content (canonical JSON of its TOML tables), so that
     #: comments and formatting do not change it; results record it.
@@ -317,7 +335,7 @@ def parse_case(raw: dict[str, Any], source: str = "") -> CaseSpec:
     where = _Where(source or "<table>")
     if not isinstance(raw, dict):
         raise where.fail("the case", "a table", raw)
-    digest = content_hash(raw)
+    digest = content_hash({k: v for k, v in raw.items() if k not in PRESENTATION_KEYS})
     raw = dict(raw)
     allowed = {f.name for f in fields(CaseSpec)} - {"source", "content_hash"}
     unknown = set(raw) - allowed
@@ -409,6 +427,19 @@ def parse_case(raw: dict[str, Any], source: str = "") -> CaseSpec:
                 for name in ("ball_radius", "rim_height", "rim_thickness")
             }
             | {"ball_mass": lambda v, k: _number(v, k, where, positive=True, maximum=1.0)},
+        )
+    if "camera" in raw:
+        kwargs["camera"] = _take(
+            raw.pop("camera"),
+            CameraSpec,
+            "camera",
+            where,
+            {
+                "lookat": lambda v, k: _vec(v, 3, k, where),
+                "distance": lambda v, k: _number(v, k, where, positive=True, maximum=20.0),
+                "azimuth": lambda v, k: _number(v, k, where, minimum=-360.0, maximum=360.0),
+                "elevation": lambda v, k: _number(v, k, where, minimum=-90.0, maximum=90.0),
+            },
         )
     assert not raw, raw  # every allowed key was taken above
     spec = CaseSpec(source=source, content_hash=digest, **kwargs)
@@ -580,7 +611,8 @@ def check_case(spec: CaseSpec) -> None:
             )
     shoulder = base + [0.0, 0.0, UR5E_SHOULDER_HEIGHT_M]
     for i, point in enumerate(spec.demos.via):
-        reach = float(np.linalg.norm(np.asarray(point) - shoulder))
+        # math.dist scales: a finite but huge coordinate gives a huge distance, no overflow.
+        reach = math.dist(point, shoulder)
         if reach > UR5E_REACH_M:
             raise where.fail(
                 f"demos.via[{i}]",
@@ -590,7 +622,7 @@ def check_case(spec: CaseSpec) -> None:
             )
     b = spec.box
     box_top = np.array([b.pos[0], b.pos[1], b.pos[2] + b.height])
-    reach = float(np.linalg.norm(box_top - shoulder))
+    reach = math.dist(box_top, shoulder)
     if reach > UR5E_REACH_M:
         raise where.fail(
             "box.pos",

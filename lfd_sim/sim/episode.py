@@ -112,6 +112,8 @@ class EpisodeOutcome:
         body_names: Names of the moving bodies, when recorded.
         body_pos: Their positions, shape (M, B, 3), in [m], when recorded.
         body_quat: Their orientations, shape (M, B, 4), wxyz, when recorded.
+        qpos: The cell's whole ``qpos`` per step, shape (M, nq), when recorded: the
+            state a video frame is rendered from (by kinematics, not re-simulation).
     """
 
     success: bool
@@ -128,6 +130,7 @@ class EpisodeOutcome:
     body_names: tuple[str, ...] = ()
     body_pos: np.ndarray | None = field(default=None, repr=False)
     body_quat: np.ndarray | None = field(default=None, repr=False)
+    qpos: np.ndarray | None = field(default=None, repr=False)
 
 
 def object_start_position(cell: Cell, xy: np.ndarray) -> np.ndarray:
@@ -190,7 +193,8 @@ class PickAndPlace:
         object_xy: Object start on the belt, (2,), in [m].
         control_dt: Control period, in [s].
         max_sim_time: Simulated-time budget, in [s]; beyond it the episode times out.
-        record_bodies: Also keep every moving body's pose per step (for traces).
+        record_bodies: Also keep every moving body's pose and the whole ``qpos`` per step
+            (for traces and videos).
         timing: How the carry is timed, one of :data:`TIMINGS`.
     """
 
@@ -219,7 +223,8 @@ class PickAndPlace:
         self.belt = np.array([0.0, cell.case.conveyor.speed, 0.0])
         self.log: dict[str, list] = {k: [] for k in _LOG_KEYS}
         self.dilation: float | None = None
-        self.poses: list[tuple[np.ndarray, np.ndarray]] = []
+        # Per step when recorded: body positions, body quaternions, the whole qpos.
+        self.poses: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
         # First occurrence of each failure: reason -> (time [s], detail).
         self.failures: dict[str, tuple[float, str]] = {}
         self.ok = True
@@ -401,7 +406,7 @@ class PickAndPlace:
         for key, val in zip(log, row, strict=True):
             log[key].append(val)
         if self.record_bodies:
-            self.poses.append(sim.body_poses())
+            self.poses.append((*sim.body_poses(), sim.data.qpos.copy()))
         if not ok:
             failures.setdefault("sim_unstable", (t, f"simulation diverged during {phase}"))
             return False
@@ -519,11 +524,12 @@ class PickAndPlace:
             k: (float(v) if v is not None and np.isfinite(v) else None) for k, v in metrics.items()
         }
         names: tuple[str, ...] = ()
-        body_pos = body_quat = None
+        body_pos = body_quat = qpos = None
         if self.record_bodies and self.poses:
             names = tuple(cell.model.body(int(b)).name for b in self.sim.moving_bodies)
-            body_pos = np.stack([p for p, _ in self.poses])
-            body_quat = np.stack([q for _, q in self.poses])
+            body_pos = np.stack([p for p, _, _ in self.poses])
+            body_quat = np.stack([q for _, q, _ in self.poses])
+            qpos = np.stack([s for _, _, s in self.poses])
         return EpisodeOutcome(
             reason is None,
             reason,
@@ -539,6 +545,7 @@ class PickAndPlace:
             names,
             body_pos,
             body_quat,
+            qpos,
         )
 
 

@@ -39,10 +39,13 @@ from lfd_sim.sim.scene import obstacle_primitives
 if TYPE_CHECKING:
     from lfd_sim.bench.methods import Method
     from lfd_sim.sim.case import CaseSpec
+    from lfd_sim.sim.render import RenderOptions
 
 APP_ID = "lfd-sim"
 SIM_TIME = "sim_time"
 SEARCH_STEP = "search_step"
+#: Where a recording holds the episode's clip (an AssetVideo and its frame references).
+VIDEO_ENTITY = "episode/video"
 CRITERION_COLOURS = {
     "bic": (220, 60, 60),
     "eudis": (240, 160, 30),
@@ -267,13 +270,18 @@ def log_search(rec: rr.RecordingStream, trace: CellTrace) -> None:
     )
 
 
-def blueprint() -> rrb.Blueprint:
-    """The default layout: the cell in 3D, episode series and the search on the right."""
+def blueprint(video: bool = False) -> rrb.Blueprint:
+    """The default layout: the cell in 3D (above the clip, if the recording holds one),
+    the episode's series and the search on the right."""
+    cell: rrb.View = rrb.Spatial3DView(
+        origin="/", name="cell", contents=["world/**", "learning/**", "episode/tcp/**"]
+    )
+    left: rrb.Container | rrb.View = (
+        rrb.Vertical(cell, rrb.Spatial2DView(origin=VIDEO_ENTITY, name="video")) if video else cell
+    )
     return rrb.Blueprint(
         rrb.Horizontal(
-            rrb.Spatial3DView(
-                origin="/", name="cell", contents=["world/**", "learning/**", "episode/tcp/**"]
-            ),
+            left,
             rrb.Vertical(
                 rrb.TimeSeriesView(origin="episode/error", name="tracking error [m]"),
                 rrb.TimeSeriesView(
@@ -292,10 +300,40 @@ def blueprint() -> rrb.Blueprint:
     )
 
 
+def log_video(rec: rr.RecordingStream, mp4: bytes, start_s: float) -> int:
+    """The episode's clip as an ``AssetVideo``, each frame referenced at its simulated
+    time on the ``sim_time`` timeline (frame k of a real-time clip shows start + k/fps).
+
+    Returns:
+        The number of frames referenced.
+    """
+    asset = rr.AssetVideo(contents=mp4, media_type="video/mp4")
+    rec.log(VIDEO_ENTITY, asset, static=True)
+    stamps_ns = asset.read_frame_timestamps_nanos()
+    rec.send_columns(
+        VIDEO_ENTITY,
+        indexes=[rr.TimeColumn(SIM_TIME, duration=start_s + stamps_ns / 1e9)],
+        columns=rr.VideoFrameReference.columns_nanos(stamps_ns),
+    )
+    return len(stamps_ns)
+
+
 def record_cell(
-    trace: CellTrace, result: EpisodeResult, path: str | Path, spawn: bool = False
+    trace: CellTrace,
+    result: EpisodeResult,
+    path: str | Path,
+    spawn: bool = False,
+    video: bytes | None = None,
 ) -> Path:
     """Write a cell's recording to ``path`` (.rrd).
+
+    Args:
+        trace: The traced cell.
+        result: Its result.
+        path: The .rrd file.
+        spawn: Also open the rerun viewer.
+        video: The episode's real-time MP4 clip (:func:`lfd_sim.viz.video.cell_video`),
+            embedded on the ``sim_time`` timeline from the episode's first step.
 
     Raises:
         InvalidInputError: the directory of ``path`` does not exist or is not writable.
@@ -309,7 +347,7 @@ def record_cell(
     rec = rr.RecordingStream(
         APP_ID, recording_id=f"{result.case}-{result.method}-{result.seed}", send_properties=False
     )
-    rec.save(path, default_blueprint=blueprint())
+    rec.save(path, default_blueprint=blueprint(video is not None))
     if spawn:
         rec.spawn(connect=False)
     rec.log("/", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
@@ -318,6 +356,8 @@ def record_cell(
     log_learning(rec, trace)
     log_episode(rec, trace, entities, result)
     log_search(rec, trace)
+    if video is not None and trace.outcome is not None and len(trace.outcome.times):
+        log_video(rec, video, float(trace.outcome.times[0]))
     rec.flush()
     rec.disconnect()
     return path
@@ -343,13 +383,26 @@ class RecordingCell:
     """A cell function for sweeps that also writes each cell's recording.
 
     Picklable (a module-level class holding a path), so it runs on worker processes and
-    Dask workers alike; results equal :func:`lfd_sim.bench.run_cell`'s.
+    Dask workers alike; results equal :func:`lfd_sim.bench.run_cell`'s. With ``video``
+    render options it also films the cells of ``video_seeds`` (default: every cell):
+    ``CASE__METHOD__seedN.mp4`` in ``video_dir`` (default: beside the recording), and
+    the same clip inside the recording on the ``sim_time`` timeline.
     """
 
-    def __init__(self, out_dir: str | Path, timing: str = "topp") -> None:
+    def __init__(
+        self,
+        out_dir: str | Path,
+        timing: str = "topp",
+        video: RenderOptions | None = None,
+        video_seeds: tuple[int, ...] | None = None,
+        video_dir: str | Path | None = None,
+    ) -> None:
         # Create (or refuse) the directory now, before any cell runs on a worker.
         self.out_dir = Path(out_dir)
         self.timing = timing
+        self.video = video
+        self.video_seeds = video_seeds
+        self.video_dir = Path(video_dir) if video_dir is not None else self.out_dir
         try:
             self.out_dir.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
@@ -363,5 +416,13 @@ class RecordingCell:
         from lfd_sim.bench.runner import trace_cell
 
         result, trace = trace_cell(case, seed, method, timing=self.timing)
-        record_cell(trace, result, record_path(self.out_dir, result))
+        clip = None
+        filmed = self.video_seeds is None or seed in self.video_seeds
+        if self.video is not None and filmed and trace.outcome is not None:
+            from lfd_sim.viz.video import cell_video
+
+            mp4 = record_path(self.video_dir, result).with_suffix(".mp4")
+            cell_video(trace, result, mp4, self.video)
+            clip = mp4.read_bytes()
+        record_cell(trace, result, record_path(self.out_dir, result), video=clip)
         return result

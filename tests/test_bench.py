@@ -72,6 +72,11 @@ def test_methods_parse_and_list_valid_names():
     assert parse_method("ibe").label == "ibe"
     with pytest.raises(InvalidInputError, match="valid methods: bic, eudis"):
         parse_method("aic")
+    # Every part of a label gets the same "did you mean" as the registries themselves.
+    with pytest.raises(InvalidInputError, match=r"did you mean 'sa-rl'.*valid optimisers"):
+        parse_method("ibe:sarl")
+    with pytest.raises(InvalidInputError, match="did you mean 'ibe-z'"):
+        parse_method("ibe_z:sa")
 
 
 def test_dask_local_cluster_gives_the_local_backend_results_bit_for_bit(tmp_path):

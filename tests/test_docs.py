@@ -1,8 +1,10 @@
-"""The README and every ``--help`` example stay true: each command they show parses, and
-the cheap ones run. Documents point nowhere outside the repository."""
+"""The README and every ``--help`` example stay true: each command they show parses, the
+cheap ones run, every Python example runs as written, and the Markdown renders as
+written (CommonMark). Documents point nowhere outside the repository."""
 
 from __future__ import annotations
 
+import os
 import re
 import shlex
 import subprocess
@@ -69,3 +71,68 @@ def test_the_readme_run_example_runs(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     assert main(shlex.split(line)[1:]) == 0
     assert "outcome:" in capsys.readouterr().out
+
+
+DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+
+
+def _naive_headings(lines: list[str]) -> set[int]:
+    """Lines that start a heading as an author reads the file: outside fences, where any
+    line starting with three backticks opens or closes one."""
+    out, fenced = set(), False
+    for i, line in enumerate(lines):
+        if line.startswith("```"):
+            fenced = not fenced
+        elif not fenced and re.match(r"#{1,6} ", line):
+            out.add(i)
+    return out
+
+
+def _rendered_headings(text: str) -> set[int]:
+    from markdown_it import MarkdownIt
+
+    tokens = MarkdownIt("commonmark").parse(text)
+    return {tok.map[0] for tok in tokens if tok.type == "heading_open" and tok.map}
+
+
+@pytest.mark.parametrize("path", DOCUMENTS, ids=lambda p: p.name)
+def test_the_markdown_renders_as_written(path):
+    from markdown_it import MarkdownIt
+
+    text = path.read_text()
+    lines = text.splitlines()
+    # Every section heading is a heading for a CommonMark parser too: a fence that does
+    # not close (text after its closing backticks) would swallow the sections after it.
+    assert _rendered_headings(text) == _naive_headings(lines)
+    for tok in MarkdownIt("commonmark").parse(text):
+        if tok.type == "fence" and tok.map:
+            last = lines[tok.map[1] - 1].strip()
+            assert tok.map[1] - 1 > tok.map[0] and last == tok.markup, (path.name, tok.map)
+
+
+def test_an_unclosed_fence_is_caught():
+    lines = ["# a", "```", "code", "``` text", "## b"]
+    assert _rendered_headings("\n".join(lines)) != _naive_headings(lines)
+
+
+def readme_python_blocks() -> list[str]:
+    return re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), flags=re.S)
+
+
+def _run_block(block: str, cwd: Path) -> subprocess.CompletedProcess:
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+    return subprocess.run(
+        [sys.executable, "-c", block], cwd=cwd, env=env, capture_output=True, text=True, timeout=300
+    )
+
+
+@pytest.mark.parametrize("index", range(len(readme_python_blocks())))
+def test_every_python_example_of_the_readme_runs_as_written(index, tmp_path):
+    done = _run_block(readme_python_blocks()[index], tmp_path)
+    assert done.returncode == 0, done.stderr[-2000:]
+
+
+def test_the_readme_gym_example_succeeds(tmp_path):
+    block = next(b for b in readme_python_blocks() if "gym.make" in b)
+    done = _run_block(block, tmp_path)
+    assert done.stdout.strip().splitlines()[-1] == "1.0 None", done.stderr[-2000:]

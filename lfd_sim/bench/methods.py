@@ -165,7 +165,17 @@ def parse_method(label: str) -> Method:
         if criterion is not None:
             return criterion
 
-        plugin = plugin_method(label.strip())
+        try:
+            plugin = plugin_method(label.strip())
+        except InvalidInputError as exc:
+            # NAME:OPTIMISER reads as module:attr; a misspelt method name is likelier
+            # than a plug-in, so say which method it resembles before why no plug-in.
+            hint = did_you_mean(name, METHODS)
+            if not hint:
+                raise
+            raise InvalidInputError(
+                f"unknown method {name!r}; {hint}(as a plug-in: {exc})"
+            ) from None
         if plugin is not None:
             return plugin
         raise InvalidInputError(
@@ -183,7 +193,7 @@ def parse_method(label: str) -> Method:
         )
     if optimiser not in OPTIMISERS:
         raise InvalidInputError(
-            f"unknown optimiser {optimiser!r} in {label!r}; "
+            f"unknown optimiser {optimiser!r} in {label!r}; {did_you_mean(optimiser, OPTIMISERS)}"
             f"valid optimisers: {', '.join(OPTIMISERS)}"
         )
     return replace(METHODS[name], optimiser=optimiser)

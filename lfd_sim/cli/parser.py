@@ -63,7 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
     command("methods", "list the methods and the criteria", "lfd-sim methods", commands.cmd_methods)
     p = command(
         "learn",
-        "learn a path from your own demonstrations (.npz or .csv) with the paper's method",
+        "learn a path from your own demonstrations (.npz or .csv): noise + GMM/GMR + search",
         "lfd-sim learn --demos demos.csv --criterion ibe-z --out path.npz",
         commands.cmd_learn,
     )
@@ -73,7 +73,12 @@ def build_parser() -> argparse.ArgumentParser:
         help=".npz (array positions (n, T, D), optional times (n, T)) or .csv "
         "(columns demo, t, x, y[, z]); any length unit",
     )
-    p.add_argument("--criterion", default="ibe-z", help="criterion name or module:attr")
+    p.add_argument(
+        "--criterion",
+        default="ibe-z",
+        help="criterion name or module:attr (default ibe-z, the unit-free form of the "
+        "paper's IBE; ibe is the literal one, whose choice depends on the length unit)",
+    )
     p.add_argument("--optimiser", default="sa-rl", help="sa-rl (default), sa, exhaustive, ...")
     p.add_argument("--seed", type=SEED, default=0, help="seed (>= 0)")
     p.add_argument(

@@ -31,7 +31,41 @@ def test_demos_export_to_hdf5_and_read_back_equal_to_the_npz(tmp_path, capsys):
         assert data.attrs["case"] == "case2_obstacles" and len(data.attrs["case_hash"]) == 64
         assert data.attrs["model_xml"].startswith("<mujoco")
         assert data["demo_0/obs/eef_pos"].shape == (data["demo_0"].attrs["num_samples"], 3)
-        assert data["demo_2/actions"].shape == data["demo_2/states"].shape
+        assert data["demo_2/actions"].shape[0] == data["demo_2/states"].shape[0]
+        # states are MuJoCo's, not the tcp positions (those are obs/eef_pos only).
+        assert (
+            data["demo_2/states"].shape[1] > 3 and data.attrs["state_spec"] == "mjSTATE_INTEGRATION"
+        )
+    assert h5.states is not None and npz.states is None  # the npz layout keeps no states
+
+
+def test_a_hdf5_state_replays_its_demonstration_bit_for_bit(tmp_path):
+    import h5py
+    import mujoco
+
+    assert (
+        main(
+            ["demos", "--case", "case1_conveyor", "--seed", "0", "--n", "2"]
+            + ["--out", str(tmp_path / "d"), "--format", "hdf5"]
+        )
+        == 0
+    )
+    with h5py.File(tmp_path / "d.hdf5") as f:
+        data = f["data"]
+        model = mujoco.MjModel.from_xml_string(data.attrs["model_xml"])
+        spec = getattr(mujoco.mjtState, data.attrs["state_spec"])
+        steps = int(data.attrs["physics_steps_per_sample"])
+        states = np.asarray(data["demo_1/states"])
+        ctrls = np.asarray(data["demo_1/obs/ctrl"])
+    sim = mujoco.MjData(model)
+    replayed = np.empty(states.shape[1])
+    for k in (1, len(states) // 2, len(states) - 1):
+        mujoco.mj_setState(model, sim, states[k - 1], spec)
+        sim.ctrl[:] = ctrls[k]
+        for _ in range(steps):
+            mujoco.mj_step(model, sim)
+        mujoco.mj_getState(model, sim, replayed, spec)
+        np.testing.assert_array_equal(replayed, states[k])  # bit for bit
 
 
 def test_the_lock_pins_every_declared_dependency_exactly():

@@ -82,11 +82,19 @@ def cmd_demos(args: argparse.Namespace) -> int:
     from lfd_sim.sim import build_cell, generate_demonstrations, load_case
 
     cell = build_cell(load_case(args.case))
-    recorded = generate_demonstrations(cell, args.seed, args.n)
+    # HDF5 carries MuJoCo's states, so that a robomimic user can replay each sample.
+    recorded = generate_demonstrations(cell, args.seed, args.n, record_states=args.format == "hdf5")
     if args.format == "hdf5":
+        from lfd_sim.sim.demonstrator import physics_steps_per_sample
         from lfd_sim.sim.hdf5 import save_hdf5
 
-        target = save_hdf5(recorded, args.out, model_xml=cell.xml, case_hash=cell.case.content_hash)
+        target = save_hdf5(
+            recorded,
+            args.out,
+            model_xml=cell.xml,
+            case_hash=cell.case.content_hash,
+            physics_steps_per_sample=physics_steps_per_sample(cell),
+        )
     else:
         recorded.save(args.out)
         target = Path(args.out).with_suffix(".npz")

@@ -28,6 +28,11 @@ from lfd_sim.sim.scene import HOME_Q, Cell
 from lfd_sim.sim.tracker import IKSolver, min_jerk_profile
 
 PARKED_OBJECT = np.array([-0.6, -0.6, 0.02])  # out of the way while demonstrating
+#: What a recorded state holds: everything mj_step reads (mjSTATE_INTEGRATION: time, qpos,
+#: qvel, act, the constraint solver's warm start, controls, applied forces, mocap). The
+#: narrower mjSTATE_FULLPHYSICS lacks the warm start, and a replay from it drifts ~1e-10.
+STATE_SPEC = mujoco.mjtState.mjSTATE_INTEGRATION
+STATE_SPEC_NAME = "mjSTATE_INTEGRATION"
 
 
 @dataclass(frozen=True, eq=False)
@@ -41,6 +46,10 @@ class Demonstrations:
         hands: The intended (trembling) hand paths, each (N_i, 3), in [m].
         rejected: Demos redrawn because the arm touched an obstacle.
         metadata: Seed, case, parameters and versions.
+        states: When recorded (``record_states``), MuJoCo's state after each sample's
+            control step, each (N_i, mj_stateSize(INTEGRATION)): with ``ctrls`` it
+            replays the demonstration bit for bit (``mj_setState``).
+        ctrls: The actuator controls applied at each sample, each (N_i, nu).
     """
 
     demos: DemonstrationSet
@@ -49,6 +58,8 @@ class Demonstrations:
     hands: tuple[np.ndarray, ...]
     rejected: int
     metadata: dict
+    states: tuple[np.ndarray, ...] | None = None
+    ctrls: tuple[np.ndarray, ...] | None = None
 
     def to_arrays(self) -> dict[str, np.ndarray]:
         """The arrays of the ``.npz`` layout: ``resampled``, ``durations``, and
@@ -99,11 +110,25 @@ class Demonstrations:
             raise InvalidInputError(f"cannot read demonstrations from {path}: {exc}") from None
 
 
+def physics_steps_per_sample(cell: Cell) -> int:
+    """MuJoCo steps between two samples of a demonstration (the control period)."""
+    return max(1, round(1.0 / cell.case.demos.motion.sample_rate_hz / cell.model.opt.timestep))
+
+
 def record_demonstration(
-    cell: Cell, hand: np.ndarray, control_dt: float, sensor_noise_m: float, rng: np.random.Generator
+    cell: Cell,
+    hand: np.ndarray,
+    control_dt: float,
+    sensor_noise_m: float,
+    rng: np.random.Generator,
+    physics: list[tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> np.ndarray | None:
     """Drag the simulated arm along ``hand`` (N, 3) [m]; the recorded tcp path, or None
     if the arm or gripper touched an obstacle.
+
+    With ``physics``, the demonstration's MuJoCo states (N, mj_stateSize) and controls
+    (N, nu) after each sample's control step are appended to it as one pair (only for a
+    demonstration that is kept). Recording them draws nothing from ``rng``.
 
     Raises:
         SimulationError: the simulation diverged, or the IK could not follow the hand.
@@ -116,23 +141,38 @@ def record_demonstration(
         if not sim.step(ik.q, ik.step(target), GRIPPER_OPEN):
             raise SimulationError("sim_unstable", "diverged while moving to the demo start")
     recorded = np.empty_like(hand)
+    m, d = cell.model, sim.data
+    if physics is not None:
+        states = np.empty((len(hand), mujoco.mj_stateSize(m, STATE_SPEC)))
+        ctrls = np.empty((len(hand), m.nu))
     for i, target in enumerate(hand):
         if not sim.step(ik.q, ik.step(target), GRIPPER_OPEN):
             raise SimulationError("sim_unstable", "diverged during a demonstration")
         if np.linalg.norm(ik.tcp() - target) > 0.02:
             raise SimulationError("unreachable", f"the arm cannot follow the hand at {target}")
         recorded[i] = sim.tcp
+        if physics is not None:
+            mujoco.mj_getState(m, d, states[i], STATE_SPEC)
+            ctrls[i] = d.ctrl
     if sim.contact.time is not None:
         return None
+    if physics is not None:
+        physics.append((states, ctrls))
     return recorded + rng.normal(0.0, sensor_noise_m, size=recorded.shape)
 
 
 def generate_demonstrations(
-    cell: Cell, rng: int | np.random.Generator, n_demos: int | None = None, max_rejections: int = 50
+    cell: Cell,
+    rng: int | np.random.Generator,
+    n_demos: int | None = None,
+    max_rejections: int = 50,
+    record_states: bool = False,
 ) -> Demonstrations:
     """Record ``n_demos`` (default: the case's) trembling demonstrations.
 
     The hand path is sampled at the control rate (``motion.sample_rate_hz`` sets it).
+    ``record_states`` also keeps MuJoCo's states and controls per sample (for a
+    replayable HDF5 export); the demonstrations are the same bits either way.
 
     Raises:
         SimulationError: more than ``max_rejections`` demos touched obstacles (the case's
@@ -147,12 +187,15 @@ def generate_demonstrations(
     raw: list[np.ndarray] = []
     times: list[np.ndarray] = []
     hands: list[np.ndarray] = []
+    physics: list[tuple[np.ndarray, np.ndarray]] | None = [] if record_states else None
     rejected = 0
     while len(raw) < n:
         via = np.array(spec.via, dtype=np.float64)
         via[0, :2] += gen.normal(0.0, spec.start_jitter_m, size=2)
         t, hand, _ = hand_path(via, spec.motion, gen)
-        recorded = record_demonstration(cell, hand, control_dt, spec.motion.sensor_noise_m, gen)
+        recorded = record_demonstration(
+            cell, hand, control_dt, spec.motion.sensor_noise_m, gen, physics
+        )
         if recorded is None:
             rejected += 1
             if rejected > max_rejections:
@@ -178,4 +221,13 @@ def generate_demonstrations(
         "motion": {k: getattr(spec.motion, k) for k in spec.motion.__dataclass_fields__},
         "versions": {"lfd_sim": __version__, "mujoco": mujoco.__version__, "numpy": np.__version__},
     }
-    return Demonstrations(demos, tuple(raw), tuple(times), tuple(hands), rejected, metadata)
+    return Demonstrations(
+        demos,
+        tuple(raw),
+        tuple(times),
+        tuple(hands),
+        rejected,
+        metadata,
+        states=None if physics is None else tuple(s for s, _ in physics),
+        ctrls=None if physics is None else tuple(c for _, c in physics),
+    )

@@ -59,6 +59,11 @@ class SweepLockedError(LfdSimError):
     """Another process is writing to the same results directory."""
 
 
+class SweepFailed(LfdSimError):
+    """A sweep run with ``fail_fast`` stopped at its first cell that ended in ``error``;
+    the cells finished before it are on file."""
+
+
 class SweepInterrupted(LfdSimError):
     """A sweep stopped on SIGINT/SIGTERM; finished cells are on file.
 

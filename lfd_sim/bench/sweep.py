@@ -23,11 +23,12 @@ import os
 import signal
 import sys
 import threading
+import time
 from collections.abc import Callable, Generator, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import Method
@@ -38,7 +39,13 @@ from lfd_sim.bench.results import (
     write_summaries,
 )
 from lfd_sim.bench.runner import run_group
-from lfd_sim.errors import InvalidInputError, SchedulerError, SweepInterrupted, SweepLockedError
+from lfd_sim.errors import (
+    InvalidInputError,
+    SchedulerError,
+    SweepFailed,
+    SweepInterrupted,
+    SweepLockedError,
+)
 from lfd_sim.sim.case import CaseSpec
 
 try:  # POSIX; elsewhere sweeps run without the lock
@@ -80,12 +87,23 @@ def group_cells(cells: Sequence[tuple[CaseSpec, int, Method]]) -> list[Group]:
 
 @dataclass
 class SweepReport:
-    """What a sweep did."""
+    """What a sweep did.
+
+    Attributes:
+        ran: Cells run by this call.
+        skipped: Cells already on file (resume).
+        problems: One line per skipped result line or other problem.
+        summary: The summary of every cell of the sweep on file.
+        errors: Cells of this call that ended in ``error`` (a learner or the runner
+            raised), with ``first_error`` the first one's ``case seed method: detail``.
+    """
 
     ran: int = 0
     skipped: int = 0
     problems: list[str] = field(default_factory=list)
     summary: dict = field(default_factory=dict)
+    errors: int = 0
+    first_error: str = ""
 
 
 @contextlib.contextmanager
@@ -327,6 +345,7 @@ def run_sweep(
     progress: Callable[[int], object] | None = None,
     cell_fn: CellFn | None = None,
     cache: Cache | None = None,
+    fail_fast: bool = False,
 ) -> SweepReport:
     """Run every cell not yet on file, appending results as they finish, then summarise.
 
@@ -343,6 +362,8 @@ def run_sweep(
             one recording per cell); ``None`` runs each (case, seed) as a group with
             :func:`~lfd_sim.bench.runner.run_group` (same results, shared work).
         cache: Where groups read and store demonstrations and fits (``None``: nowhere).
+        fail_fast: Stop at the first cell that ends in ``error`` (its result and every
+            earlier one are on file) instead of recording it and going on.
 
     Raises:
         InvalidInputError: ``workers < 1``, an unusable ``out_dir``, or results there
@@ -350,6 +371,7 @@ def run_sweep(
         SweepLockedError: another sweep is writing to ``out_dir``.
         SchedulerError: the Dask scheduler cannot be reached.
         SweepInterrupted: SIGINT or SIGTERM stopped the sweep (finished cells are on file).
+        SweepFailed: with ``fail_fast``, a cell ended in ``error``.
     """
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
         raise InvalidInputError(f"workers must be an integer >= 1, got {workers!r}")
@@ -379,6 +401,18 @@ def run_sweep(
                         report.ran += 1
                         if bar is not None:
                             bar.update(1)
+                        if result.reason == "error":
+                            report.errors += 1
+                            report.first_error = report.first_error or (
+                                f"{result.case} seed {result.seed} {result.method}: {result.detail}"
+                            )
+                            if fail_fast:
+                                stream.close()  # workers stopped, as on an interrupt
+                                raise SweepFailed(
+                                    f"stopped at the first cell in error ({report.first_error});"
+                                    f" {report.ran} cells on file in {out_dir}, "
+                                    f"{len(todo) - report.ran} not run (--resume continues)"
+                                )
                 except KeyboardInterrupt:
                     stream.close()  # runs the backend's clean-up: workers stopped
                     raise SweepInterrupted(
@@ -394,8 +428,73 @@ def run_sweep(
     return report
 
 
-def progress_bar(total: int) -> Any:  # a tqdm bar
-    """A tqdm bar on stderr (silent when stderr is not a terminal)."""
+#: How often a sweep writing to a log (stderr not a terminal) prints its progress, in [s].
+LOG_EVERY_S = 30.0
+
+
+def _duration(seconds: float) -> str:
+    seconds = max(0, round(seconds))
+    if seconds < 60:
+        return f"{seconds} s"
+    if seconds < 3600:
+        return f"{seconds // 60} min {seconds % 60:02d} s"
+    return f"{seconds // 3600} h {seconds % 3600 // 60:02d} min"
+
+
+class LogProgress:
+    """Progress as plain lines, for logs: ``lfd-sim: 120/320 cells, 1.9 cells/s, ETA
+    1 min 45 s`` every ``every_s`` seconds (from a timer thread, so a line comes even
+    while one slow group holds up every update), and a closing line.
+
+    Args:
+        total: Items to run.
+        unit: What an item is called (plural), e.g. ``"cells"``.
+        every_s: Time between two lines, in [s].
+        stream: Where lines go (default: stderr).
+    """
+
+    def __init__(
+        self,
+        total: int,
+        unit: str = "cells",
+        every_s: float = LOG_EVERY_S,
+        stream: TextIO | None = None,
+    ) -> None:
+        self.total, self.unit, self.every_s = total, unit, every_s
+        self.stream = stream if stream is not None else sys.stderr
+        self.done = 0
+        self.start = time.monotonic()
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._tick, daemon=True, name="lfd-sim-progress")
+        self._thread.start()
+
+    def _line(self, text: str) -> None:
+        print(f"lfd-sim: {text}", file=self.stream, flush=True)
+
+    def _tick(self) -> None:
+        while not self._stop.wait(self.every_s):
+            elapsed = time.monotonic() - self.start
+            rate = self.done / max(elapsed, 1e-9)
+            eta = _duration((self.total - self.done) / rate) if rate > 0 else "unknown"
+            self._line(f"{self.done}/{self.total} {self.unit}, {rate:.2g} {self.unit}/s, ETA {eta}")
+
+    def update(self, n: int = 1) -> None:
+        """Count ``n`` more items done."""
+        self.done += n
+
+    def close(self) -> None:
+        """Stop the timer and print the closing line: how many, and how long it took."""
+        self._stop.set()
+        self._thread.join()
+        elapsed = _duration(time.monotonic() - self.start)
+        self._line(f"{self.done}/{self.total} {self.unit} in {elapsed}")
+
+
+def progress_bar(total: int) -> Any:  # a tqdm bar or a LogProgress
+    """A tqdm bar when stderr is a terminal, else :class:`LogProgress` lines (a log file
+    then shows the sweep is alive at least every :data:`LOG_EVERY_S` seconds)."""
+    if not sys.stderr.isatty():
+        return LogProgress(total)
     from tqdm import tqdm
 
-    return tqdm(total=total, unit="cell", file=sys.stderr, disable=None)
+    return tqdm(total=total, unit="cell", file=sys.stderr)

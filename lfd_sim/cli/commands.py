@@ -208,12 +208,15 @@ def cmd_bench(args: argparse.Namespace) -> int:
         progress=progress_bar,
         cell_fn=cell_fn,
         cache=cache,
+        fail_fast=args.fail_fast,
     )
     if args.figure_data:
         from lfd_sim.studies.figure_data import write_figure_data
 
         # What `lfd-sim report` draws for each case, computed once here (report only reads).
-        _, problems = write_figure_data(cases, Path(args.out), n_jobs=args.workers, cache=cache)
+        _, problems = write_figure_data(
+            cases, Path(args.out), n_jobs=args.workers, cache=cache, progress=_say_progress
+        )
         report.problems += problems
     if video_dir is not None and options is not None and cell_fn is None:
         from lfd_sim.bench import load_results
@@ -222,6 +225,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
         report.problems += film_sweep_cells(spec, swept, video_dir, video_seeds, options, cache)
     for problem in report.problems:
         print(f"lfd-sim: {problem}", file=sys.stderr)
+    if report.errors:  # scored, not fatal: but a raising learner must not pass unseen
+        print(
+            f"lfd-sim: {report.errors} cell(s) ended in error (reason 'error'); the first: "
+            f"{report.first_error}",
+            file=sys.stderr,
+        )
     print(f"{report.ran} cells run, {report.skipped} already done -> {args.out}/summary.md")
     for case, rows in report.summary["cases"].items():
         for method, s in rows.items():
@@ -230,6 +239,11 @@ def cmd_bench(args: argparse.Namespace) -> int:
                 f"rate {s['rate']:.2f} [{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}]"
             )
     return 0
+
+
+def _say_progress(text: str) -> None:
+    """A stage's progress line on stderr (figure data, studies)."""
+    print(f"lfd-sim: {text}", file=sys.stderr, flush=True)
 
 
 def cmd_record(args: argparse.Namespace) -> int:
@@ -390,6 +404,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         extra=extra,
         progress=progress_bar,
         announce=lambda name: print(f"== {name}", flush=True),
+        note=_say_progress,
     )
     write_paper_report(out, figures, report, source=args.out)
     print(f"results in {out}, figures in {figures}, report -> {report}")

@@ -212,6 +212,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--out", required=True, help="results directory")
     p.add_argument("--resume", action="store_true", help="skip cells already in --out")
+    p.add_argument(
+        "--fail-fast",
+        action="store_true",
+        help="stop at the first cell that ends in error (a learner or the runner raised)",
+    )
     p.add_argument("--rrd", default=None, help="write one recording per cell into this directory")
     p.add_argument(
         "--video",

@@ -8,6 +8,7 @@ format is :mod:`lfd_sim.report.figure_data`; with the sweep's cache nothing is r
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -68,17 +69,23 @@ def write_figure_data(
     results_dir: Path,
     n_jobs: int = 1,
     cache: Cache | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> tuple[list[Path], list[str]]:
     """Compute and store each case's figure data, skipping cases whose file is current.
+
+    ``progress`` is told of each case before its work (a trace and an exhaustive table,
+    ~10 s each from scratch on 2 cores).
 
     Returns:
         (the files on disk; one line per case left without figure data, because its
         seed 0 failed before learning: the sweep's results stand, only its figures lack).
     """
     written, problems = [], []
-    for case in cases:
+    for k, case in enumerate(cases, 1):
         path = figure_data_path(results_dir, case.id)
         if not figure_data_is_current(path, case):
+            if progress is not None:
+                progress(f"figure data {k}/{len(cases)}: {case.id}")
             try:
                 data = compute_figure_data(case, n_jobs, cache)
             except InvalidInputError as exc:

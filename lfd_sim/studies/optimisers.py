@@ -8,6 +8,7 @@ reference: it always succeeds and evaluates the whole table.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -85,9 +86,15 @@ def run_study(
     out_dir: Path,
     n_jobs: int = 1,
     cache: Cache | None = None,
+    note: Callable[[str], None] | None = None,
 ) -> dict:
-    """Run the study for every case; write ``optimisers.json`` and ``optimisers.md``."""
-    study = {"cases": {case.id: study_case(case, runs, n_jobs, cache=cache) for case in cases}}
+    """Run the study for every case; write ``optimisers.json`` and ``optimisers.md``
+    (``note`` hears each case as it starts)."""
+    study: dict[str, Any] = {"cases": {}}
+    for k, case in enumerate(cases, 1):
+        if note is not None:
+            note(f"optimiser study {k}/{len(cases)}: {case.id}")
+        study["cases"][case.id] = study_case(case, runs, n_jobs, cache=cache)
     out_dir.mkdir(parents=True, exist_ok=True)
     write_atomic(out_dir / "optimisers.json", json.dumps(study, indent=2))
     write_atomic(out_dir / "optimisers.md", study_markdown(study))

@@ -96,8 +96,13 @@ def _optimisers_done(path: Path, runs: int) -> bool:
     )
 
 
-def stages(plan: ReproductionPlan, progress: Callable | None = None) -> list[Stage]:
-    """The reproduction's own stages still to run, in order."""
+def stages(
+    plan: ReproductionPlan,
+    progress: Callable | None = None,
+    note: Callable[[str], None] | None = None,
+) -> list[Stage]:
+    """The reproduction's own stages still to run, in order (``note`` hears each study
+    table and each case's figure data as it starts)."""
     out, cases, cache = plan.out, list(plan.cases), plan.cache
 
     def sweep(spec: SweepSpec, where: Path) -> Callable[[], None]:
@@ -127,21 +132,31 @@ def stages(plan: ReproductionPlan, progress: Callable | None = None) -> list[Sta
     ]
     if not _optimisers_done(out / "optimisers.json", plan.runs):
         out_stages.append(
-            ("optimisers", lambda: run_study(cases, plan.runs, out, plan.workers, cache))
+            ("optimisers", lambda: run_study(cases, plan.runs, out, plan.workers, cache, note))
         )
     if not _study_done(out / "sf.json", len, plan.sf_seeds):
         out_stages.append(
-            ("sf", lambda: sf_study(cases, plan.sf_seeds, out, n_jobs=plan.workers, cache=cache))
+            (
+                "sf",
+                lambda: sf_study(
+                    cases, plan.sf_seeds, out, n_jobs=plan.workers, cache=cache, note=note
+                ),
+            )
         )
     if not _study_done(out / UNITS_FILE, len, plan.unit_seeds):
         out_stages.append(
             (
                 "units",
-                lambda: unit_study(cases, plan.unit_seeds, out, n_jobs=plan.workers, cache=cache),
+                lambda: unit_study(
+                    cases, plan.unit_seeds, out, n_jobs=plan.workers, cache=cache, note=note
+                ),
             )
         )
     out_stages.append(
-        ("figure-data", lambda: write_figure_data(cases, out, n_jobs=plan.workers, cache=cache))
+        (
+            "figure-data",
+            lambda: write_figure_data(cases, out, plan.workers, cache, progress=note),
+        )
     )
     return out_stages
 
@@ -151,6 +166,7 @@ def reproduce(
     extra: Sequence[Stage] = (),
     progress: Callable | None = None,
     announce: Callable[[str], None] = lambda name: None,
+    note: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """Run the reproduction's stages, then ``extra``; return the ``run.json`` record.
 
@@ -159,6 +175,7 @@ def reproduce(
         extra: Further stages run after the reproduction's own (figures, say).
         progress: The sweeps' progress callback.
         announce: Called with each stage's name before it starts.
+        note: Called with a line as each study table or figure-data case starts.
 
     Returns:
         ``{"command", "cores", "workers", "stages": {name: {"wall_s", "invocations"}}}``.
@@ -167,7 +184,7 @@ def reproduce(
     run = json.loads(run_file.read_text()) if run_file.exists() else {}
     run.update(command=plan.command, cores=os.cpu_count(), workers=plan.workers)
     timings = run.setdefault("stages", {})
-    for name, work in [*stages(plan, progress), *extra]:
+    for name, work in [*stages(plan, progress, note), *extra]:
         announce(name)
         t0 = time.perf_counter()
         work()

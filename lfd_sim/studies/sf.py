@@ -5,6 +5,7 @@ paper's advice); BIC's and Eudis's own minima of the same table come along for c
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -69,6 +70,7 @@ def sf_study(
     n_jobs: int = 1,
     multiples: tuple[float, ...] = SF_MULTIPLES,
     cache: Cache | None = None,
+    note: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """The sf study for seeds 0..seeds-1 of every case; writes ``sf.json``.
 
@@ -76,6 +78,6 @@ def sf_study(
     searches without noise, so the ``bic`` choice here is BIC over the noise grid.
     """
     study = per_table(
-        cases, seeds, n_jobs, cache, lambda ev, table: sf_choices(ev, table, multiples)
+        cases, seeds, n_jobs, cache, lambda ev, table: sf_choices(ev, table, multiples), note
     )
     return write_study(out_dir / "sf.json", {"multiples": list(multiples), **study})

@@ -44,12 +44,18 @@ def per_table(
     n_jobs: int,
     cache: Cache | None,
     choose: Callable[[IndexEvaluator, list], dict[str, Any]],
+    note: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
-    """``{"cases": {case: {seed: choose(evaluator, table)}}}`` over seed-s IBE tables."""
+    """``{"cases": {case: {seed: choose(evaluator, table)}}}`` over seed-s IBE tables;
+    ``note`` hears each table as it starts (a table from scratch: ~3 s on 2 cores)."""
     out: dict[str, Any] = {}
+    total, k = len(cases) * seeds, 0
     for case in cases:
         out[case.id] = {}
         for seed in range(seeds):
+            k += 1
+            if note is not None:
+                note(f"table {k}/{total}: {case.id} seed {seed}")
             evaluator, table = ibe_table(case, seed, n_jobs, cache)
             out[case.id][str(seed)] = choose(evaluator, table)
     return {"cases": out}

@@ -5,6 +5,7 @@ with equivariant fits only the unit-dependent criteria (literal IBE, ln K * BIC)
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -84,9 +85,10 @@ def unit_study(
     out_dir: Path,
     n_jobs: int = 1,
     cache: Cache | None = None,
+    note: Callable[[str], None] | None = None,
 ) -> dict[str, Any]:
     """The unit study for seeds 0..seeds-1 of every case; writes ``units.json``."""
     study = per_table(
-        cases, seeds, n_jobs, cache, lambda ev, table: unit_choices(ev, table, n_jobs)
+        cases, seeds, n_jobs, cache, lambda ev, table: unit_choices(ev, table, n_jobs), note
     )
     return write_study(out_dir / "units.json", {"units": list(UNITS), **study})

@@ -22,8 +22,8 @@ import numpy as np
 
 from lfd_sim.bench import METHODS
 from lfd_sim.bench.runner import trace_cell
+from lfd_sim.render.frames import FrameRenderer, RenderOptions
 from lfd_sim.sim import load_case
-from lfd_sim.sim.render import FrameRenderer, RenderOptions
 from lfd_sim.viz import record_cell
 from lfd_sim.viz.video import cell_video, trace_overlay
 

@@ -187,7 +187,7 @@ WORK = [
     "lfd_sim.sim.generate_demonstrations",
     "lfd_sim.viz.RecordingCell",
     # Filming starts by choosing the GL platform (a subprocess probe): work, here.
-    "lfd_sim.sim.gl.select_gl_platform",
+    "lfd_sim.render.gl.select_gl_platform",
     "lfd_sim.viz.video.write_gallery",
 ]
 OPTIONS = {

@@ -27,7 +27,8 @@ NO_FITS = ("mujoco", "mink", "dm_control", "rerun", "sklearn", "distributed")
 FORBIDDEN = {
     "lfd_sim.learning": (*NO_SIMULATOR, "movement_primitives"),
     "lfd_sim.baselines": NO_SIMULATOR,
-    "lfd_sim.sim": ("rerun", "lfd_sim.bench", "lfd_sim.cli", "distributed"),
+    "lfd_sim.sim": ("rerun", "lfd_sim.bench", "lfd_sim.cli", "distributed", "lfd_sim.render"),
+    "lfd_sim.render": ("rerun", "lfd_sim.bench", "lfd_sim.cli", "distributed", "lfd_sim.viz"),
     "lfd_sim.bench": ("rerun", *ABOVE_BENCH),
     "lfd_sim.report": (*NO_FITS, "lfd_sim.studies", "lfd_sim.cli", "lfd_sim.viz"),
     "lfd_sim.studies": ("rerun", "lfd_sim.cli", "lfd_sim.viz", "lfd_sim.envs"),
@@ -69,7 +70,17 @@ def test_all_names_exist(package):
 STATIC_FORBIDDEN = {
     "learning": (*NO_SIMULATOR, "lfd_sim.viz", "lfd_sim.envs", "lfd_sim.baselines"),
     "baselines": (*NO_SIMULATOR, "lfd_sim.viz", "lfd_sim.envs"),
-    "sim": ("rerun", "distributed", "lfd_sim.bench", "lfd_sim.cli", "lfd_sim.viz", "lfd_sim.envs"),
+    "sim": (
+        "rerun",
+        "distributed",
+        "lfd_sim.bench",
+        "lfd_sim.cli",
+        "lfd_sim.viz",
+        "lfd_sim.envs",
+        "lfd_sim.render",
+    ),
+    # Frames of the simulation: the simulator and Pillow, nothing that runs a benchmark.
+    "render": ("rerun", "distributed", *ABOVE_BENCH, "lfd_sim.bench"),
     "bench": ("rerun", *ABOVE_BENCH),
     # Reading results: the readers of bench and nothing that runs or fits.
     "report": (

@@ -16,16 +16,16 @@ from hypothesis import strategies as st
 from lfd_sim.bench import METHODS
 from lfd_sim.bench.runner import trace_cell
 from lfd_sim.errors import InvalidInputError, RenderError
-from lfd_sim.sim import load_case, shipped_cases
-from lfd_sim.sim.case import parse_case
-from lfd_sim.sim.physics import CellSim
-from lfd_sim.sim.render import (
+from lfd_sim.render.frames import (
     FrameRenderer,
     RenderOptions,
     annotate,
     case_camera,
     frame_steps,
 )
+from lfd_sim.sim import load_case, shipped_cases
+from lfd_sim.sim.case import parse_case
+from lfd_sim.sim.physics import CellSim
 from lfd_sim.sim.scene import HOME_Q, ROBOT_PREFIX, build_cell
 
 LFD = [sys.executable, "-m", "lfd_sim.cli"]

@@ -368,7 +368,7 @@ def cmd_methods(args: argparse.Namespace) -> int:
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
     if args.media:  # the gallery renders: the GL platform is chosen before MuJoCo loads
-        from lfd_sim.sim.gl import select_gl_platform
+        from lfd_sim.render.gl import select_gl_platform
 
         select_gl_platform()
     from lfd_sim.bench.sweep import progress_bar
@@ -454,7 +454,7 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 def cmd_perf(args: argparse.Namespace) -> int:
     if "video" in args.which:  # the GL platform is chosen before MuJoCo is imported
-        from lfd_sim.sim.gl import select_gl_platform
+        from lfd_sim.render.gl import select_gl_platform
 
         select_gl_platform()
     from lfd_sim.bench.results import write_atomic

@@ -2,7 +2,7 @@
 ``media`` (the README's gallery) and the ``--video`` of ``run``, ``record`` and ``bench``.
 
 Every one of them chooses the OpenGL platform before MuJoCo is imported
-(:func:`lfd_sim.sim.gl.select_gl_platform`), so a machine without one gets a one-line
+(:func:`lfd_sim.render.gl.select_gl_platform`), so a machine without one gets a one-line
 error before any cell runs.
 """
 
@@ -20,7 +20,7 @@ if TYPE_CHECKING:
     from lfd_sim.bench.results import EpisodeResult
     from lfd_sim.bench.runner import CellTrace
     from lfd_sim.bench.sweep import SweepSpec
-    from lfd_sim.sim.render import RenderOptions
+    from lfd_sim.render.frames import RenderOptions
     from lfd_sim.viz.video import VideoInfo
 
 
@@ -37,10 +37,10 @@ def render_options(args: argparse.Namespace, fps: float = 30.0) -> RenderOptions
     Raises:
         RenderError: no offscreen OpenGL platform (before MuJoCo loads, so before work).
     """
-    from lfd_sim.sim.gl import select_gl_platform
+    from lfd_sim.render.gl import select_gl_platform
 
     select_gl_platform()
-    from lfd_sim.sim.render import RenderOptions
+    from lfd_sim.render.frames import RenderOptions
 
     width, height = args.video_size
     return RenderOptions(
@@ -136,7 +136,7 @@ def cmd_video(args: argparse.Namespace) -> int:
 
 
 def cmd_media(args: argparse.Namespace) -> int:
-    from lfd_sim.sim.gl import select_gl_platform
+    from lfd_sim.render.gl import select_gl_platform
 
     select_gl_platform()
     from lfd_sim.viz.video import write_gallery

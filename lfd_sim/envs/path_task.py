@@ -16,7 +16,7 @@ and answers with a carry path, which physics then executes and scores.
 - ``step`` tracks it on the simulated UR5e (mink IK, MuJoCo) and returns reward 1.0 on
   success else 0.0, ``terminated=True``, and ``info = {"is_success", "reason",
   "metrics"}`` (no wall-clock values, so reruns are identical).
-- Rendering (headless, :mod:`lfd_sim.sim.render`; set ``MUJOCO_GL=egl`` or ``osmesa``
+- Rendering (headless, :mod:`lfd_sim.render.frames`; set ``MUJOCO_GL=egl`` or ``osmesa``
   before importing): ``render_mode="rgb_array"`` returns the last frame, (480, 640, 3)
   uint8, of the cell after ``reset`` or at the end of ``step``; ``"rgb_array_list"``
   returns every frame since ``reset``, the episode in real time at ``render_fps``. Frames
@@ -35,10 +35,10 @@ from gymnasium import spaces
 from lfd_sim.bench.runner import cached_cell, episode_start_xy
 from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.errors import InvalidInputError
+from lfd_sim.render.frames import FrameRenderer, Overlay, RenderOptions, annotate, episode_frames
 from lfd_sim.sim import CaseSpec, generate_demonstrations, load_case, run_episode, shipped_cases
 from lfd_sim.sim.episode import EpisodeOutcome, object_start_position
 from lfd_sim.sim.physics import CellSim
-from lfd_sim.sim.render import FrameRenderer, Overlay, RenderOptions, annotate, episode_frames
 from lfd_sim.sim.scene import HOME_Q
 
 ENV_VERSION = 0

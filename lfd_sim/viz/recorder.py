@@ -38,8 +38,8 @@ from lfd_sim.sim.scene import obstacle_primitives
 
 if TYPE_CHECKING:
     from lfd_sim.bench.methods import Method
+    from lfd_sim.render.frames import RenderOptions
     from lfd_sim.sim.case import CaseSpec
-    from lfd_sim.sim.render import RenderOptions
 
 APP_ID = "lfd-sim"
 SIM_TIME = "sim_time"

@@ -1,6 +1,6 @@
 """Videos of episodes: one cell's clip, a side-by-side grid of methods, a GIF for the README.
 
-Frames come from :mod:`lfd_sim.sim.render` (the episode's own recorded states); this
+Frames come from :mod:`lfd_sim.render.frames` (the episode's own recorded states); this
 module encodes them. MP4 (H.264, yuv420p, which browsers and rerun's viewer decode) goes
 through imageio-ffmpeg, whose wheels bundle ffmpeg; GIFs through Pillow. Both writers
 belong to the ``video`` extra (``pip install 'lfd-sim[video]'``); without it a video
@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError, RenderError
-from lfd_sim.sim.render import FrameRenderer, Overlay, RenderOptions, episode_frames
+from lfd_sim.render.frames import FrameRenderer, Overlay, RenderOptions, episode_frames
 
 if TYPE_CHECKING:
     from lfd_sim.bench.results import EpisodeResult

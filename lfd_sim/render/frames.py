@@ -5,7 +5,7 @@ physics step: the video shows what the simulation did, it does not simulate agai
 seen from the case's camera, with the learned carry path, the demonstrations and the
 cut-in point added to MuJoCo's scene as decor geoms, and text burnt in with Pillow.
 
-The OpenGL platform must be chosen before MuJoCo is imported (:mod:`lfd_sim.sim.gl`);
+The OpenGL platform must be chosen before MuJoCo is imported (:mod:`lfd_sim.render.gl`);
 where none works, :class:`FrameRenderer` raises :class:`~lfd_sim.errors.RenderError`
 naming what to install.
 
@@ -27,9 +27,9 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from lfd_sim.errors import InvalidInputError, RenderError
+from lfd_sim.render.gl import INSTALL_HINT
 from lfd_sim.sim.case import CameraSpec, CaseSpec
 from lfd_sim.sim.episode import EpisodeOutcome
-from lfd_sim.sim.gl import INSTALL_HINT
 from lfd_sim.sim.scene import Cell
 from lfd_sim.sim.tracker import TCP_SITE
 

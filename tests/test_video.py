@@ -29,6 +29,10 @@ from lfd_sim.sim.physics import CellSim
 from lfd_sim.sim.scene import HOME_Q, ROBOT_PREFIX, build_cell
 
 LFD = [sys.executable, "-m", "lfd_sim.cli"]
+# The commands' subprocesses choose the GL platform themselves, as on a user's machine
+# (the tests' own MUJOCO_GL, set by conftest, would hide a command that imports MuJoCo
+# before choosing).
+AS_A_USER = {k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "PYOPENGL_PLATFORM")}
 SMALL = RenderOptions(width=160, height=120)
 
 
@@ -219,6 +223,7 @@ def test_the_video_command_films_methods_side_by_side(tmp_path):
     done = subprocess.run(
         [*LFD, "video", "--case", "case1_conveyor", "--methods", "bic,dmp,lnk-bic"]
         + ["--seed", "0", "--video-size", "160x120", "--tail", "2", "--out", str(out)],
+        env=AS_A_USER,
         capture_output=True,
         text=True,
         timeout=600,
@@ -265,6 +270,7 @@ def test_bench_films_the_seeds_it_is_asked_for(tmp_path, with_rrd):
         [*LFD, "bench", "--case", "case1_conveyor", "--seeds", "2", "--methods", "dmp"]
         + ["--out", str(tmp_path / "r"), "--no-figure-data", "--workers", "1", *rrd]
         + ["--video", str(tmp_path / "v"), "--video-seeds", "1", "--video-size", "96x72"],
+        env=AS_A_USER,
         capture_output=True,
         text=True,
         timeout=600,

@@ -14,6 +14,7 @@ import warnings
 from typing import TextIO
 
 from lfd_sim.cli.parser import build_parser
+from lfd_sim.cli.video_commands import wants_rendering
 from lfd_sim.errors import LfdSimError, SweepInterrupted
 
 __all__ = ["build_parser", "main"]
@@ -41,6 +42,12 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     args.command_line = " ".join(["lfd-sim", *(sys.argv[1:] if argv is None else argv)])
     try:
+        if wants_rendering(args):
+            # MuJoCo fixes its GL platform when first imported: choose it before any
+            # command imports MuJoCo (one place, whatever each command imports first).
+            from lfd_sim.render.gl import select_gl_platform
+
+            select_gl_platform()
         return int(args.func(args))
     except SweepInterrupted as exc:
         print(f"lfd-sim: {_one_line(exc)}", file=sys.stderr)

@@ -107,7 +107,6 @@ def cmd_demos(args: argparse.Namespace) -> int:
 
 def cmd_run(args: argparse.Namespace) -> int:
     video = video_target(args.video) if args.video else None
-    # The GL platform is chosen before anything imports MuJoCo (the imports below do).
     options = render_options(args) if video is not None else None
     from lfd_sim.bench import parse_method, run_cell
     from lfd_sim.sim import load_case
@@ -177,7 +176,6 @@ def _video_outcome(info: VideoInfo | None, error: LfdSimError | None, quiet: boo
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
-    # The GL platform is chosen before anything imports MuJoCo (the imports below do).
     options = render_options(args) if args.video else None
     from lfd_sim.bench import METHODS, SUITES, SweepSpec, run_sweep
     from lfd_sim.bench.sweep import progress_bar
@@ -249,8 +247,7 @@ def _say_progress(text: str) -> None:
 def cmd_record(args: argparse.Namespace) -> int:
     out = new_file(args.out, (".rrd",))  # checked before the cell runs, not after
     video = video_target(args.video, (".mp4",)) if args.video else None
-    # The clip goes into the recording unless --no-video: the GL platform is chosen (or
-    # refused, with what to install) before the cell runs.
+    # The clip goes into the recording unless --no-video (main chose the GL platform).
     options = render_options(args) if (video is not None or args.embed_video) else None
     from lfd_sim.bench import parse_method
     from lfd_sim.bench.runner import trace_cell
@@ -367,10 +364,6 @@ def cmd_methods(args: argparse.Namespace) -> int:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    if args.media:  # the gallery renders: the GL platform is chosen before MuJoCo loads
-        from lfd_sim.render.gl import select_gl_platform
-
-        select_gl_platform()
     from lfd_sim.bench.sweep import progress_bar
     from lfd_sim.report.reproduction import write_paper_report
     from lfd_sim.sim import load_case, shipped_cases
@@ -453,10 +446,6 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 
 def cmd_perf(args: argparse.Namespace) -> int:
-    if "video" in args.which:  # the GL platform is chosen before MuJoCo is imported
-        from lfd_sim.render.gl import select_gl_platform
-
-        select_gl_platform()
     from lfd_sim.bench.results import write_atomic
 
     out = Path(args.out)

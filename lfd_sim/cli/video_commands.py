@@ -31,22 +31,26 @@ def video_target(text: str, suffixes: tuple[str, ...] = (".mp4", ".gif")) -> Pat
     return new_file(text, suffixes, "--video")
 
 
-def render_options(args: argparse.Namespace, fps: float = 30.0) -> RenderOptions:
-    """The render options of ``video_options()``, after choosing the GL platform.
+def wants_rendering(args: argparse.Namespace) -> bool:
+    """Whether a parsed command line will render frames (so needs a GL platform)."""
+    command = getattr(args, "command", "")
+    return bool(
+        command in ("video", "media")
+        or getattr(args, "video", None)
+        or (command == "record" and getattr(args, "embed_video", False))
+        or (command == "perf" and "video" in getattr(args, "which", ()))
+        or (command == "reproduce" and getattr(args, "media", None))
+    )
 
-    Raises:
-        RenderError: no offscreen OpenGL platform (before MuJoCo loads, so before work).
-    """
-    from lfd_sim.render.gl import select_gl_platform
 
-    select_gl_platform()
+def render_options(args: argparse.Namespace) -> RenderOptions:
+    """The render options of ``video_options()`` (the GL platform is chosen by then)."""
     from lfd_sim.render.frames import RenderOptions
 
     width, height = args.video_size
     return RenderOptions(
         width=width,
         height=height,
-        fps=fps,
         multisamples=args.video_samples,
         shadow_size=args.video_shadows,
         follow_tcp=args.follow_tcp,
@@ -136,9 +140,6 @@ def cmd_video(args: argparse.Namespace) -> int:
 
 
 def cmd_media(args: argparse.Namespace) -> int:
-    from lfd_sim.render.gl import select_gl_platform
-
-    select_gl_platform()
     from lfd_sim.viz.video import write_gallery
 
     total = 0

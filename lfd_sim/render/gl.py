@@ -23,6 +23,8 @@ INSTALL_HINT = (
     "install an offscreen OpenGL platform: EGL (apt-get install libegl1 libgl1) or "
     "OSMesa (apt-get install libosmesa6, then MUJOCO_GL=osmesa)"
 )
+#: The platform chosen in this process, once probed.
+_selected: str | None = None
 _PROBE = "import mujoco; c = mujoco.GLContext(16, 16); c.make_current(); c.free()"
 
 
@@ -48,12 +50,16 @@ def select_gl_platform() -> str:
         RenderError: no platform works, or MuJoCo was imported before a platform was
             chosen (it then uses glfw, which needs a display).
     """
+    global _selected
+    if _selected is not None:  # probed once per process
+        return _selected
     chosen = os.environ.get("MUJOCO_GL", "").strip().lower()
     if chosen:
         if "mujoco" not in sys.modules and not _works(chosen):
             raise RenderError(
                 f"MUJOCO_GL={chosen} cannot make an OpenGL context here; {INSTALL_HINT}"
             )
+        _selected = chosen
         return chosen
     if "mujoco" in sys.modules:
         raise RenderError(
@@ -63,5 +69,6 @@ def select_gl_platform() -> str:
     for platform in OFFSCREEN_PLATFORMS:
         if _works(platform):
             os.environ["MUJOCO_GL"] = platform
+            _selected = platform
             return platform
     raise RenderError(f"no offscreen OpenGL platform works here (egl, osmesa); {INSTALL_HINT}")

@@ -35,7 +35,14 @@ from gymnasium import spaces
 from lfd_sim.bench.runner import cached_cell, episode_start_xy
 from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.render.frames import FrameRenderer, Overlay, RenderOptions, annotate, episode_frames
+from lfd_sim.render.frames import (
+    FrameRenderer,
+    Overlay,
+    RenderOptions,
+    annotate,
+    episode_frames,
+    outcome_line,
+)
 from lfd_sim.sim import CaseSpec, generate_demonstrations, load_case, run_episode, shipped_cases
 from lfd_sim.sim.episode import EpisodeOutcome, object_start_position
 from lfd_sim.sim.physics import CellSim
@@ -191,18 +198,17 @@ class PathTaskEnv(gym.Env):
 
     def _render_episode(self, outcome: EpisodeOutcome, path: np.ndarray) -> list[np.ndarray]:
         assert self._obs is not None
-        text = "success" if outcome.success else f"{outcome.reason}: {outcome.detail}"[:70]
         overlay = Overlay(
             path_m=path,
             demos_m=self._obs["demos"],
-            caption=f"{self.case.id}",
-            outcome=text,
+            caption=self.case.id,
+            outcome=outcome_line(outcome.success, outcome.reason, outcome.detail),
         )
-        frames = episode_frames(self._renderer_of(), outcome, overlay)
         if self.render_mode == "rgb_array":  # only the last frame is asked for: render one
             assert outcome.qpos is not None
-            return [annotate(self._render_state(outcome.qpos[-1], overlay), overlay.caption, text)]
-        return list(frames)
+            last = self._render_state(outcome.qpos[-1], overlay)
+            return [annotate(last, overlay.caption, overlay.outcome)]
+        return list(episode_frames(self._renderer_of(), outcome, overlay))
 
     def _copy_obs(self) -> dict[str, Any]:
         assert self._obs is not None

@@ -304,6 +304,14 @@ def frame_steps(times: np.ndarray, fps: float, start_s: float | None = None) -> 
     return np.clip(np.searchsorted(times, at + 1e-9, side="right") - 1, 0, times.size - 1)
 
 
+def outcome_line(success: bool, reason: str | None, detail: str = "") -> str:
+    """What a clip shows at its end: ``success`` or ``reason: detail`` (cut to 70
+    characters; :func:`annotate` shortens it further to fit the frame)."""
+    if success:
+        return "success"
+    return (f"{reason}: {detail}" if detail else f"{reason}")[:70]
+
+
 def _font(size: int) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
     try:
         return ImageFont.load_default(size=size)

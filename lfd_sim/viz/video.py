@@ -11,6 +11,7 @@ Files are written atomically: to a temporary name beside the target, renamed whe
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import tempfile
@@ -23,7 +24,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError, RenderError
-from lfd_sim.render.frames import FrameRenderer, Overlay, RenderOptions, episode_frames
+from lfd_sim.render.frames import (
+    FrameRenderer,
+    Overlay,
+    RenderOptions,
+    episode_frames,
+    outcome_line,
+)
 
 if TYPE_CHECKING:
     from lfd_sim.bench.results import EpisodeResult
@@ -205,14 +212,6 @@ def read_video(path: Path) -> tuple[int, int, int, float]:
         reader.close()
 
 
-def outcome_text(result: EpisodeResult) -> str:
-    """``success`` or ``reason: detail`` (the detail cut to fit a frame)."""
-    if result.success:
-        return "success"
-    detail = f": {result.detail}" if result.detail else ""
-    return f"{result.outcome}{detail}"[:70]
-
-
 def trace_overlay(trace: CellTrace, result: EpisodeResult, caption: str | None = None) -> Overlay:
     """What a cell's video draws in: its commanded path, demonstrations, cut-in point,
     the caption (case, seed, method) and the outcome."""
@@ -225,7 +224,7 @@ def trace_overlay(trace: CellTrace, result: EpisodeResult, caption: str | None =
         demos_m=None if demos is None else np.asarray(demos),
         cut_in_m=cut_in,
         caption=caption or f"{result.case}  seed {result.seed}  {result.method}",
-        outcome=outcome_text(result),
+        outcome=outcome_line(result.success, result.reason, result.detail),
     )
 
 
@@ -239,13 +238,6 @@ def _frames_of(
         )
     with FrameRenderer(trace.cell, options) as renderer:
         yield from episode_frames(renderer, trace.outcome, trace_overlay(trace, result))
-
-
-def cell_frames(
-    trace: CellTrace, result: EpisodeResult, options: RenderOptions | None = None
-) -> list[np.ndarray]:
-    """A traced cell's real-time clip as frames (for rerun and tests)."""
-    return list(_frames_of(trace, result, options or RenderOptions()))
 
 
 def cell_video(
@@ -300,18 +292,28 @@ def grid_frames(
     stops = [float(t.outcome.times[-1]) if t.outcome is not None else 0.0 for t, _ in cells]
     if tail_s is not None:
         stops = [min(b, a + lead_s + tail_s) for a, b in zip(starts, stops, strict=True)]
-    clips: list[list[np.ndarray]] = []
-    for (trace, result), start, stop in zip(cells, starts, stops, strict=True):
-        assert trace.outcome is not None
-        overlay = trace_overlay(trace, result, caption=result.method)
-        with FrameRenderer(trace.cell, options) as renderer:
-            clips.append(list(episode_frames(renderer, trace.outcome, overlay, start, stop)))
-    n = max(len(c) for c in clips)
     blank = np.zeros((options.height, options.width, 3), dtype=np.uint8)
-    for k in range(n):
-        tiles = [c[min(k, len(c) - 1)] for c in clips]
-        tiles += [blank] * (rows * columns - len(tiles))
-        yield np.vstack([np.hstack(tiles[r * columns : (r + 1) * columns]) for r in range(rows)])
+    # One renderer and one lazy clip per tile, advanced together: a frame of the grid is
+    # built from one frame of each tile, so memory holds one frame per tile, not clips.
+    with contextlib.ExitStack() as stack:
+        clips = []
+        for (trace, result), start, stop in zip(cells, starts, stops, strict=True):
+            assert trace.outcome is not None
+            renderer = stack.enter_context(FrameRenderer(trace.cell, options))
+            overlay = trace_overlay(trace, result, caption=result.method)
+            clips.append(episode_frames(renderer, trace.outcome, overlay, start, stop))
+        last: list[np.ndarray | None] = [None] * len(clips)
+        while True:
+            fresh = [next(clip, None) for clip in clips]
+            if all(f is None for f in fresh):
+                return
+            # A clip that ended holds its last frame.
+            last = [f if f is not None else held for f, held in zip(fresh, last, strict=True)]
+            tiles = [t if t is not None else blank for t in last]
+            tiles += [blank] * (rows * columns - len(tiles))
+            yield np.vstack(
+                [np.hstack(tiles[r * columns : (r + 1) * columns]) for r in range(rows)]
+            )
 
 
 def grid_video(

@@ -145,50 +145,68 @@ def contacts_vectorised_vs_loop(repeats: int) -> dict:
     }
 
 
-def em_flat_vs_broadcast(repeats: int) -> dict:
-    """The E-step's weighted log-probabilities: flat in-place residuals against the
-    broadcast (m, K, D) subtraction they replaced (bit-identical, tested)."""
+def _reference_em():
+    """The point-major EM this package used before (tests/reference/em_point_major.py)."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "tests" / "reference" / "em_point_major.py"
+    spec = importlib.util.spec_from_file_location("em_point_major", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # dataclasses look their module up there
+    spec.loader.exec_module(module)
+    return module
+
+
+def _fit_data() -> np.ndarray:
+    """(t, x, y, z) of 5 noisy demonstrations, 200 points each, in [s] and [mm]."""
     rng = np.random.default_rng(0)
-    m, k, d = 1000, 20, 4
-    x = rng.normal(size=(m, d)) * [50.0, 100.0, 100.0, 100.0]
-    resp = rng.dirichlet(np.ones(k), size=m)
-    nk, means, covs = _em.m_step(x, _em.outer_products(x), resp, 1e-3)
-    weights, prec = nk / nk.sum(), _em.precision_cholesky(covs)
-
-    def broadcast() -> np.ndarray:
-        log_det = np.log(np.diagonal(prec, axis1=1, axis2=2)).sum(axis=1)
-        stacked = np.swapaxes(prec, 0, 1).reshape(d, k * d)
-        y = (x @ stacked).reshape(-1, k, d) - np.einsum("kd,kde->ke", means, prec)
-        maha = np.einsum("mkd,mkd->mk", y, y)
-        return -0.5 * (d * np.log(2 * np.pi) + maha) + (log_det + np.log(weights))[None, :]
-
-    assert np.array_equal(broadcast(), _em.weighted_log_prob(x, weights, means, prec))
-    a, b, r = _median_ratio(
-        _per_call(broadcast, 300),
-        _per_call(lambda: _em.weighted_log_prob(x, weights, means, prec), 300),
-        repeats,
-    )
-    return {"estep_broadcast_s": a, "estep_flat_s": b, "estep_speedup": r}
+    t = np.linspace(0.0, 8.0, 200)
+    demo = np.stack([t, 100 * np.sin(0.75 * t), 80 * np.cos(0.4 * t), 6 * t**2], axis=1)
+    return np.concatenate([demo + [0, *rng.normal(0, 2.0, 3)] for _ in range(5)])
 
 
-def normalise_columns_vs_reduction(repeats: int) -> dict:
-    """The E-step's log-sum-exp: row maxima by columns and in-place exponentials against
-    numpy's reduction over the short last axis and fresh arrays (bit-identical)."""
-    rng = np.random.default_rng(1)
-    wlp = rng.normal(size=(1000, 15)) * 30.0
+def fit_component_major_vs_point_major(repeats: int) -> dict:
+    """Whole fits (K-means + EM, K = 5, 12, 21) by the component-major EM with its own
+    K-means against the point-major EM with scikit-learn's KMeans it replaced (the same
+    partition and iterations: tests/test_em_reference.py)."""
+    reference = _reference_em()
+    data = _fit_data()
+    kw = {"reg_covar": 1e-6, "max_iter": 200, "tol": 1e-3}
+    out: dict = {}
+    for k in (5, 12, 21):
 
-    def reduction() -> tuple[np.ndarray, np.ndarray]:
-        top = wlp.max(axis=1)
-        e = np.exp(wlp - top[:, None])
-        total = e.sum(axis=1)
-        return top + np.log(total), e / total[:, None]
+        def old(k: int = k) -> float:
+            t0 = time.perf_counter()
+            for seed in range(5):
+                reference.fit_em(data, k, random_state=seed, **kw)
+            return (time.perf_counter() - t0) / 5
 
-    old, new = reduction(), _em.normalise(wlp)
-    assert all(np.array_equal(a, b) for a, b in zip(old, new, strict=True))
-    a, b, r = _median_ratio(
-        _per_call(reduction, 500), _per_call(lambda: _em.normalise(wlp), 500), repeats
-    )
-    return {"normalise_reduction_s": a, "normalise_columns_s": b, "normalise_speedup": r}
+        def new(k: int = k) -> float:
+            t0 = time.perf_counter()
+            for seed in range(5):
+                _em.fit_em(data, k, random_state=seed, **kw)
+            return (time.perf_counter() - t0) / 5
+
+        a, b, r = _median_ratio(old, new, repeats)
+        out.update({f"fit_k{k}_point_major_s": a, f"fit_k{k}_component_major_s": b})
+        out[f"fit_k{k}_speedup"] = r
+    return out
+
+
+def kmeans_own_vs_scikit_learn(repeats: int) -> dict:
+    """The EM's K-means start at K = 12: lfd_sim's numpy K-means against scikit-learn's
+    KMeans(n_init=1) (equal labels, tests/test_kmeans.py)."""
+    from sklearn.cluster import KMeans
+
+    from lfd_sim.learning.mixture.kmeans import kmeans_labels
+
+    x = _em.standardise(_fit_data())[0]
+    sk = _per_call(lambda: KMeans(n_clusters=12, n_init=1, random_state=0).fit(x), 20)
+    own = _per_call(lambda: kmeans_labels(x, 12, 0), 20)
+    a, b, r = _median_ratio(sk, own, repeats)
+    return {"kmeans_sklearn_s": a, "kmeans_own_s": b, "kmeans_speedup": r}
 
 
 _TABLE_SCRIPT = """
@@ -283,8 +301,8 @@ def main(quick: bool = False) -> dict:
         result = {
             **ik_direct_vs_mink(repeats),
             **contacts_vectorised_vs_loop(repeats),
-            **em_flat_vs_broadcast(repeats),
-            **normalise_columns_vs_reduction(repeats),
+            **fit_component_major_vs_point_major(repeats),
+            **kmeans_own_vs_scikit_learn(repeats),
         }
         cases = (
             ["case2_obstacles"]

@@ -4,9 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given
-from hypothesis import strategies as st
-from hypothesis.extra import numpy as hnp
 from sklearn.mixture import GaussianMixture
 
 from lfd_sim.errors import InvalidInputError
@@ -77,16 +74,3 @@ def test_planar_and_constant_demos_still_fit():
     for backend in ("numpy", "sklearn"):
         fit = fit_gmm(np.vstack([planar] * 3), 4, random_state=0, backend=backend)
         assert np.isfinite(fit.bic) and np.all(np.linalg.eigvalsh(fit.covariances) > 0)
-
-
-@given(
-    hnp.arrays(
-        np.float64,
-        hnp.array_shapes(min_dims=2, max_dims=2, min_side=1, max_side=25),
-        elements=st.floats(allow_nan=True, allow_infinity=True),
-    )
-)
-def test_row_max_equals_numpy_max_bit_for_bit(a: np.ndarray) -> None:
-    from lfd_sim.learning.mixture._em import row_max
-
-    np.testing.assert_array_equal(row_max(a), a.max(axis=1))

@@ -21,8 +21,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning.mixture.kmeans import kmeans_labels
 
 _EPS = 10 * np.finfo(np.float64).eps
+#: Lower bound of the exponents in :func:`normalise` (see there).
+EXP_FLOOR = -700.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,12 +49,10 @@ class EMResult:
 
 
 def kmeans_responsibilities(data: np.ndarray, n_components: int, random_state: int) -> np.ndarray:
-    """One-hot responsibilities (m, K) from scikit-learn's K-means (n_init=1)."""
-    from sklearn.cluster import KMeans  # here: importing scikit-learn costs ~0.5 s
-
-    labels = KMeans(n_clusters=n_components, n_init=1, random_state=random_state).fit(data).labels_
-    resp = np.zeros((data.shape[0], n_components))
-    resp[np.arange(data.shape[0]), labels] = 1.0
+    """One-hot responsibilities (K, m) of the K-means partition (:mod:`.kmeans`)."""
+    labels = kmeans_labels(data, n_components, random_state)
+    resp = np.zeros((n_components, data.shape[0]))
+    resp[labels, np.arange(data.shape[0])] = 1.0
     return resp
 
 
@@ -65,14 +66,15 @@ def m_step(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Masses nk (K,), means (K, D) and regularised covariances (K, D, D) (eq. 12-14).
 
-    Covariances come from weighted second moments, E[x x^T] - mu mu^T, as one matrix
-    product over all components. ``data`` is standardised by the caller, which keeps the
-    cancellation in that difference small (~1e-12 relative).
+    ``resp`` is component-major, (K, m). Covariances come from weighted second moments,
+    E[x x^T] - mu mu^T, as one matrix product over all components. ``data`` is
+    standardised by the caller, which keeps the cancellation in that difference small
+    (~1e-12 relative).
     """
     d = data.shape[1]
-    nk = resp.sum(axis=0) + _EPS  # (K,): the guard keeps empty components finite
-    means = resp.T @ data / nk[:, None]  # (K, D)
-    second = (resp.T @ outer).reshape(-1, d, d) / nk[:, None, None]  # (K, D, D)
+    nk = resp.sum(axis=1) + _EPS  # (K,): the guard keeps empty components finite
+    means = resp @ data / nk[:, None]  # (K, D)
+    second = (resp @ outer).reshape(-1, d, d) / nk[:, None, None]  # (K, D, D)
     covs = second - means[:, :, None] * means[:, None, :]
     covs = 0.5 * (covs + np.swapaxes(covs, 1, 2))
     covs[:, np.arange(d), np.arange(d)] += reg_covar
@@ -98,53 +100,58 @@ def precision_cholesky(covs: np.ndarray) -> np.ndarray:
     return np.swapaxes(np.linalg.solve(chol, eye), 1, 2)  # (L^-1)^T
 
 
+def augmented(data_t: np.ndarray) -> np.ndarray:
+    """The points as columns with a row of ones below, (D + 1, m): one product then
+    applies an affine map (see :func:`weighted_log_prob`)."""
+    out = np.ones((data_t.shape[0] + 1, data_t.shape[1]))  # C order: the product's fast layout
+    out[:-1] = data_t
+    return out
+
+
 def weighted_log_prob(
-    data: np.ndarray, weights: np.ndarray, means: np.ndarray, prec_chol: np.ndarray
+    data_aug: np.ndarray, weights: np.ndarray, means: np.ndarray, prec_chol: np.ndarray
 ) -> np.ndarray:
-    """log(w_k N(x_j | mu_k, Sigma_k)) for every point and component, shape (m, K)."""
+    """log(w_k N(x_j | mu_k, Sigma_k)) for every component and point, shape (K, m).
+
+    Component-major: ``data_aug`` is the points as columns over a row of ones, (D + 1, m)
+    (:func:`augmented`), so that every operation after the one product runs along m
+    contiguous values. (Point-major (m, K) arrays put the short K or D axis innermost,
+    where numpy's reductions and broadcasts run ~3x slower at K ~ 10-20.)
+    """
     k, d = means.shape
     log_det = np.log(np.diagonal(prec_chol, axis1=1, axis2=2)).sum(axis=1)  # (K,)
-    # Whitened residuals y = (x - mu_k) U_k for all k in one product: (m, D) @ (D, K*D).
-    stacked = np.swapaxes(prec_chol, 0, 1).reshape(d, k * d)
-    offset = np.einsum("kd,kde->ke", means, prec_chol).reshape(k * d)  # mu_k U_k, flat
-    y = data @ stacked  # (m, K*D)
-    # In place, on the flat (m, K*D) layout: the same subtraction as broadcasting a
-    # (K, D) array over (m, K, D), bit for bit, but its inner loop runs K*D long, not D.
-    y -= offset
-    y = y.reshape(-1, k, d)
-    out = np.einsum("mkd,mkd->mk", y, y)  # (m, K): Mahalanobis distances
-    # -0.5 * (d ln 2pi + maha) + (log_det + ln w), in place: the same operations in the
-    # same order (IEEE addition and multiplication commute exactly), one array fewer.
+    # Whitened residuals y = U_k^T (x - mu_k) for all k in one product,
+    # [U_k^T | -U_k^T mu_k] (K*D, D + 1) @ [x; 1] (D + 1, m): no separate subtraction.
+    affine = np.empty((k * d, d + 1))
+    affine[:, :d] = np.swapaxes(prec_chol, 1, 2).reshape(k * d, d)
+    affine[:, d] = -np.einsum("kd,kde->ke", means, prec_chol).reshape(k * d)
+    y = (affine @ data_aug).reshape(k, d, -1)  # (K, D, m)
+    out = np.einsum("kdm,kdm->km", y, y)  # (K, m): Mahalanobis distances
     out += d * np.log(2 * np.pi)
     out *= -0.5
-    out += (log_det + np.log(weights))[None, :]
+    out += (log_det + np.log(weights))[:, None]
     return out
 
 
 def normalise(wlp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Log-sum-exp over components and the responsibilities, with one exponential.
 
+    Args:
+        wlp: Weighted log-probabilities, component-major (K, m).
+
     Returns:
-        (log p(x_j), shape (m,); responsibilities, shape (m, K)).
+        (log p(x_j), shape (m,); responsibilities, shape (K, m)).
     """
-    top = row_max(wlp)
-    e = wlp - top[:, None]
+    top = wlp.max(axis=0)  # (m,): K contiguous passes, fast in this layout
+    e = wlp - top
+    # Floor the exponents at -700: numpy's exp takes a slow path, ~20x, where its result
+    # underflows to a subnormal or zero (far components, e^-1000), and e^-700 ~ 1e-304
+    # is as good as zero next to the largest term, 1.
+    np.maximum(e, EXP_FLOOR, out=e)
     np.exp(e, out=e)  # the largest term is exp(0) = 1: no overflow
-    total = e.sum(axis=1)
-    e /= total[:, None]
+    total = e.sum(axis=0)
+    e *= 1.0 / total  # one division per point, not per component
     return top + np.log(total), e
-
-
-def row_max(a: np.ndarray) -> np.ndarray:
-    """The maximum of each row of a (m, K) array, shape (m,): equal to ``a.max(axis=1)``.
-
-    A maximum is exact whatever the order, and K strided column maxima run ~3.5x faster
-    than numpy's reduction over a short last axis (15 vs 55 us at m = 1000, K = 15).
-    """
-    top = a[:, 0].copy()
-    for k in range(1, a.shape[1]):
-        np.maximum(top, a[:, k], out=top)
-    return top
 
 
 def standardise(data: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -187,6 +194,7 @@ def fit_em(
     # K-means (Euclidean), reg_covar and tol independent of the unit of each column.
     x, centre, scale = standardise(data)
     outer = outer_products(x)
+    x_aug = augmented(x.T)  # (D + 1, m): the E-step's layout
     resp = kmeans_responsibilities(x, n_components, random_state)
     nk, means, covs = m_step(x, outer, resp, reg_covar)
     weights = nk / m  # scikit-learn's initial weights (later ones are normalised by sum)
@@ -197,7 +205,7 @@ def fit_em(
     n_iter = 0
     for n_iter in range(1, max_iter + 1):  # noqa: B007 (n_iter is reported)
         prev = lower_bound
-        norm, resp = normalise(weighted_log_prob(x, weights, means, prec_chol))  # E-step
+        norm, resp = normalise(weighted_log_prob(x_aug, weights, means, prec_chol))  # E-step
         nk, means, covs = m_step(x, outer, resp, reg_covar)  # M-step
         weights = nk / nk.sum()
         prec_chol = precision_cholesky(covs)
@@ -206,7 +214,7 @@ def fit_em(
         if abs(lower_bound - prev) < tol:
             converged = True
             break
-    final = float(normalise(weighted_log_prob(x, weights, means, prec_chol))[0].mean())
+    final = float(normalise(weighted_log_prob(x_aug, weights, means, prec_chol))[0].mean())
     # Back to the data's units: x = z * scale + centre; densities gain the Jacobian.
     log_jacobian = float(np.log(scale).sum())
     return EMResult(

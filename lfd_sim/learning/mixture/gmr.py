@@ -157,7 +157,7 @@ def gmr(
     log_prior = log_w[:, None] - 0.5 * (maha + log_det[:, None] + i_in.size * np.log(2 * np.pi))
     # eq. 9 in log space: alpha = exp(log_prior - logsumexp(log_prior)). Subtracting the
     # maximum keeps far-away queries (all densities underflow to 0) well defined.
-    _, alpha = normalise(log_prior.T)  # (n, K)
+    alpha = normalise(log_prior)[1].T  # (n, K)
 
     cond_means = mu_out[None, :, :] + np.einsum("koi,kni->nko", gain, diff)  # eq. 5, (n, K, O)
     mean = np.einsum("nk,nko->no", alpha, cond_means)  # eq. 10, (n, O)

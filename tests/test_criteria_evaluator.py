@@ -112,3 +112,32 @@ def test_degenerate_planar_demos_fit():
     ev = IndexEvaluator(DemonstrationSet.from_positions(planar), SMALL, seed=0)
     for e in ev.evaluate_all():
         assert np.isfinite(e.bic) and np.isfinite(e.eudis)
+
+
+def test_noise_free_indices_are_one_fit_shifted_by_mu(trembling_demos):
+    # sigma = 0: every mu's data is the noise-free data shifted by mu, and the fit
+    # commutes with the shift: one fit per K serves every mu (and every evaluator).
+    from lfd_sim.learning import fit_gmm, stack_time_position
+
+    shared: dict = {}
+    ev = IndexEvaluator(trembling_demos, SMALL, seed=3, noise_free_fits=shared)
+    at_zero, shifted = ev.evaluate((0, 0, 1)), ev.evaluate((1, 0, 1))
+    assert set(shared) == {3}  # one fit, K = 3, for both mu
+    np.testing.assert_allclose(shifted.path_mm, at_zero.path_mm + 0.5, rtol=0, atol=1e-9)
+    assert shifted.bic == at_zero.bic
+    # It is the fit of the shifted data itself (same K-means seed), up to rounding.
+    data = stack_time_position(trembling_demos.time_steps, trembling_demos.positions_mm + 0.5)
+    seed = int(
+        np.random.SeedSequence(ev.root_seed.entropy, spawn_key=(2, 3)).generate_state(1)[0]
+        % (2**31 - 1)
+    )
+    direct = fit_gmm(data, 3, random_state=seed)
+    assert shifted.bic == pytest.approx(direct.bic, rel=1e-10)
+    np.testing.assert_allclose(shifted.gmm_means, direct.means, rtol=1e-8, atol=1e-8)
+    # Another evaluator of the same demos and seed (a noise-free method's) reuses it.
+    other = IndexEvaluator(
+        trembling_demos, SearchSpace([0.0], [0.0], [2, 3]), seed=3, noise_free_fits=shared
+    )
+    assert other.evaluate((0, 0, 1)).bic == at_zero.bic and set(shared) == {3}
+    # Noisy indices are fitted on their own draws.
+    assert ev.evaluate((1, 1, 1)).bic != shifted.bic

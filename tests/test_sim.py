@@ -205,3 +205,28 @@ def test_bad_case_files_get_clear_errors(tmp_path):
     )
     with pytest.raises(CaseFileError, match="torus"):
         load_case(kind)
+
+
+@pytest.mark.parametrize("case_id", ["case1_conveyor", "case3_narrow_passage"])
+def test_the_direct_ik_qp_solves_minks_qp(cells, case_id):
+    # IKSolver assembles mink's QP itself (limits as simple bounds); mink's own assembly
+    # through qpsolvers is the reference, near joint limits and obstacles included.
+    import mink
+
+    from lfd_sim.sim import IKSolver
+    from lfd_sim.sim.scene import HOME_Q
+
+    rng = np.random.default_rng(7)
+    for avoid in (True, False):
+        ik = IKSolver(cells[case_id], collision_avoidance=avoid)
+        assert ik._direct
+        for trial in range(150):
+            q = HOME_Q + rng.normal(size=6) * 0.3
+            if trial % 5 == 0:
+                q[2] = np.pi * 0.97  # the elbow near its limit: bounds active
+            ik.set_q(q)
+            target = ik.tcp() + rng.normal(size=3) * 0.05
+            ik.frame_task.set_target(mink.SE3.from_rotation_and_translation(ik._tool_down, target))
+            direct, reference = ik._solve_direct(), ik._solve_mink()
+            scale = np.abs(reference).max()
+            np.testing.assert_allclose(direct, reference, rtol=0, atol=1e-9 * scale)

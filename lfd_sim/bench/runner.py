@@ -33,6 +33,7 @@ from lfd_sim.learning import (
     ClearanceFunction,
     CutIn,
     DemonstrationSet,
+    FittedGMM,
     IndexEvaluation,
     IndexEvaluator,
     NoiseStrategy,
@@ -90,9 +91,18 @@ def record_demos(case: CaseSpec, seed: int, cache: Cache | None = None) -> Demon
 
 
 def make_evaluator(
-    case: CaseSpec, method: Method, demos: DemonstrationSet, seeds: CellSeeds
+    case: CaseSpec,
+    method: Method,
+    demos: DemonstrationSet,
+    seeds: CellSeeds,
+    noise_free_fits: dict[int, FittedGMM] | None = None,
 ) -> IndexEvaluator:
-    """The method's index evaluator on these demos (memoised; shared by traced searches)."""
+    """The method's index evaluator on these demos (memoised; shared by traced searches).
+
+    ``noise_free_fits``: a store shared by every evaluator of one (case, seed): they fit
+    the same demonstrations with the same seed and settings, so their noise-free fits
+    (sigma_noise = 0) are the same (:mod:`lfd_sim.learning.search.evaluator`).
+    """
     clearance = None
     if method.constrained:
         clearance = ClearanceFunction(obstacle_primitives(case), tool_radius=case.object_half_size)
@@ -102,6 +112,7 @@ def make_evaluator(
         seed=seeds.evaluator,
         noise=NoiseStrategy(axes=case.search.noise_axes),
         clearance=clearance,
+        noise_free_fits=noise_free_fits,
     )
 
 
@@ -394,13 +405,18 @@ class _Evaluators:
         self._plain: dict[Any, IndexEvaluator] = {}
         self._constrained: dict[Any, IndexEvaluator] = {}
         self._loaded: dict[Any, int] = {}
+        self._noise_free: dict[int, FittedGMM] = {}  # shared by every evaluator here
 
     def get(self, method: Method) -> IndexEvaluator:
         key = method.space(self.case)
         plain = self._plain.get(key)
         if plain is None:
             plain = make_evaluator(
-                self.case, replace(method, constrained=False), self.demos, self.seeds
+                self.case,
+                replace(method, constrained=False),
+                self.demos,
+                self.seeds,
+                self._noise_free,
             )
             self._plain[key] = plain
             if self.cache is not None:

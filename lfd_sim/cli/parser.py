@@ -345,8 +345,9 @@ def build_parser() -> argparse.ArgumentParser:
         "which",
         nargs="*",
         default=["learning", "sim", "work"],
-        choices=["learning", "sim", "work", "video"],
-        help="which benchmarks (default: learning sim work; video needs an OpenGL platform)",
+        choices=["learning", "sim", "work", "video", "profile"],
+        help="which benchmarks (default: learning sim work; video needs an OpenGL platform; "
+        "profile: where one (case, seed) group's time goes, stage by stage and by function)",
     )
     p.add_argument("--out", default="benchmarks/results")
     p.add_argument("--quick", action="store_true", help="fewer repeats")

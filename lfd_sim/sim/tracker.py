@@ -15,6 +15,7 @@ from ctypes import c_int
 
 import daqp
 import mink
+import mujoco
 import numpy as np
 import qpsolvers
 
@@ -29,6 +30,10 @@ MAX_JOINT_SPEED = np.pi  # UR5e: 180 deg/s on every joint
 #: Joint acceleration used for timing, [rad/s^2]: UR's default joint acceleration of
 #: movej (URScript manual, module motion: movej(q, a=1.4, v=1.05)); see assets/ur5e/README.md.
 MAX_JOINT_ACCELERATION = 1.4
+#: mink's Levenberg-Marquardt damping of the IK QP, on every dof.
+IK_DAMPING = 1e-3
+#: What stands for an infinite bound in daqp (as qpsolvers passes it).
+QP_INFINITY = 1e30
 
 
 class IKSolver:
@@ -71,6 +76,7 @@ class IKSolver:
         self._qadr = cell.joint_qpos(model)
         self._tool_down = mink.SO3.from_matrix(TOOL_DOWN)  # the same every step
         self._tcp = model.site(TCP_SITE).id
+        self._direct = self._plan_direct()
         self.reset(HOME_Q)
 
     def reset(self, q: np.ndarray) -> None:
@@ -108,14 +114,93 @@ class IKSolver:
     def solve(self) -> np.ndarray:
         """The IK velocity (nv,) [rad/s] for the current targets.
 
-        The same as ``mink.solve_ik(..., solver="daqp", damping=1e-3)`` bit for bit, with
-        daqp called directly: qpsolvers' generic dispatch cost about as much as daqp
-        itself on this 6-dof problem. Other problem shapes go through qpsolvers.
+        The QP of ``mink.solve_ik(..., solver="daqp", damping=1e-3)``, assembled here
+        and passed to daqp directly (:meth:`_solve_direct`) where the problem allows it;
+        other problem shapes go through mink and qpsolvers (:meth:`_solve_mink`).
         """
+        return self._solve_direct() if self._direct else self._solve_mink()
+
+    def _plan_direct(self) -> bool:
+        """Whether :meth:`_solve_direct` applies: hinge/slide joints only (so q minus q*
+        is a difference), the posture task on every joint, and the limits of
+        ``__init__`` (configuration, velocity, optionally collision avoidance)."""
+        model = self.cell.ik_model
+        joint_kinds = {int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)}
+        simple = all(int(t) in joint_kinds for t in model.jnt_type)
+        kinds = [type(limit) for limit in self.limits]
+        if not (simple and model.nq == model.nv and self.posture_task._v_ids is None):
+            return False
+        if kinds[:2] != [mink.ConfigurationLimit, mink.VelocityLimit] or len(kinds) > 3:
+            return False
+        if len(kinds) == 3 and kinds[2] is not mink.CollisionAvoidanceLimit:
+            return False
+        config, velocity = self.limits[0], self.limits[1]
+        assert isinstance(config, mink.ConfigurationLimit)  # checked above
+        assert isinstance(velocity, mink.VelocityLimit)
+        nv = model.nv
+        # Both limits bound each dof's displacement dq within one step: as simple bounds.
+        self._cfg_idx = np.asarray(config.indices, dtype=np.intp)
+        self._cfg_gain = float(config.gain)
+        self._cfg_lower = np.asarray(config.lower, dtype=np.float64)[self._cfg_idx]
+        self._cfg_upper = np.asarray(config.upper, dtype=np.float64)[self._cfg_idx]
+        step = np.full(nv, np.inf)
+        step[np.asarray(velocity.indices, dtype=np.intp)] = self.dt * np.asarray(velocity.limit)
+        self._max_step = step
+        self._posture_cost = np.broadcast_to(self.posture_task.cost, (nv,)).astype(np.float64)
+        self._diag = np.arange(nv)
+        return True
+
+    def _solve_direct(self) -> np.ndarray:
+        """mink's IK QP without its generic assembly (measured: ~2x per solve).
+
+        Objective (as ``mink.build_ik``): H = W^T W + (damping + mu) I and c = -e_w^T W
+        over the frame task's and the posture task's weighted residuals. The
+        configuration and velocity limits are per-dof bounds on the step dq, so they go
+        to daqp as simple bounds (the tighter of the two); collision avoidance, when
+        present, as general rows G dq <= h. The same QP, solved to daqp's tolerances
+        (tests/test_sim.py compares it with mink.solve_ik).
+        """
+        cfg, posture = self.configuration, self.posture_task
+        q = cfg.data.qpos
+        w_frame, e_frame, mu_frame = self.frame_task.compute_qp_residual(cfg)
+        assert posture.target_q is not None  # set in reset()
+        cost = self._posture_cost
+        e_posture = cost * (-posture.gain * (q - posture.target_q))  # J = I: W = diag(cost)
+        mu = mu_frame + posture.lm_damping * float(e_posture @ e_posture)
+        hessian = w_frame.T @ w_frame
+        hessian[self._diag, self._diag] += cost * cost + (IK_DAMPING + mu)
+        linear = -(e_frame @ w_frame) - e_posture * cost
+        upper = self._max_step.copy()
+        lower = -self._max_step
+        i = self._cfg_idx
+        upper[i] = np.minimum(upper[i], self._cfg_gain * (self._cfg_upper - q[i]))
+        lower[i] = np.maximum(lower[i], -self._cfg_gain * (q[i] - self._cfg_lower))
+        upper = np.minimum(upper, QP_INFINITY)
+        lower = np.maximum(lower, -QP_INFINITY)
+        rows = np.zeros((0, hessian.shape[0]))
+        if len(self.limits) == 3:
+            collision = self.limits[2].compute_qp_inequalities(cfg, self.dt)
+            if not collision.inactive:
+                assert collision.G is not None and collision.h is not None
+                rows = collision.G
+                upper = np.concatenate([upper, collision.h])
+                lower = np.concatenate([lower, np.full(rows.shape[0], -QP_INFINITY)])
+        x, _, exitflag, _ = daqp.solve(
+            hessian, linear, rows, upper, lower, np.zeros(upper.shape[0], dtype=c_int)
+        )
+        if exitflag <= 0:
+            raise mink.NoSolutionFound("daqp")
+        return x / self.dt
+
+    def _solve_mink(self) -> np.ndarray:
+        """The same QP through mink's assembly (the reference of :meth:`_solve_direct`)."""
         cfg = self.configuration
-        cfg.check_limits(safety_break=False)
         problem = mink.build_ik(
-            cfg, [self.frame_task, self.posture_task], self.dt, damping=1e-3, limits=self.limits
+            cfg,
+            [self.frame_task, self.posture_task],
+            self.dt,
+            damping=IK_DAMPING,
+            limits=self.limits,
         )
         H, f, G, h, A, _, lb, ub = problem.unpack_as_dense()
         if G is None or A is not None or lb is not None or ub is not None:
@@ -127,7 +212,13 @@ class IKSolver:
         # qpsolvers' daqp branch for inequalities only: bounds h above, -1e30 below.
         n_ineq = G.shape[0]
         x, _, exitflag, _ = daqp.solve(
-            H, f, G, h, np.full(n_ineq, -1e30), np.zeros(n_ineq, dtype=c_int), primal_start=None
+            H,
+            f,
+            G,
+            h,
+            np.full(n_ineq, -QP_INFINITY),
+            np.zeros(n_ineq, dtype=c_int),
+            primal_start=None,
         )
         if exitflag <= 0:
             raise mink.NoSolutionFound("daqp")

@@ -41,6 +41,21 @@ class NoiseStrategy:
         """How many demonstrations (original + replicas) the GMM is fitted on."""
         return n_demos * self.copies + (n_demos if self.keep_original else 0)
 
+    def axis_mask(self, n_columns: int) -> np.ndarray:
+        """1.0 for each position column that receives noise, else 0.0, shape (D,).
+
+        Raises:
+            InvalidInputError: axes other than all three for D != 3 position columns.
+        """
+        if n_columns == 3:
+            return np.asarray(self.axes, dtype=np.float64)
+        if all(self.axes):
+            return np.ones(n_columns)
+        raise InvalidInputError(
+            f"noise axes {self.axes} name (x, y, z) but the demonstrations have {n_columns} "
+            "position columns; leave the axes at their default (all) for D != 3"
+        )
+
     def apply(
         self, positions_mm: np.ndarray, mu: float, sigma: float, rng: np.random.Generator
     ) -> np.ndarray:
@@ -67,15 +82,7 @@ class NoiseStrategy:
                 f"sigma_noise is a standard deviation and must be >= 0 mm, got {sigma}"
             )
         n, t_len, d = positions_mm.shape
-        if d == 3:
-            mask = np.asarray(self.axes, dtype=np.float64)  # (3,)
-        elif all(self.axes):
-            mask = np.ones(d)
-        else:
-            raise InvalidInputError(
-                f"noise axes {self.axes} name (x, y, z) but the demonstrations have {d} "
-                "position columns; leave the axes at their default (all) for D != 3"
-            )
+        mask = self.axis_mask(d)
         # One standard normal draw per (replica, demo, point, axis); masked axes get zero
         # so that the draws for enabled axes do not depend on the mask.
         z = rng.standard_normal((self.copies, n, t_len, d))

@@ -30,9 +30,11 @@ from lfd_sim.learning.mixture._em import fit_em, standardise
 #: tremor, yet enough to keep every covariance positive definite.
 DEFAULT_REG_COVAR = 1e-6
 
-#: Version of the fitting rule, part of every cache key: 2 = standardised columns and a
-#: relative reg_covar (1 was K-means on raw columns with an absolute 1e-3 floor).
-FIT_VERSION = 2
+#: Version of the fitting rule, part of every cache key: 3 = the component-major EM and
+#: the evaluator's shared noise-free fits (one per K for every mu_noise at sigma_noise = 0,
+#: with their own K-means seeds); 2 = standardised columns and a relative reg_covar (1 was
+#: K-means on raw columns with an absolute 1e-3 floor).
+FIT_VERSION = 3
 
 
 @dataclass(frozen=True, eq=False)

@@ -8,6 +8,14 @@ Determinism: the noise draw derives from (run seed, i_mu, i_sigma) and the K-mea
 from (run seed, i_mu, i_sigma, i_k), never from the order of evaluation. So an index has
 one value, the exhaustive table is the ground truth, and every K at one noise level is
 fitted on the same noisy data (BIC compares models of the same data, as it must).
+
+Without noise (sigma_noise = 0, no original points kept besides the copies) the data of
+every mu_noise is the noise-free data shifted by mu_noise on the noised axes. The fit
+commutes with that shift (:mod:`lfd_sim.learning.mixture.gmm`: it runs on standardised
+columns), so those indices share one fit per K, of the noise-free data with a K-means
+seed from (run seed, K), shifted by mu_noise: the same model, fitted once instead of once
+per mu_noise. Evaluators of one demonstration set and configuration can share these fits
+(``noise_free_fits``), e.g. a noise-free method's and a noise-grid method's.
 """
 
 from __future__ import annotations
@@ -23,7 +31,12 @@ from lfd_sim.errors import BudgetExhausted, InvalidInputError
 from lfd_sim.learning.checks import as_finite_array, as_rng, as_seed_sequence
 from lfd_sim.learning.data.demos import DemonstrationSet, stack_time_position
 from lfd_sim.learning.data.noise import NoiseStrategy
-from lfd_sim.learning.mixture.gmm import DEFAULT_REG_COVAR, check_n_components, fit_gmm
+from lfd_sim.learning.mixture.gmm import (
+    DEFAULT_REG_COVAR,
+    FittedGMM,
+    check_n_components,
+    fit_gmm,
+)
 from lfd_sim.learning.mixture.gmr import gmr
 from lfd_sim.learning.search.criteria import Criterion, TableStats, eudis, get_criterion
 from lfd_sim.learning.search.space import Index, SearchSpace
@@ -73,6 +86,11 @@ def _child_seed(root: np.random.SeedSequence, *key: int) -> np.random.SeedSequen
     return np.random.SeedSequence(root.entropy, spawn_key=(*root.spawn_key, *key))
 
 
+def _kmeans_seed(seq: np.random.SeedSequence) -> int:
+    """A K-means seed (a legacy RandomState's int) from a seed sequence."""
+    return int(seq.generate_state(1)[0] % (2**31 - 1))
+
+
 class IndexEvaluator:
     """Evaluates indices of a :class:`SearchSpace` on one demonstration set, memoised.
 
@@ -88,6 +106,9 @@ class IndexEvaluator:
         max_iter: EM iterations at most.
         tol: EM tolerance.
         clearance: Optional picklable callable path[mm] -> clearance [m].
+        noise_free_fits: A store of the noise-free fits per K to share with other
+            evaluators of the same demonstrations, seed, noise copies and EM settings
+            (module docstring); by default the evaluator keeps its own.
     """
 
     def __init__(
@@ -101,6 +122,7 @@ class IndexEvaluator:
         max_iter: int = 200,
         tol: float = 1e-3,
         clearance: ClearanceFn | None = None,
+        noise_free_fits: dict[int, FittedGMM] | None = None,
     ) -> None:
         self.demos = demos
         self.space = space
@@ -113,6 +135,8 @@ class IndexEvaluator:
         self._cache: dict[int, IndexEvaluation] = {}
         # Fits without clearance, shared by the evaluators made by with_clearance().
         self._fits: dict[int, IndexEvaluation] = {}
+        # Noise-free fits per K (module docstring), possibly shared with other evaluators.
+        self._noise_free: dict[int, FittedGMM] = {} if noise_free_fits is None else noise_free_fits
         if isinstance(demos, DemonstrationSet):
             positions = demos.positions_mm
         else:
@@ -216,17 +240,16 @@ class IndexEvaluator:
 
     def _compute(self, index: Index) -> IndexEvaluation:
         mu, sigma, k = self.space.params(index)
-        data = stack_time_position(self._t, self.noisy_demos(index))  # (m, 1 + D)
-        km_seed = int(_child_seed(self.root_seed, 1, *index).generate_state(1)[0] % (2**31 - 1))
         d = self._demos_mm.shape[2]
-        fit = fit_gmm(
-            data,
-            k,
-            random_state=km_seed,
-            reg_covar=self.reg_covar,
-            max_iter=self.max_iter,
-            tol=self.tol,
-        )
+        if sigma == 0 and not self.noise.keep_original:
+            # The noise-free fit shifted by mu on the noised axes (module docstring).
+            base = self._noise_free_fit(k)
+            shift = np.concatenate([[0.0], mu * self.noise.axis_mask(d)])
+            fit = replace(base, means=base.means + shift)
+        else:
+            data = stack_time_position(self._t, self.noisy_demos(index))  # (m, 1 + D)
+            km_seed = _kmeans_seed(_child_seed(self.root_seed, 1, *index))
+            fit = self._fit(data, k, km_seed)
         outputs = list(range(1, d + 1))
         path, _ = gmr(fit.weights, fit.means, fit.covariances, self._t[:, None], [0], outputs)
         eud = eudis(path, self._demos_mm)
@@ -245,11 +268,32 @@ class IndexEvaluator:
             gmm_covariances=fit.covariances,
         )
 
+    def _fit(self, data: np.ndarray, k: int, km_seed: int) -> FittedGMM:
+        return fit_gmm(
+            data,
+            k,
+            random_state=km_seed,
+            reg_covar=self.reg_covar,
+            max_iter=self.max_iter,
+            tol=self.tol,
+        )
+
+    def _noise_free_fit(self, k: int) -> FittedGMM:
+        """The fit of the noise-free data (its noise copies, unshifted) with K = k."""
+        fit = self._noise_free.get(k)
+        if fit is None:
+            copies = np.concatenate([self._demos_mm] * self.noise.copies)
+            data = stack_time_position(self._t, copies)
+            fit = self._fit(data, k, _kmeans_seed(_child_seed(self.root_seed, 2, k)))
+            self._noise_free[k] = fit
+        return fit
+
     def __getstate__(self) -> dict[str, object]:
         # Workers get the configuration, not the cache.
         state = self.__dict__.copy()
         state["_cache"] = {}
         state["_fits"] = {}
+        state["_noise_free"] = {}
         return state
 
 

@@ -20,7 +20,7 @@ with single_threaded():
     import numpy as np
     from lfd_sim.learning.mixture.gmm import fit_gmm
     data = np.random.default_rng(0).normal(size=(200, 4))
-    fit_gmm(data, 3, random_state=0)  # imports scikit-learn inside the limit
+    fit_gmm(data, 3, random_state=0, backend="sklearn")  # imports scikit-learn inside
     print(json.dumps([(i["internal_api"], i["num_threads"]) for i in threadpool_info()]))
 """
 
@@ -49,8 +49,9 @@ def record(original):
         return original(*args, **kwargs)
     return wrapped
 
-# Every K-means of the package's fits, and of scikit-learn's GaussianMixture under the
-# estimator, is KMeans.fit; the caller has set no limit, so the library must.
+# The package's own fits run lfd_sim's K-means, which uses no OpenMP; scikit-learn's
+# GaussianMixture under the estimator runs KMeans.fit, and the caller has set no limit,
+# so the library must.
 sklearn.cluster.KMeans.fit = record(sklearn.cluster.KMeans.fit)
 t = np.linspace(0, 2 * np.pi, 130)
 demos = np.stack([np.c_[t, np.sin(t) + 0.02 * k] for k in range(4)])

@@ -100,13 +100,30 @@ def ik_direct_vs_mink(repeats: int) -> dict:
             ik.step(target)
         return (time.perf_counter() - t0) / len(targets)
 
+    def via_build_ik() -> float:
+        """The path before this one: mink.build_ik's assembly, daqp called directly."""
+        ik = IKSolver(cell)
+        ik._direct = False
+        t0 = time.perf_counter()
+        for target in targets:
+            ik.step(target)
+        return (time.perf_counter() - t0) / len(targets)
+
     a, b, r = _median_ratio(old, new, repeats)
-    return {"ik_step_mink_s": a, "ik_step_direct_s": b, "ik_step_speedup": r}
+    c, _, r2 = _median_ratio(via_build_ik, new, repeats)
+    return {
+        "ik_step_mink_s": a,
+        "ik_step_direct_s": b,
+        "ik_step_speedup": r,
+        "ik_step_build_ik_s": c,
+        "ik_step_direct_vs_build_ik_speedup": r2,
+    }
 
 
 def contacts_vectorised_vs_loop(repeats: int) -> dict:
-    """The obstacle-contact test per physics step: the Python loop the simulator uses
-    against numpy look-ups on views of the contact array (which were tried, and lost)."""
+    """The obstacle-contact test per physics step: the Python loop over every contact
+    against numpy look-ups on views of the contact array (tried, and lost), and the
+    watched-pair look-up that now runs before the loop."""
     cell = build_cell(load_case("case3_narrow_passage"))
     sim = CellSim(cell)
     sim.reset(np.zeros(6), np.array([0.45, -0.35, 0.07]))
@@ -136,12 +153,25 @@ def contacts_vectorised_vs_loop(repeats: int) -> dict:
             sim._watch_contacts()
         return (time.perf_counter() - t0) / n
 
+    def pair_lookup() -> float:
+        """What the simulator runs now: one look-up of the watched pairs, then the loop
+        only where one is in contact (never, in this state)."""
+        table, key = sim._watched_pair, sim._pair_key
+        t0 = time.perf_counter()
+        for _ in range(n):
+            if table[d.contact.geom @ key].any():
+                sim._watch_contacts()
+        return (time.perf_counter() - t0) / n
+
     a, b, r = _median_ratio(vectorised, loop, repeats)
+    _, e, r2 = _median_ratio(loop, pair_lookup, repeats)
     return {
         "contact_check_vector_s": a,
         "contact_check_loop_s": b,
         "contacts": int(d.ncon),
         "contact_check_loop_speedup": r,
+        "contact_check_pair_lookup_s": e,
+        "contact_check_pair_lookup_vs_loop_speedup": r2,
     }
 
 

@@ -120,7 +120,11 @@ def test_a_resumed_sweep_runs_only_the_missing_methods_of_a_group(tmp_path):
     assert by_method["dmp"].comparable() == run_cell(case, 0, METHODS["dmp"]).comparable()
 
 
-def test_the_direct_daqp_step_equals_mink_solve_ik_bit_for_bit():
+@pytest.mark.parametrize("direct", [False, True])
+def test_the_ik_step_follows_mink_solve_ik(direct):
+    # Through mink's assembly (direct=False) the step is mink.solve_ik's, bit for bit;
+    # with the QP assembled here (the default) it is the same QP, so the same steps to
+    # daqp's precision, along a whole path.
     import mink
 
     from lfd_sim.learning.data.synthetic import smooth_path
@@ -129,6 +133,8 @@ def test_the_direct_daqp_step_equals_mink_solve_ik_bit_for_bit():
 
     cell = build_cell(load_case("case2_obstacles"))  # with its collision-avoidance limit
     ours, reference = IKSolver(cell), IKSolver(cell)
+    assert ours._direct
+    ours._direct = direct
     for target in smooth_path(np.array(cell.case.demos.via), 150):
         pose = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(TOOL_DOWN), target)
         reference.frame_task.set_target(pose)
@@ -141,6 +147,11 @@ def test_the_direct_daqp_step_equals_mink_solve_ik_bit_for_bit():
             limits=reference.limits,
         )
         reference.configuration.integrate_inplace(v, reference.dt)
-        assert np.array_equal(ours.step(target), v[reference._qadr])
+        step = ours.step(target)
         frame = reference.configuration.get_transform_frame_to_world(TCP_SITE, "site")
-        assert np.array_equal(ours.tcp(), frame.translation())
+        if direct:
+            np.testing.assert_allclose(step, v[reference._qadr], rtol=0, atol=1e-9)
+            np.testing.assert_allclose(ours.tcp(), frame.translation(), rtol=0, atol=1e-9)
+        else:
+            assert np.array_equal(step, v[reference._qadr])
+            assert np.array_equal(ours.tcp(), frame.translation())

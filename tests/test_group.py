@@ -124,7 +124,7 @@ def test_a_resumed_sweep_runs_only_the_missing_methods_of_a_group(tmp_path):
 def test_the_ik_step_follows_mink_solve_ik(direct):
     # Through mink's assembly (direct=False) the step is mink.solve_ik's, bit for bit;
     # with the QP assembled here (the default) it is the same QP, so the same steps to
-    # daqp's precision (1e-8 rad/s after 150 steps of drift), along a whole path.
+    # daqp's precision at every state along a whole path.
     import mink
 
     from lfd_sim.learning.data.synthetic import smooth_path
@@ -138,6 +138,8 @@ def test_the_ik_step_follows_mink_solve_ik(direct):
     for target in smooth_path(np.array(cell.case.demos.via), 150):
         pose = mink.SE3.from_rotation_and_translation(mink.SO3.from_matrix(TOOL_DOWN), target)
         reference.frame_task.set_target(pose)
+        if direct:  # the same state for both: compare the solutions, not their drift
+            ours.configuration.update(reference.configuration.q.copy())
         v = mink.solve_ik(
             reference.configuration,
             [reference.frame_task, reference.posture_task],
@@ -150,8 +152,8 @@ def test_the_ik_step_follows_mink_solve_ik(direct):
         step = ours.step(target)
         frame = reference.configuration.get_transform_frame_to_world(TCP_SITE, "site")
         if direct:
-            np.testing.assert_allclose(step, v[reference._qadr], rtol=0, atol=1e-8)
-            np.testing.assert_allclose(ours.tcp(), frame.translation(), rtol=0, atol=1e-9)
+            np.testing.assert_allclose(step, v[reference._qadr], rtol=0, atol=1e-9)
+            np.testing.assert_allclose(ours.tcp(), frame.translation(), rtol=0, atol=1e-11)
         else:
             assert np.array_equal(step, v[reference._qadr])
             assert np.array_equal(ours.tcp(), frame.translation())

@@ -441,3 +441,31 @@ def test_fit_gmm_checks_its_data_and_reg_covar():
         fit_gmm(points, 2, random_state=0, reg_covar=math.nan)
     with pytest.raises(InvalidInputError, match="finite"):
         fit_gmm(np.where(points > 2, np.nan, points), 2, random_state=0)
+
+
+def test_sigint_stops_a_dask_sweep_within_3_s_and_resume_finishes_it(tmp_path):
+    # A LocalCluster of two workers, each busy in a group when the interrupt comes: the
+    # sweep kills its own workers instead of waiting for them (exit 130, resumable).
+    out = tmp_path / "r"
+    argv = [sys.executable, "-m", "lfd_sim.cli", "bench", *SWEEP, "--workers", "2"]
+    argv += ["--scheduler", "local"]
+    proc = subprocess.Popen(
+        [*argv, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    episodes = out / "episodes.jsonl"
+    deadline = time.monotonic() + 180
+    while time.monotonic() < deadline and not (episodes.exists() and episodes.read_text()):
+        time.sleep(0.05)
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    stopped = time.monotonic() - sent
+    assert proc.returncode == 130, err
+    assert stopped < 3.0, f"stopped after {stopped:.2f} s"
+    assert "--resume" in err and "Traceback" not in err
+    partial, _ = load_results(episodes)
+    assert 1 <= len(partial) < 8
+    resumed = subprocess.run([*argv, "--out", str(out), "--resume"], capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    got, _ = load_results(episodes)
+    assert len(got) == 8 and len({r.key for r in got}) == 8

@@ -295,21 +295,38 @@ def _dask(
 
     client = dask_client(scheduler, workers)
     futures = []
+    finished = False
     try:
         futures = [client.submit(group_fn, c, s, ms, pure=False) for c, s, ms in groups]
         for future in dask_completed(futures):
             yield from future.result()
+        finished = True
     finally:
         cluster = client.cluster if scheduler == "local" else None
-        # On an interrupt: nothing new starts, and a slow shutdown (a worker busy in a
-        # group until the nanny kills it) must not replace the interrupt by its timeout.
+        if cluster is not None and not finished:
+            # Our own LocalCluster's workers: killed first, so that closing does not wait
+            # for a worker busy in a group (a group runs seconds; its nanny would wait
+            # for it, then kill it, ~12 s). Their cells are redone on --resume.
+            _kill_local_workers(cluster)
+        # On an interrupt: nothing new starts, and a slow shutdown must not replace the
+        # interrupt by its timeout.
         with contextlib.suppress(Exception):
             client.cancel(futures, force=True)
         with contextlib.suppress(Exception):
-            client.close(timeout=2)
+            client.close(timeout=1)
         if cluster is not None:
             with contextlib.suppress(Exception):
-                cluster.close(timeout=2)
+                cluster.close(timeout=1)
+
+
+def _kill_local_workers(cluster: Any) -> None:
+    """SIGKILL the worker processes of a LocalCluster this process started (their
+    nannies then see them gone; the cluster's close no longer waits for them)."""
+    for nanny in list(getattr(cluster, "workers", {}).values()):
+        pid = getattr(getattr(nanny, "process", None), "pid", None)
+        if pid:
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
 
 
 @contextlib.contextmanager

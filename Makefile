@@ -41,7 +41,7 @@ bench: $(STAMP)
 	$(LFD) bench --suite quick --out results/quick --resume
 
 # The paper reproduction: full suite (50 seeds), optimiser, sf and unit studies, figures,
-# the README's gallery and benchmarks/REPORT.md. About 24 minutes on 2 cores; resumes.
+# the README's gallery and benchmarks/REPORT.md. About 19 minutes on 2 cores; resumes.
 reproduce: $(STAMP)
 	$(LFD) reproduce --out benchmarks/reproduction --figures benchmarks/report \
 		--report benchmarks/REPORT.md --media benchmarks/media

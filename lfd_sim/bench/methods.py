@@ -39,8 +39,10 @@ class Method:
         description: One line for ``lfd-sim bench --help`` and the summaries.
         learner: ``"gmr"`` (GMM/GMR chosen by a search, then the cut-in), ``"dmp"``
             (a DMP learned from the demos, started at the grasp point; no search) or
-            ``"plugin"`` (a user's learner, see :mod:`lfd_sim.bench.learners`).
-        plugin: For a plug-in, its ``module:attr`` path.
+            ``"plugin"`` (a user's learner, see :mod:`lfd_sim.bench.learners`) or
+            ``"path"`` (given carry paths, see :mod:`lfd_sim.bench.given_paths`).
+        plugin: For a plug-in, its ``module:attr`` path; for given paths, their file or
+            directory.
     """
 
     name: str
@@ -150,6 +152,24 @@ def plugin_method(label: str) -> Method | None:
         learner="plugin",
         plugin=path,
         description=f"plug-in learner {path}",
+    )
+
+
+#: The label of a given path's method (``run --path``, ``bench --paths``).
+GIVEN_PATH = "path"
+
+
+def given_path_method(source: str) -> Method:
+    """The method that tracks given carry paths (:mod:`lfd_sim.bench.given_paths`):
+    ``source`` is one file, or a directory with one file per seed. Label ``path``."""
+    return Method(
+        name=GIVEN_PATH,
+        criterion="none",
+        noise=False,
+        optimiser="none",
+        learner="path",
+        plugin=str(source),
+        description=f"given carry paths from {source}",
     )
 
 

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from lfd_sim.baselines import fit_dmp
+from lfd_sim.bench.given_paths import path_for_seed, read_given_path
 from lfd_sim.bench.learners import LearnerContext, checked_path, resolve
 from lfd_sim.bench.methods import Method
 from lfd_sim.bench.records import AxisValues, LearningRecord, PathCurvature, SearchRecord
@@ -282,6 +283,26 @@ def _learn_dmp(recorded: Demonstrations, plan: _Plan) -> Adapt:
     return adapt
 
 
+def _given_path(case: CaseSpec, method: Method, seed: int, plan: _Plan) -> Adapt:
+    """A carry path from a file, adapted at the grasp by the cut-in as a learned path is."""
+    given = read_given_path(path_for_seed(method.plugin, case.id, seed))
+    plan.learning = replace(
+        plan.learning,
+        criterion=None,
+        learner=given.record,
+        curvature=reproduced_curvature(given.points),
+    )
+    trace = plan.trace
+
+    def adapt(grasp: np.ndarray) -> np.ndarray:
+        cut = cut_in(given.points, grasp)
+        if trace is not None:
+            trace.cut, trace.adapted = cut, cut.points
+        return cut.points
+
+    return adapt
+
+
 def _learn_plugin(
     case: CaseSpec, method: Method, recorded: Demonstrations, seeds: CellSeeds, plan: _Plan
 ) -> Adapt:
@@ -467,7 +488,7 @@ def _execute_group(
         else:
             evaluators = _Evaluators(case, recorded.demos, seeds, cache)
             for plan in plans:
-                _learn(case, plan, recorded, seeds, evaluators)
+                _learn(case, seed, plan, recorded, seeds, evaluators)
             evaluators.save()
             _episodes(case, cell, seeds, plans, traced, timing)
     shared["group_s"] = time.perf_counter() - t_group
@@ -476,6 +497,7 @@ def _execute_group(
 
 def _learn(
     case: CaseSpec,
+    seed: int,
     plan: _Plan,
     recorded: Demonstrations,
     seeds: CellSeeds,
@@ -491,6 +513,8 @@ def _learn(
             plan.path_key = chosen.path_mm.tobytes()
         elif method.learner == "plugin":
             plan.adapt = _learn_plugin(case, method, recorded, seeds, plan)
+        elif method.learner == "path":
+            plan.adapt = _given_path(case, method, seed, plan)
         else:
             plan.adapt = _learn_dmp(recorded, plan)
         # The floor of the Tables 4-7 variance: no path is closer to the demos than

@@ -18,6 +18,7 @@ from lfd_sim.cli.video_commands import film_sweep_cells, render_options, say_vid
 from lfd_sim.errors import InvalidInputError, LfdSimError
 
 if TYPE_CHECKING:
+    from lfd_sim.bench.methods import Method
     from lfd_sim.sim.case import CaseSpec
     from lfd_sim.viz.video import VideoInfo
 
@@ -112,7 +113,15 @@ def cmd_run(args: argparse.Namespace) -> int:
     from lfd_sim.sim import load_case
 
     rrd_dir = _output_dir(args.rrd, "--rrd") if args.rrd else None
-    case, method = load_case(args.case), parse_method(args.method)
+    case = load_case(args.case)
+    if args.path is not None:
+        from lfd_sim.bench.given_paths import read_given_path
+        from lfd_sim.bench.methods import given_path_method
+
+        read_given_path(args.path)  # checked here, at the boundary
+        method = given_path_method(args.path)
+    else:
+        method = parse_method(args.method)
     video_info, video_error = None, None
     if rrd_dir is not None or video is not None:
         from lfd_sim.bench.runner import trace_cell
@@ -175,6 +184,19 @@ def _video_outcome(info: VideoInfo | None, error: LfdSimError | None, quiet: boo
     return 0
 
 
+def _given_paths(source: str, cases: list[CaseSpec], n_seeds: int) -> Method:
+    """The given-path method of ``bench --paths``, after reading every seed's file."""
+    from lfd_sim.bench.given_paths import path_for_seed, read_given_path
+    from lfd_sim.bench.methods import given_path_method
+
+    if not Path(source).is_dir():
+        raise InvalidInputError(f"--paths must be a directory of seedN.csv files, got {source}")
+    for case in cases:
+        for seed in range(n_seeds):
+            read_given_path(path_for_seed(source, case.id, seed))
+    return given_path_method(source)
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     options = render_options(args) if args.video else None
     from lfd_sim.bench import METHODS, SUITES, SweepSpec, run_sweep
@@ -183,7 +205,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
     n_seeds = args.seeds if args.seeds is not None else SUITES[args.suite]
-    methods = methods_of(args.methods) if args.methods is not None else list(METHODS.values())
+    if args.paths is not None:
+        # Given carry paths, one file per seed: every file read and checked up front.
+        methods = methods_of(args.methods) if args.methods is not None else []
+        methods.append(_given_paths(args.paths, cases, n_seeds))
+    else:
+        methods = methods_of(args.methods) if args.methods is not None else list(METHODS.values())
     spec = SweepSpec(tuple(cases), tuple(range(n_seeds)), tuple(methods), timing=args.timing)
     video_dir = _output_dir(args.video, "--video") if args.video else None
     video_seeds = tuple(s for s in args.video_seeds if s < n_seeds)

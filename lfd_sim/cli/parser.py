@@ -151,6 +151,13 @@ def build_parser() -> argparse.ArgumentParser:
         (cell_options(), cache_options("none"), video_options()),
     )
     p.add_argument("--json", action="store_true", help="print the whole EpisodeResult")
+    p.add_argument(
+        "--path",
+        default=None,
+        help="track this carry path instead of learning one (replaces --method): .csv rows "
+        "x,y,z in m (header optional), .npy (N, 3) or .npz array 'path'; from the "
+        "demonstrated pick to above the box, cut in at the grasp like a learned path",
+    )
     p.add_argument("--rrd", default=None, help="also write a rerun recording into this directory")
     p.add_argument(
         "--video",
@@ -208,7 +215,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--methods",
         default=None,
-        help="comma-separated labels (default: every method of `lfd-sim methods`)",
+        help="comma-separated labels (default: every method of `lfd-sim methods`; with "
+        "--paths, none besides the paths)",
+    )
+    p.add_argument(
+        "--paths",
+        default=None,
+        help="also score given carry paths, method label 'path': a directory with one file "
+        "per seed, DIR/CASE/seedN.csv or DIR/seedN.csv (or .npy, .npz; see `run --path`)",
     )
     p.add_argument("--out", required=True, help="results directory")
     p.add_argument("--resume", action="store_true", help="skip cells already in --out")

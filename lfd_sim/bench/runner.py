@@ -27,6 +27,7 @@ from lfd_sim.bench.methods import Method
 from lfd_sim.bench.records import AxisValues, LearningRecord, PathCurvature, SearchRecord
 from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.bench.seeds import CellSeeds, cell_seeds
+from lfd_sim.bench.user_demos import read_user_demos
 from lfd_sim.bench.versions import versions
 from lfd_sim.errors import InvalidInputError, LfdSimError, SimulationError
 from lfd_sim.learning import (
@@ -82,6 +83,8 @@ def record_demos(case: CaseSpec, seed: int, cache: Cache | None = None) -> Demon
     Raises:
         SimulationError: they cannot be recorded (see ``generate_demonstrations``).
     """
+    if case.user_demos:  # the user's own demonstrations (--demos), for every seed
+        return read_user_demos(case.user_demos, case)
     recorded = cache.load_demos(case, seed) if cache is not None else None
     if recorded is None:
         seeds = cell_seeds(case.id, seed)

@@ -14,6 +14,7 @@ from lfd_sim.errors import InvalidInputError
 if TYPE_CHECKING:
     from lfd_sim.bench.cache import Cache
     from lfd_sim.bench.methods import Method
+    from lfd_sim.sim.case import CaseSpec
 
 #: Seeds per case and method at most: 1000 seeds of the full suite are ~24,000 cells,
 #: about four days on 2 cores. A larger sweep is almost always a typo.
@@ -93,7 +94,24 @@ def cell_options(with_method: bool = True) -> argparse.ArgumentParser:
     p.add_argument("--seed", type=SEED, default=0, help="seed (>= 0)")
     if with_method:
         p.add_argument("--method", default="ibe", help="NAME or NAME:OPTIMISER (default ibe)")
+    p.add_argument("--demos", default=None, help=DEMOS_HELP)
     return p
+
+
+DEMOS_HELP = (
+    "your own demonstrations instead of the simulated ones: .csv (demo, t, x, y, z in m, "
+    "s), .npz or .hdf5; checked against the case (reach, start at its pick, end above "
+    "its box); the case becomes CASE+demos"
+)
+
+
+def with_demos(case: CaseSpec, demos: str | None) -> CaseSpec:
+    """The case, or its derived case with the user's demonstrations (``--demos``)."""
+    if demos is None:
+        return case
+    from lfd_sim.bench.user_demos import with_user_demos
+
+    return with_user_demos(case, demos)
 
 
 def seed_list(text: str) -> tuple[int, ...]:

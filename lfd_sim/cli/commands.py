@@ -13,7 +13,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from lfd_sim.cli.arguments import cache_of, methods_of, new_file
+from lfd_sim.cli.arguments import cache_of, methods_of, new_file, with_demos
 from lfd_sim.cli.video_commands import film_sweep_cells, render_options, say_video, video_target
 from lfd_sim.errors import InvalidInputError, LfdSimError
 
@@ -113,7 +113,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from lfd_sim.sim import load_case
 
     rrd_dir = _output_dir(args.rrd, "--rrd") if args.rrd else None
-    case = load_case(args.case)
+    case = with_demos(load_case(args.case), args.demos)
     if args.path is not None:
         from lfd_sim.bench.given_paths import read_given_path
         from lfd_sim.bench.methods import given_path_method
@@ -204,6 +204,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from lfd_sim.sim import load_case, shipped_cases
 
     cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
+    cases = [with_demos(c, args.demos) for c in cases]
     n_seeds = args.seeds if args.seeds is not None else SUITES[args.suite]
     if args.paths is not None:
         # Given carry paths, one file per seed: every file read and checked up front.
@@ -281,7 +282,7 @@ def cmd_record(args: argparse.Namespace) -> int:
     from lfd_sim.sim import load_case
     from lfd_sim.viz import record_cell
 
-    case, method = load_case(args.case), parse_method(args.method)
+    case, method = with_demos(load_case(args.case), args.demos), parse_method(args.method)
     result, trace = trace_cell(
         case, args.seed, method, cache=cache_of(args, None), timing=args.timing
     )
@@ -318,6 +319,7 @@ def cmd_optimisers(args: argparse.Namespace) -> int:
     from lfd_sim.studies import run_study, study_markdown
 
     cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
+    cases = [with_demos(c, args.demos) for c in cases]
     study = run_study(
         cases, args.runs, Path(args.out), n_jobs=args.workers, cache=cache_of(args, args.out)
     )

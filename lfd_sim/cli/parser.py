@@ -9,6 +9,7 @@ from lfd_sim.cli import commands, video_commands
 from lfd_sim.cli.arguments import (
     CASE_HELP,
     COUNT,
+    DEMOS_HELP,
     MAX_SEEDS,
     SEED,
     cache_options,
@@ -218,6 +219,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="comma-separated labels (default: every method of `lfd-sim methods`; with "
         "--paths, none besides the paths)",
     )
+    p.add_argument("--demos", default=None, help=DEMOS_HELP)
     p.add_argument(
         "--paths",
         default=None,

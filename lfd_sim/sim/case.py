@@ -261,6 +261,9 @@ class CaseSpec:
     #: SHA-256 of the case's parsed content (canonical JSON of its TOML tables), so that
     #: comments and formatting do not change it; results record it.
     content_hash: str = ""
+    #: A demonstrations file that replaces the simulated demonstrations (``--demos``;
+    #: ``lfd_sim.bench.user_demos``), empty for the simulator's own. Not a TOML key.
+    user_demos: str = ""
 
 
 SHIPPED = (
@@ -337,7 +340,7 @@ def parse_case(raw: dict[str, Any], source: str = "") -> CaseSpec:
         raise where.fail("the case", "a table", raw)
     digest = content_hash({k: v for k, v in raw.items() if k not in PRESENTATION_KEYS})
     raw = dict(raw)
-    allowed = {f.name for f in fields(CaseSpec)} - {"source", "content_hash"}
+    allowed = {f.name for f in fields(CaseSpec)} - {"source", "content_hash", "user_demos"}
     unknown = set(raw) - allowed
     if unknown:
         raise CaseFileError(

@@ -260,9 +260,68 @@ def _numeric(d: dict[str, Any]) -> dict[str, Any]:
     return {f"learning_{k}": v for k, v in d.items()}
 
 
+#: How ``summary.md`` ranks the methods of a case (stated in the file itself).
+RANKING_RULE = (
+    "the highest success rate, then the shortest median cycle time; a method is tied "
+    "with the best when their Wilson 95 % intervals overlap"
+)
+
+#: What each column of a case's table means (``summary.md``'s legend).
+LEGEND = (
+    ("episodes, successes", "cells run, and those whose every predicate held"),
+    ("rate", "successes / episodes"),
+    ("95 % CI", "the rate's Wilson score interval (95 %)"),
+    ("failures", "failed cells per reason, the earliest failure of each cell"),
+    ("K", "median number of GMM components chosen over the seeds (GMR methods)"),
+    ("tracking max [mm]", "median over seeds of the largest physical tcp tracking error"),
+    ("clearance [mm]", "median over seeds of the executed carry's minimum obstacle distance"),
+    (
+        "cycle time [s], peak tcp acc. [m/s²]",
+        "median over seeds, then [first quartile, third quartile]: the spread of the seeds "
+        "(IQR), not a confidence interval",
+    ),
+    ("wall [s]", "median wall-clock time per cell on the machine that ran it"),
+)
+
+
+def case_ranking(methods: dict[str, Any]) -> tuple[str, list[str]]:
+    """The best method of one case of a summary and the methods tied with it
+    (:data:`RANKING_RULE`)."""
+
+    def key(item: tuple[str, Any]) -> tuple[float, float, str]:
+        name, s = item
+        cycle = s["metrics"].get("cycle_time_s", math.inf)
+        return (-s["rate"], cycle, name)
+
+    ranked = sorted(methods.items(), key=key)
+    best, top = ranked[0]
+    ties = [n for n, s in ranked[1:] if s["ci95"][1] >= top["ci95"][0]]
+    return best, ties
+
+
+def _headline(summary: dict[str, Any]) -> list[str]:
+    lines = ["## Headline", "", f"Best method per case: {RANKING_RULE}.", ""]
+    for case, methods in summary["cases"].items():
+        best, ties = case_ranking(methods)
+        s = methods[best]
+        cycle = s["metrics"].get("cycle_time_s")
+        at = f", median cycle time {cycle:.2f} s" if cycle is not None else ""
+        tied = f"; tied: {', '.join(ties)}" if ties else "; no tie"
+        lines.append(
+            f"- **{case}**: {best}, {s['successes']}/{s['episodes']} = {s['rate']:.2f} "
+            f"[{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}]{at}{tied}"
+        )
+    lines += ["", "Columns of the tables below:", ""]
+    lines += [f"- {name}: {meaning}" for name, meaning in LEGEND]
+    return [*lines, ""]
+
+
 def summary_markdown(summary: dict[str, Any]) -> str:
-    """``summary.md``: one table per case."""
+    """``summary.md``: a headline (the best method per case, its ties), a legend of the
+    columns, then one table per case."""
     lines = ["# lfd-sim benchmark summary", ""]
+    if summary["cases"]:
+        lines += _headline(summary)
     for case, methods in summary["cases"].items():
         lines += [
             f"## {case}",

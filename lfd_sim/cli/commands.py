@@ -319,7 +319,6 @@ def cmd_optimisers(args: argparse.Namespace) -> int:
     from lfd_sim.studies import run_study, study_markdown
 
     cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
-    cases = [with_demos(c, args.demos) for c in cases]
     study = run_study(
         cases, args.runs, Path(args.out), n_jobs=args.workers, cache=cache_of(args, args.out)
     )

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
+import logging
 import os
 import signal
 import sys
@@ -288,6 +289,10 @@ def dask_client(scheduler: str, workers: int) -> Any:  # a distributed.Client
         ) from None
 
 
+#: Loggers silenced when a sweep kills its own Dask workers (see _kill_local_workers).
+QUIET_LOGGERS = ("distributed", "tornado", "asyncio")
+
+
 def _dask(
     groups: Sequence[Group], scheduler: str, workers: int, group_fn: GroupFn
 ) -> Generator[EpisodeResult, None, None]:
@@ -321,7 +326,14 @@ def _dask(
 
 def _kill_local_workers(cluster: Any) -> None:
     """SIGKILL the worker processes of a LocalCluster this process started (their
-    nannies then see them gone; the cluster's close no longer waits for them)."""
+    nannies then see them gone; the cluster's close no longer waits for them).
+
+    The scheduler, in this process, then logs the closed connections with tracebacks:
+    expected, since we closed them, so Dask's and tornado's loggers are silenced first
+    (the process is about to exit with the resume line)."""
+    names = [n for n in logging.root.manager.loggerDict if n.split(".")[0] in QUIET_LOGGERS]
+    for name in [*QUIET_LOGGERS, *names]:
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
     for nanny in list(getattr(cluster, "workers", {}).values()):
         pid = getattr(getattr(nanny, "process", None), "pid", None)
         if pid:

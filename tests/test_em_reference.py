@@ -23,19 +23,16 @@ def _mixture(rng: np.random.Generator) -> tuple[np.ndarray, int]:
 
 def test_same_fit_as_the_reference_on_300_random_mixtures() -> None:
     rng = np.random.default_rng(2026)
-    iterations = []
     for case in range(300):
         x, k = _mixture(rng)
         kw = {"random_state": case, "reg_covar": 1e-6, "max_iter": 200, "tol": 1e-3}
         new, ref = _em.fit_em(x, k, **kw), reference.fit_em(x, k, **kw)
-        iterations.append((new.n_iter, ref.n_iter))
         # The same algorithm from the same K-means partition: the same iterations, and
         # a log-likelihood within 1e-6 relative (rounding of sums in another order).
         assert new.n_iter == ref.n_iter and new.converged == ref.converged, case
         ll, ll_ref = new.mean_log_likelihood, ref.mean_log_likelihood
         assert abs(ll - ll_ref) <= 1e-6 * abs(ll_ref), (case, ll, ll_ref)
         np.testing.assert_allclose(new.weights, ref.weights, rtol=1e-6, atol=1e-9)
-    assert len(iterations) == 300
 
 
 def test_e_step_equals_the_point_major_layout() -> None:

@@ -366,21 +366,28 @@ def test_a_second_writer_on_the_same_output_is_refused(tmp_path):
 SWEEP = ["--case", "case1_conveyor", "--methods", "bic,dmp", "--seeds", "4"]
 
 
-def test_sigint_stops_a_two_worker_sweep_within_2_s_and_resume_finishes_it(tmp_path):
-    out = tmp_path / "r"
-    argv = [sys.executable, "-m", "lfd_sim.cli", "bench", *SWEEP, "--workers", "2"]
+def _interrupt(argv: list[str], out, wait_s: float, comm_timeout_s: float):
+    """Start a sweep, SIGINT its main process (as `kill -INT` does) once a cell is on
+    file; return (return code, stderr, seconds from the signal to the exit)."""
     proc = subprocess.Popen(
         [*argv, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
     episodes = out / "episodes.jsonl"
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + wait_s
     while time.monotonic() < deadline and not (episodes.exists() and episodes.read_text()):
         time.sleep(0.05)
     sent = time.monotonic()
-    proc.send_signal(signal.SIGINT)  # to the main process alone, as `kill -INT` does
-    _, err = proc.communicate(timeout=30)
-    stopped = time.monotonic() - sent
-    assert proc.returncode == 130, err
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=comm_timeout_s)
+    return proc.returncode, err, time.monotonic() - sent
+
+
+def test_sigint_stops_a_two_worker_sweep_within_2_s_and_resume_finishes_it(tmp_path):
+    out = tmp_path / "r"
+    argv = [sys.executable, "-m", "lfd_sim.cli", "bench", *SWEEP, "--workers", "2"]
+    code, err, stopped = _interrupt(argv, out, 120, 30)
+    episodes = out / "episodes.jsonl"
+    assert code == 130, err
     assert stopped < 2.0, f"stopped after {stopped:.2f} s"
     assert "--resume" in err and "Traceback" not in err
     partial, _ = load_results(episodes)
@@ -449,18 +456,9 @@ def test_sigint_stops_a_dask_sweep_within_3_s_and_resume_finishes_it(tmp_path):
     out = tmp_path / "r"
     argv = [sys.executable, "-m", "lfd_sim.cli", "bench", *SWEEP, "--workers", "2"]
     argv += ["--scheduler", "local"]
-    proc = subprocess.Popen(
-        [*argv, "--out", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-    )
+    code, err, stopped = _interrupt(argv, out, 180, 60)
     episodes = out / "episodes.jsonl"
-    deadline = time.monotonic() + 180
-    while time.monotonic() < deadline and not (episodes.exists() and episodes.read_text()):
-        time.sleep(0.05)
-    sent = time.monotonic()
-    proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
-    stopped = time.monotonic() - sent
-    assert proc.returncode == 130, err
+    assert code == 130, err
     assert stopped < 3.0, f"stopped after {stopped:.2f} s"
     assert "--resume" in err and "Traceback" not in err
     partial, _ = load_results(episodes)

@@ -157,13 +157,11 @@ def path_for_seed(source: str | Path, case_id: str, seed: int) -> Path:
         return root
     if not root.is_dir():
         raise InvalidInputError(f"no path file or directory {root}")
-    tried = []
     for folder in (root / case_id, root):
         for suffix in PATH_SUFFIXES:
             candidate = folder / f"seed{seed}{suffix}"
             if candidate.is_file():
                 return candidate
-            tried.append(candidate)
     raise InvalidInputError(
         f"no path file for {case_id} seed {seed} in {root}: expected "
         f"{root / case_id / f'seed{seed}.csv'} or {root / f'seed{seed}.csv'} (or .npy, .npz)"

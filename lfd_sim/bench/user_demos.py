@@ -153,6 +153,7 @@ def with_user_demos(case: CaseSpec, file: str | Path) -> CaseSpec:
         DemonstrationError, InvalidInputError: see :func:`read_user_demos`.
     """
     path = Path(file).resolve()
-    read_user_demos(path, case)  # at the boundary: a bad file fails before any cell runs
-    digest = hashlib.sha256(f"{case.content_hash}:{file_sha256(path)}".encode()).hexdigest()
+    # Read at the boundary: a bad file fails before any cell runs.
+    file_digest = read_user_demos(path, case).metadata["demo_file_sha256"]
+    digest = hashlib.sha256(f"{case.content_hash}:{file_digest}".encode()).hexdigest()
     return replace(case, id=case.id + DERIVED_SUFFIX, content_hash=digest, user_demos=str(path))

@@ -80,7 +80,8 @@ def _means(data: np.ndarray, labels: np.ndarray, old: np.ndarray) -> np.ndarray:
     sums = np.stack([np.bincount(labels, weights=data[:, j], minlength=k) for j in range(d)], 1)
     empty = np.flatnonzero(counts == 0)
     if empty.size:
-        far = np.argsort(-np.einsum("md,md->m", *(2 * [data - old[labels]])), kind="stable")
+        diff = data - old[labels]
+        far = np.argsort(-np.einsum("md,md->m", diff, diff), kind="stable")
         for new_id, point in zip(empty, far[: empty.size], strict=True):
             sums[labels[point]] -= data[point]
             counts[labels[point]] -= 1.0

@@ -230,6 +230,13 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
         process.terminate()
     for process in processes:
         process.join(timeout=1)
+    # NOTE: the executor's manager thread closes its wake-up pipe once it sees the workers
+    # gone, while the interpreter's exit hook checks that pipe and then writes to it without a
+    # lock (3.11.7 and 3.12.1 alike): an exit racing the manager thread printed "OSError: Bad
+    # file descriptor" (seen once in CI). Waiting for the thread closes that window.
+    manager = getattr(pool, "_executor_manager_thread", None)
+    if manager is not None:
+        manager.join(timeout=1)
 
 
 def _local(

@@ -390,6 +390,19 @@ def trace_cell(
     return result, trace
 
 
+def trace_group(
+    case: CaseSpec,
+    seed: int,
+    methods: Sequence[Method],
+    cache: Cache | None = None,
+    timing: str = "topp",
+) -> list[tuple[EpisodeResult, CellTrace]]:
+    """:func:`trace_cell` for every method of one (case, seed), sharing work as
+    :func:`run_group` does; one (result, trace) per method, in the order given."""
+    group = _execute_group(case, seed, tuple(methods), traced=True, cache=cache, timing=timing)
+    return [(result, trace) for result, trace in group if trace is not None]
+
+
 @dataclass
 class _Plan:
     """One method's way through a group: its learning, then its episode."""

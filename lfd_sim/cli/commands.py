@@ -241,7 +241,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
         # What `lfd-sim report` draws for each case, computed once here (report only reads).
         _, problems = write_figure_data(
-            cases, Path(args.out), n_jobs=args.workers, cache=cache, progress=_say_progress
+            cases,
+            Path(args.out),
+            n_jobs=args.workers,
+            cache=cache,
+            progress=_say_progress,
+            methods=spec.methods,
+            timing=spec.timing,
         )
         report.problems += problems
     if video_dir is not None and options is not None and cell_fn is None:

@@ -19,6 +19,7 @@ import numpy as np
 
 from lfd_sim.bench.results import write_atomic
 from lfd_sim.learning.search.budget import SF_SAMPLE
+from lfd_sim.report.captions import caption
 from lfd_sim.report.data import GMR_METHODS, Results
 from lfd_sim.report.execution_claims import dynamics_table, sharp_turn_claim
 from lfd_sim.report.markdown import md_table, median_of, rate, spread, verdict_cell
@@ -81,7 +82,7 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         return sum(r.success for r in rs), len(rs)
 
     def link(name: str) -> list[str]:
-        return [f"![{name}]({figures[name]})", ""] if name in figures else []
+        return [f"![{name}]({figures[name]})", "", caption(name), ""] if name in figures else []
 
     run = results.run
     versions = results.episodes[0].versions if results.episodes else {}

@@ -5,19 +5,25 @@ From ``episodes.jsonl``: success rates with Wilson intervals per case and method
 the results, from its figure data (``figure_data/CASE.npz``, seed 0; nothing is
 simulated or fitted here, see :mod:`lfd_sim.report.figure_data`):
 
-- ``CASE_paths.png``: demonstrations, each criterion's reproduced path and the DMP
-  baseline's, projected on the paper's planes (x-y and x-z) (Fig. 12/13/16/17);
-- ``CASE_curvature.png``: curvature along each path on those planes, against arc length
-  (Fig. 14/18);
+- ``CASE_paths.png``: the demonstrations and each method's simulated carry over the
+  scene (obstacles, box, belt, the object's start, the goal, where a failed episode left
+  the object), projected on the paper's planes (x-y and x-z) (Fig. 12/13/16/17);
+- ``CASE_curvature.png``: curvature along each method's learned path on those planes,
+  against arc length (Fig. 14/18);
 - ``CASE_k_bic_sigma.png``: BIC-optimal K and minimum BIC against sigma_noise (Fig. 5);
 - ``CASE_k_sf.png``: the IBE-optimal K and its IBE against the scale factor sf, as
   multiples of std(BIC)/std(Eudis) (Fig. 20/21).
+
+Every method keeps one :class:`MethodStyle` (colour, dashes, marker) in every figure;
+``report.md`` captions each figure (:mod:`lfd_sim.report.captions`).
 """
 
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -25,43 +31,65 @@ matplotlib.use("Agg")  # headless: figures are files, never windows
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.lines import Line2D
+from matplotlib.patches import Polygon
 from matplotlib.ticker import MaxNLocator
 
 from lfd_sim.bench.gate import read_results
 from lfd_sim.bench.results import summarise, summary_markdown, write_atomic
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import curvature_at_scale
+from lfd_sim.report.captions import caption
 from lfd_sim.report.figure_data import (
     FIGURE_DATA_DIR,
+    PLANES,
     FigureData,
     figure_data_path,
     load_figure_data,
 )
 
-#: One colour per method (and per criterion of the same name) in every figure.
-COLOURS = {
-    "bic": "#dc3c3c",
-    "eudis": "#f0a01e",
-    "lnk-bic": "#3ca0dc",
-    "ibe": "#28b450",
-    "ibe-z": "#0f6e6e",
-    "ibe-z-nonoise": "#8cc8c8",
-    "ibe-constrained": "#7a8c1e",
-    "dmp": "#8c50c8",
+
+@dataclass(frozen=True)
+class MethodStyle:
+    """How one method is drawn in every figure: colour, dash pattern and marker.
+
+    The colours differ in lightness as well as hue (CIELAB L* of each in the comment), so
+    that they stay apart in grey print and for colour-blind readers; the dashes and
+    markers keep paths apart where two methods chose the same one.
+    """
+
+    colour: str
+    dashes: str | tuple[float, tuple[float, ...]]
+    marker: str
+
+
+METHOD_STYLES = {
+    "bic": MethodStyle("#8b0000", "-", "o"),  # dark red, L* 28
+    "eudis": MethodStyle("#fdae61", (0, (5, 2)), "s"),  # light orange, L* 77
+    "lnk-bic": MethodStyle("#2c5aa0", (0, (1, 1.5)), "^"),  # blue, L* 39
+    "ibe": MethodStyle("#238b45", (0, (6, 2, 1, 2)), "v"),  # green, L* 51
+    "ibe-z": MethodStyle("#252525", "-", "D"),  # near black, L* 15
+    "ibe-z-nonoise": MethodStyle("#c6dbef", (0, (3, 1, 1, 1, 1, 1)), "P"),  # pale blue, L* 87
+    "ibe-constrained": MethodStyle("#a89400", (0, (8, 3)), "h"),  # olive, L* 61
+    "dmp": MethodStyle("#e58fbf", (0, (2, 2)), "*"),  # pink, L* 70
 }
-#: Criteria often choose the same index: distinct dashes (and IBE on top) keep every one visible.
-STYLES = {"bic": "-", "eudis": "--", "lnk-bic": ":", "ibe": "-", "ibe-z": "-.", "dmp": "-."}
-ZORDER = {"bic": 2, "eudis": 3, "lnk-bic": 4, "ibe": 5, "ibe-z": 6, "dmp": 1}
-#: Methods outside the palette (a plug-in, NAME:OPTIMISER) get these, in order of first use.
-_SPARE = ("#555555", "#b4508c", "#50788c", "#a0783c")
+#: Methods outside the palette (a plug-in, a given path) get these colours, by label.
+_SPARE = ("#555555", "#8c510a", "#35978f", "#7b3294")
+#: Where a failed episode left the object.
+FAILURE_MARKER = "X"
+
+
+def method_style(method: str) -> MethodStyle:
+    """The method's style; a label ``NAME:OPTIMISER`` takes NAME's colour and marker."""
+    base = method.split(":", 1)[0]
+    if base in METHOD_STYLES:
+        return METHOD_STYLES[base]
+    return MethodStyle(_SPARE[sum(map(ord, method)) % len(_SPARE)], "-", "p")
 
 
 def colour(method: str) -> str:
-    """The method's colour; a label ``NAME:OPTIMISER`` takes NAME's."""
-    base = method.split(":", 1)[0]
-    if base in COLOURS:
-        return COLOURS[base]
-    return _SPARE[sum(map(ord, method)) % len(_SPARE)]
+    """The method's colour (:func:`method_style`)."""
+    return method_style(method).colour
 
 
 #: Arc length to each side of a point over which the curvature figures measure, in [m].
@@ -83,11 +111,30 @@ def curvature_along_length(path_m: np.ndarray, plane: str) -> tuple[np.ndarray, 
     return curvature_at_scale(path_m, CURVATURE_BASELINE_M, plane)
 
 
-def _save(fig: plt.Figure, path: Path) -> Path:
-    fig.tight_layout()
+def _save(fig: plt.Figure, path: Path, tight: bool = True) -> Path:
+    if tight:
+        fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def _zero_markers(ax: Any, xs: list[float], rates: list[float], colour: Any, marker: str) -> None:
+    """A bar of height 0 has no area: a marker on the axis shows it is there."""
+    zeros = [x for x, rate in zip(xs, rates, strict=True) if rate == 0.0]
+    if zeros:
+        ax.plot(
+            zeros,
+            [0.0] * len(zeros),
+            ls="none",
+            marker=marker,
+            ms=6,
+            mfc=colour,
+            mec="black",
+            mew=0.6,
+            clip_on=False,
+            zorder=5,
+        )
 
 
 def success_figure(summary: dict, path: Path) -> Path:
@@ -106,7 +153,9 @@ def success_figure(summary: dict, path: Path) -> Path:
             rates.append(s["rate"])
             lo.append(max(0.0, s["rate"] - s["ci95"][0]))
             hi.append(max(0.0, s["ci95"][1] - s["rate"]))
-        ax.bar(xs, rates, width, yerr=[lo, hi], capsize=3, label=method, color=colour(method))
+        style = method_style(method)
+        ax.bar(xs, rates, width, yerr=[lo, hi], capsize=3, label=method, color=style.colour)
+        _zero_markers(ax, xs, rates, style.colour, style.marker)
     ax.set_xticks(range(len(cases)), [c.replace("_", "\n", 1) for c in cases])
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("task success rate (Wilson 95 %)")
@@ -123,7 +172,9 @@ def optimiser_figure(study: dict, path: Path) -> Path:
     width = 0.8 / len(names)
     for j, name in enumerate(names):
         xs = [i + (j - (len(names) - 1) / 2) * width for i in range(len(cases))]
-        ax.bar(xs, [study["cases"][c][name]["success_rate"] for c in cases], width, label=name)
+        rates = [study["cases"][c][name]["success_rate"] for c in cases]
+        bars = ax.bar(xs, rates, width, label=name)
+        _zero_markers(ax, xs, rates, bars.patches[0].get_facecolor(), "o")
     ax.set_xticks(range(len(cases)), [c.replace("_", "\n", 1) for c in cases])
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("found the global IBE minimum")
@@ -132,48 +183,140 @@ def optimiser_figure(study: dict, path: Path) -> Path:
     return _save(fig, path)
 
 
+#: Markers along a line in the path and curvature figures; each method's start is offset
+#: by a fraction of the spacing, so that lines lying on one another still show every one.
+MARKERS_PER_LINE = 5
+_PART_STYLE = {
+    "belt": {"facecolor": "0.88", "edgecolor": "0.6", "zorder": 0},
+    "box": {"facecolor": "#c8a26e", "edgecolor": "#7a5a2e", "zorder": 1},
+    "obstacle": {"facecolor": "#e8a09a", "edgecolor": "#a03028", "zorder": 1},
+}
+
+
+def _line(ax: Any, xs: np.ndarray, ys: np.ndarray, name: str, rank: int, n: int, **kw: Any) -> None:
+    style = method_style(name)
+    step = max(1, len(xs) // MARKERS_PER_LINE)
+    ax.plot(
+        xs,
+        ys,
+        color=style.colour,
+        ls=style.dashes,
+        marker=style.marker,
+        markevery=(rank * step // max(1, n), step),
+        ms=4.5,
+        mec="black",
+        mew=0.4,
+        lw=1.5,
+        zorder=3,
+        **kw,
+    )
+
+
+def _scene(ax: Any, data: FigureData, plane: tuple[int, int]) -> None:
+    """The fixed parts as the physics models them, the object's start and the goal."""
+    for part, _, on, polygon in data.outlines:
+        if on == plane:
+            ax.add_patch(Polygon(polygon, closed=True, lw=0.8, alpha=0.8, **_PART_STYLE[part]))
+    a, b = plane
+    ax.plot(*data.start_m[[a, b]], ls="none", marker="*", ms=13, color="black", zorder=6)
+    ax.plot(*data.goal_m[[a, b]], ls="none", marker="v", ms=9, color="black", zorder=6)
+
+
+#: Margin around the demonstrations, paths, start and box in the path figures, [m].
+FRAME_MARGIN_M = 0.08
+
+
+def _frame(ax: Any, data: FigureData, plane: tuple[int, int]) -> None:
+    """Equal axes around what moved and the box: a person standing on the floor or a
+    2 m belt would otherwise shrink the paths to a corner (parts are clipped)."""
+    a, b = plane
+    points = [data.demos_m.reshape(-1, 3), data.start_m[None], data.goal_m[None]]
+    points += [c for c in data.carries_m.values() if len(c)]
+    points += [e[None] for e in data.object_end_m.values() if np.all(np.isfinite(e))]
+    box = [p for part, _, on, p in data.outlines if part == "box" and on == plane]
+    xy = np.concatenate([np.concatenate(points)[:, [a, b]], *box])
+    lo, hi = xy.min(axis=0) - FRAME_MARGIN_M, xy.max(axis=0) + FRAME_MARGIN_M
+    half = (hi - lo).max() / 2
+    centre = (lo + hi) / 2
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_aspect("equal")
+
+
 def path_figures(data: FigureData, out_dir: Path) -> list[Path]:
-    """Demos, each criterion's path and the DMP's on the x-y and x-z planes; curvature."""
-    case_id, demos = data.case_id, data.demos_m
-    reproduced = {name: (p, data.labels[name]) for name, p in data.paths_m.items()}
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    for ax, (a, b), plane in zip(axes, ((0, 1), (0, 2)), ("x-y", "x-z"), strict=True):
-        for d in demos:
-            ax.plot(d[:, a], d[:, b], color="0.7", lw=0.8)
-        for name, (p, label) in reproduced.items():
-            ax.plot(
-                p[:, a],
-                p[:, b],
-                color=colour(name),
-                lw=1.6,
-                ls=STYLES.get(name, "-"),
-                zorder=ZORDER.get(name, 1),
-                label=label,
-            )
-        ax.set_title(f"{case_id}, {plane}: demos (grey), paths")
+    """Each method's simulated carry over the scene on the x-y and x-z planes; the
+    curvature of each method's learned path."""
+    case_id, methods = data.case_id, list(data.outcomes)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 5.2))
+    for ax, plane in zip(axes, PLANES, strict=True):
+        a, b = plane
+        _scene(ax, data, plane)
+        for d in data.demos_m:
+            ax.plot(d[:, a], d[:, b], color="0.55", lw=0.7, zorder=2)
+        failed = 0
+        for rank, name in enumerate(methods):
+            carry = data.carries_m[name]
+            if len(carry):
+                _line(ax, carry[:, a], carry[:, b], name, rank, len(methods))
+            if data.outcomes[name] != "success" and np.all(np.isfinite(data.object_end_m[name])):
+                # Methods that failed alike leave the object at one spot: each later mark
+                # is smaller, so that stacked marks show as nested ones.
+                failed += 1
+                ax.plot(
+                    *data.object_end_m[name][[a, b]],
+                    ls="none",
+                    marker=FAILURE_MARKER,
+                    ms=max(5.0, 15.0 - 2.0 * failed),
+                    mfc=colour(name),
+                    mec="black",
+                    mew=0.8,
+                    zorder=7,
+                )
+        ax.set_title(f"{case_id}, seed 0, {'xyz'[a]}-{'xyz'[b]} plane")
         ax.set_xlabel(f"{'xyz'[a]} [m]")
         ax.set_ylabel(f"{'xyz'[b]} [m]")
-        ax.set_aspect("equal", adjustable="datalim")
-    axes[0].legend(fontsize=8)
-    paths = [_save(fig, out_dir / f"{case_id}_paths.png")]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.5))
-    for ax, plane in zip(axes, ("xy", "xz"), strict=True):
-        for name, (p, _) in reproduced.items():
-            s, kappa = curvature_along_length(p, plane)
-            ax.plot(
-                s,
-                kappa,
-                color=colour(name),
-                lw=1.0,
-                ls=STYLES.get(name, "-"),
-                zorder=ZORDER.get(name, 1),
-                label=name,
-            )
+        _frame(ax, data, plane)
+    handles = [
+        Line2D([], [], color="0.55", lw=0.7, label="demonstrations"),
+        Line2D([], [], ls="none", marker="*", ms=11, color="black", label="object start"),
+        Line2D([], [], ls="none", marker="v", ms=8, color="black", label="box opening (goal)"),
+        Line2D(
+            [],
+            [],
+            ls="none",
+            marker=FAILURE_MARKER,
+            ms=9,
+            mfc="white",
+            mec="black",
+            label="object's end (failed)",
+        ),
+    ] + [
+        Line2D(
+            [],
+            [],
+            color=method_style(n).colour,
+            ls=method_style(n).dashes,
+            marker=method_style(n).marker,
+            mec="black",
+            mew=0.4,
+            label=f"{data.labels[n]}: {data.outcomes[n]}",
+        )
+        for n in methods
+    ]
+    fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=7.5, frameon=False)
+    fig.tight_layout(rect=(0, 0.04 + 0.035 * ((len(handles) + 3) // 4), 1, 1))
+    paths = [_save(fig, out_dir / f"{case_id}_paths.png", tight=False)]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    learned = [n for n in methods if n in data.paths_m]
+    for ax, on in zip(axes, ("xy", "xz"), strict=True):
+        for rank, name in enumerate(learned):
+            s, kappa = curvature_along_length(data.paths_m[name], on)
+            _line(ax, s, kappa, name, rank, len(learned), label=data.labels[name])
         ax.set_yscale("log")
-        ax.set_title(f"{case_id}: curvature on the {plane} plane")
-        ax.set_xlabel(f"arc length on the {plane} plane [m]")
+        ax.set_title(f"{case_id}: curvature of the learned paths, {on} plane")
+        ax.set_xlabel(f"arc length on the {on} plane [m]")
         ax.set_ylabel(f"curvature [1/m] (circle over ±{CURVATURE_BASELINE_M * 1e3:g} mm)")
-    axes[0].legend(fontsize=8)
+    axes[0].legend(fontsize=7)
     paths.append(_save(fig, out_dir / f"{case_id}_curvature.png"))
     return paths
 
@@ -216,7 +359,8 @@ def table_figures(data: FigureData, out_dir: Path) -> list[Path]:
 
 
 def write_report(results_dir: Path, out_dir: Path) -> list[Path]:
-    """Write every figure and ``report.md`` (the summary tables with the figures linked).
+    """Write every figure and ``report.md`` (the summary tables, then each figure with a
+    one-sentence caption).
 
     Reads result files only: ``summary.json`` (or the episodes), ``optimisers.json`` and
     each case's ``figure_data/CASE.npz`` (:mod:`lfd_sim.report.figure_data`, written by
@@ -249,7 +393,8 @@ def write_report(results_dir: Path, out_dir: Path) -> list[Path]:
         figures += path_figures(data, out_dir)
         figures += table_figures(data, out_dir)
     lines = [summary_markdown(summary), "## Figures", ""]
-    lines += [f"![{p.stem}]({p.name})" for p in figures]
+    for figure in figures:
+        lines += [f"![{figure.stem}]({figure.name})", "", caption(figure.stem), ""]
     if missing:
         lines += [
             "",

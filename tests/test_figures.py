@@ -226,7 +226,7 @@ def test_method_styles_differ_in_colour_dashes_and_marker_and_in_lightness():
     styles = list(METHOD_STYLES.values())
     for attribute in ("colour", "marker"):
         assert len({getattr(s, attribute) for s in styles}) == len(styles)
-    assert len({str(s.dashes) for s in styles}) >= len(styles) - 1  # two solid: bic, ibe-z
+    assert len({str(s.dashes) for s in styles}) == len(styles) - 1  # two solid: bic, ibe-z
 
     def lightness(colour: str) -> float:  # CIELAB L* from sRGB
         r, g, b = (

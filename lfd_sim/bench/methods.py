@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+from lfd_sim.baselines.trivial import TRIVIAL_LEARNERS
 from lfd_sim.bench.learners import PLUGIN_PATH, entry_point, resolve
 from lfd_sim.errors import InvalidInputError, did_you_mean
 from lfd_sim.learning import OPTIMISERS, SearchSpace
@@ -39,8 +40,10 @@ class Method:
         description: One line for ``lfd-sim bench --help`` and the summaries.
         learner: ``"gmr"`` (GMM/GMR chosen by a search, then the cut-in), ``"dmp"``
             (a DMP learned from the demos, started at the grasp point; no search) or
-            ``"plugin"`` (a user's learner, see :mod:`lfd_sim.bench.learners`) or
-            ``"path"`` (given carry paths, see :mod:`lfd_sim.bench.given_paths`).
+            ``"plugin"`` (a user's learner, see :mod:`lfd_sim.bench.learners`),
+            ``"path"`` (given carry paths, see :mod:`lfd_sim.bench.given_paths`) or a
+            trivial baseline's name (``"mean-demo"``, ``"nearest-demo"``, ``"straight"``,
+            see :mod:`lfd_sim.baselines.trivial`).
         plugin: For a plug-in, its ``module:attr`` path; for given paths, their file or
             directory.
     """
@@ -111,6 +114,10 @@ METHODS: dict[str, Method] = {
             optimiser="none",
             learner="dmp",
             description="DMP baseline (movement_primitives) started at the grasp point",
+        ),
+        *(
+            Method(name, "none", noise=False, optimiser="none", learner=name, description=text)
+            for name, text in TRIVIAL_LEARNERS.items()
         ),
     )
 }

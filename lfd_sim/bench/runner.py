@@ -21,6 +21,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from lfd_sim.baselines import fit_dmp
+from lfd_sim.baselines.trivial import (
+    TRIVIAL_LEARNERS,
+    mean_demo,
+    nearest_demo,
+    release_point,
+    straight_path,
+)
 from lfd_sim.bench.given_paths import path_for_seed, read_given_path
 from lfd_sim.bench.learners import LearnerContext, checked_path, resolve
 from lfd_sim.bench.methods import Method
@@ -286,6 +293,42 @@ def _learn_dmp(recorded: Demonstrations, plan: _Plan) -> Adapt:
     return adapt
 
 
+def _learn_trivial(method: Method, recorded: Demonstrations, plan: _Plan) -> Adapt:
+    """A trivial baseline (:mod:`lfd_sim.baselines.trivial`): its path at the grasp.
+
+    The variance and curvature on file are those of the path before the cut-in (the mean,
+    the chosen demonstration, the straight line), as for the other learners.
+    """
+    demos = recorded.demos
+    plan.learning = replace(plan.learning, criterion=None, learner=method.learner)
+    trace = plan.trace
+    if trace is not None:
+        trace.demos = recorded
+
+    def adapt(grasp: np.ndarray) -> np.ndarray:
+        if method.learner == "straight":
+            path = straight_path(grasp, release_point(demos), demos.positions.shape[1])
+            base = path
+        else:
+            base = (
+                mean_demo(demos) if method.learner == "mean-demo" else nearest_demo(demos, grasp)[1]
+            )
+            cut = cut_in(base, grasp)
+            path = cut.points
+            if trace is not None:
+                trace.cut = cut
+        plan.learning = replace(
+            plan.learning,
+            variance=AxisValues.of(reproduction_variance(base * 1000.0, demos.positions_mm)),
+            curvature=reproduced_curvature(base),
+        )
+        if trace is not None:
+            trace.adapted = path
+        return path
+
+    return adapt
+
+
 def _given_path(case: CaseSpec, method: Method, seed: int, plan: _Plan) -> Adapt:
     """A carry path from a file, adapted at the grasp by the cut-in as a learned path is."""
     given = read_given_path(path_for_seed(method.plugin, case.id, seed))
@@ -531,6 +574,8 @@ def _learn(
             plan.adapt = _learn_plugin(case, method, recorded, seeds, plan)
         elif method.learner == "path":
             plan.adapt = _given_path(case, method, seed, plan)
+        elif method.learner in TRIVIAL_LEARNERS:
+            plan.adapt = _learn_trivial(method, recorded, plan)
         else:
             plan.adapt = _learn_dmp(recorded, plan)
         # The floor of the Tables 4-7 variance: no path is closer to the demos than

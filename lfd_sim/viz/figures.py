@@ -68,10 +68,14 @@ METHOD_STYLES = {
     "eudis": MethodStyle("#fdae61", (0, (5, 2)), "s"),  # light orange, L* 77
     "lnk-bic": MethodStyle("#2c5aa0", (0, (1, 1.5)), "^"),  # blue, L* 39
     "ibe": MethodStyle("#238b45", (0, (6, 2, 1, 2)), "v"),  # green, L* 51
-    "ibe-z": MethodStyle("#252525", "-", "D"),  # near black, L* 15
+    "ibe-z": MethodStyle("#000000", "-", "D"),  # black, L* 0
     "ibe-z-nonoise": MethodStyle("#c6dbef", (0, (3, 1, 1, 1, 1, 1)), "P"),  # pale blue, L* 87
     "ibe-constrained": MethodStyle("#a89400", (0, (8, 3)), "h"),  # olive, L* 61
     "dmp": MethodStyle("#e58fbf", (0, (2, 2)), "*"),  # pink, L* 70
+    # The trivial baselines: dark purple, brown and pale lime, all dash-dotted.
+    "mean-demo": MethodStyle("#3f007d", (0, (4, 1, 1, 1)), "<"),  # L* 18
+    "nearest-demo": MethodStyle("#d9f0a3", (0, (4, 1, 1, 1, 1, 1, 1, 1)), ">"),  # L* 92
+    "straight": MethodStyle("#9c5a1e", (0, (10, 2, 2, 2)), "d"),  # L* 45
 }
 #: Methods outside the palette (a plug-in, a given path) get these colours, by label.
 _SPARE = ("#555555", "#8c510a", "#35978f", "#7b3294")

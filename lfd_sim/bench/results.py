@@ -47,6 +47,8 @@ class EpisodeResult:
         case_hash: SHA-256 of the case's content (empty in results made before it existed).
         timing: How the carry was timed: ``"topp"`` (time-optimal under the joint limits)
             or ``"min-jerk"`` (the earlier arc-length profile).
+        axes: A derived case's difficulty axes and their values (``CASE@axis=value``,
+            :mod:`lfd_sim.sim.axes`); empty, and not written, for any other case.
         schema_version: Of this record.
     """
 
@@ -62,6 +64,7 @@ class EpisodeResult:
     versions: dict[str, str] = field(default_factory=dict)
     case_hash: str = ""
     timing: str = "topp"
+    axes: dict[str, float] = field(default_factory=dict)
     schema_version: int = SCHEMA_VERSION
 
     @property
@@ -80,8 +83,12 @@ class EpisodeResult:
         return "success" if self.success else str(self.reason)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-friendly form."""
-        return asdict(self)
+        """JSON-friendly form (without ``axes`` when there are none: the results of every
+        other case are the bytes they were before axes existed)."""
+        out = asdict(self)
+        if not self.axes:
+            del out["axes"]
+        return out
 
     @classmethod
     def from_dict(cls, data: Any) -> EpisodeResult:
@@ -127,6 +134,14 @@ class EpisodeResult:
             )
         for name in ("learning", "metrics"):
             _expect(data, name, dict, optional=True)
+        axes = data.get("axes", {})
+        if not isinstance(axes, dict) or not all(
+            isinstance(k, str) and isinstance(v, int | float) and not isinstance(v, bool)
+            for k, v in axes.items()
+        ):
+            raise ResultsFileError(
+                f"result field 'axes' must map names to numbers, got {axes!r:.80}"
+            )
         for name, kind in (("timings", (int, float)), ("versions", str)):
             value = data.get(name, {})
             if not isinstance(value, dict) or not all(
@@ -299,6 +314,30 @@ def case_ranking(methods: dict[str, Any]) -> tuple[str, list[str]]:
     return best, ties
 
 
+#: The share of successes at which a method counts as saturated in the discrimination line.
+SATURATED_RATE = 0.95
+
+
+def discrimination(counts: dict[str, tuple[int, int]]) -> tuple[int, int, list[str]]:
+    """How well one case's cells tell its methods apart.
+
+    Args:
+        counts: Per method, (successes, cells).
+
+    Returns:
+        (method pairs whose Wilson 95 % intervals are disjoint, method pairs, methods at
+        a success rate >= :data:`SATURATED_RATE`).
+    """
+    intervals = {m: wilson_interval(k, n) for m, (k, n) in counts.items()}
+    names = sorted(intervals)
+    pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
+    disjoint = sum(
+        intervals[a][1] < intervals[b][0] or intervals[b][1] < intervals[a][0] for a, b in pairs
+    )
+    saturated = [m for m in names if counts[m][1] and counts[m][0] / counts[m][1] >= SATURATED_RATE]
+    return disjoint, len(pairs), saturated
+
+
 def _headline(summary: dict[str, Any]) -> list[str]:
     lines = ["## Headline", "", f"Best method per case: {RANKING_RULE}.", ""]
     for case, methods in summary["cases"].items():
@@ -310,6 +349,16 @@ def _headline(summary: dict[str, Any]) -> list[str]:
         lines.append(
             f"- **{case}**: {best}, {s['successes']}/{s['episodes']} = {s['rate']:.2f} "
             f"[{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}]{at}{tied}"
+        )
+    lines += ["", "How well the cells tell the methods apart (success only):", ""]
+    for case, methods in summary["cases"].items():
+        disjoint, pairs, saturated = discrimination(
+            {m: (s["successes"], s["episodes"]) for m, s in methods.items()}
+        )
+        lines.append(
+            f"- {case}: {disjoint} of {pairs} method pairs with disjoint Wilson 95 % "
+            f"intervals; {len(saturated)} of {len(methods)} methods at >= "
+            f"{SATURATED_RATE:.0%} ({', '.join(saturated) or 'none'})"
         )
     lines += ["", "Columns of the tables below:", ""]
     lines += [f"- {name}: {meaning}" for name, meaning in LEGEND]

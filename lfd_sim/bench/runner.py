@@ -94,7 +94,7 @@ def record_demos(case: CaseSpec, seed: int, cache: Cache | None = None) -> Demon
         return read_user_demos(case.user_demos, case)
     recorded = cache.load_demos(case, seed) if cache is not None else None
     if recorded is None:
-        seeds = cell_seeds(case.id, seed)
+        seeds = cell_seeds(case.seed_id, seed)
         recorded = generate_demonstrations(cached_cell(case), np.random.default_rng(seeds.demos))
         if cache is not None:
             cache.save_demos(case, seed, recorded)
@@ -532,7 +532,7 @@ def _execute_group(
     plans: list[_Plan] = []
     shared: dict[str, float] = {}
     with single_threaded():  # one BLAS/OpenMP thread per worker: small fits are faster
-        seeds = cell_seeds(case.id, seed)
+        seeds = cell_seeds(case.seed_id, seed)
         try:
             cell = cached_cell(case)
             plans = [_Plan(m, CellTrace(cell) if traced else None) for m in methods]
@@ -670,6 +670,7 @@ def _result(
         versions=versions(),
         case_hash=case.content_hash,
         timing=timing,
+        axes=dict(case.axes),
     )
     trace = plan.trace
     if traced and trace is None:

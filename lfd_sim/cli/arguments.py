@@ -20,7 +20,10 @@ if TYPE_CHECKING:
 #: about four days on 2 cores. A larger sweep is almost always a typo.
 MAX_SEEDS = 1000
 MAX_WORKERS = 512
-CASE_HELP = "shipped case id (see `lfd-sim cases`) or path to a .toml case file"
+CASE_HELP = (
+    "shipped case id (see `lfd-sim cases`) or path to a .toml case file, optionally with "
+    "difficulty axes: CASE@axis=value[,axis=value] (axes: tremor, demos, offset, gap, takt)"
+)
 
 
 def int_at_least(minimum: int, maximum: int | None = None) -> Callable[[str], int]:

@@ -122,7 +122,7 @@ class PathTaskEnv(gym.Env):
     ) -> tuple[dict[str, Any], dict[str, Any]]:
         super().reset(seed=seed)
         episode = int(seed) if seed is not None else int(self.np_random.integers(2**31 - 1))
-        seeds = cell_seeds(self.case.id, episode)
+        seeds = cell_seeds(self.case.seed_id, episode)
         recorded = generate_demonstrations(self._cell, np.random.default_rng(seeds.demos))
         self._start_xy = episode_start_xy(self.case, np.random.default_rng(seeds.test))
         b = self.case.box

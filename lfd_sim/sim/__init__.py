@@ -10,7 +10,8 @@ from typing import TYPE_CHECKING
 from lfd_sim._lazy import attach
 
 if TYPE_CHECKING:
-    from lfd_sim.sim.case import CaseSpec, load_case, parse_case, shipped_cases
+    from lfd_sim.sim.axes import AXES, load_case
+    from lfd_sim.sim.case import CaseSpec, parse_case, shipped_cases
     from lfd_sim.sim.demonstrator import Demonstrations, generate_demonstrations
     from lfd_sim.sim.episode import EpisodeOutcome, PickAndPlace, in_box, run_episode
     from lfd_sim.sim.reasons import FAILURE_REASONS
@@ -21,6 +22,7 @@ __getattr__, __dir__ = attach(__name__, __file__)
 
 __all__ = [
     "ARM_JOINTS",
+    "AXES",
     "FAILURE_REASONS",
     "HOME_Q",
     "CaseSpec",

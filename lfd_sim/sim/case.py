@@ -41,6 +41,8 @@ UR5E_SHOULDER_HEIGHT_M = 0.1625
 UR5E_BASE_RADIUS_M = 0.0745
 #: The 2-finger gripper opens 42.5 mm each side of its centre: a wider object never fits.
 MAX_OBJECT_HALF_SIZE_M = 0.042
+#: Longest takt time a case may set, [s]: ten times a shipped case's ~12 s cycle.
+MAX_TAKT_S = 120.0
 #: The last via-point should lie within this horizontal margin of the box's opening, [m].
 RELEASE_MARGIN_M = 0.05
 MAX_DEMOS = 100
@@ -186,10 +188,12 @@ class DemoSpec:
 @dataclass(frozen=True)
 class TestSpec:
     """Test condition: where the object starts, relative to the demos' nominal pick point
-    in x-y [m], with a uniform jitter [m]."""
+    in x-y [m], with a uniform jitter [m]; optionally a takt time [s], the cycle-time
+    budget of a production cell (success then also needs cycle time <= takt)."""
 
     start_offset: tuple[float, ...] = (0.0, 0.0)
     start_jitter_m: float = 0.01
+    takt_s: float | None = None
 
 
 @dataclass(frozen=True)
@@ -264,6 +268,17 @@ class CaseSpec:
     #: A demonstrations file that replaces the simulated demonstrations (``--demos``;
     #: ``lfd_sim.bench.user_demos``), empty for the simulator's own. Not a TOML key.
     user_demos: str = ""
+    #: For a case derived by difficulty axes (``CASE@axis=value``, :mod:`lfd_sim.sim.axes`):
+    #: the case it was derived from, and the axis values. Not TOML keys.
+    base_id: str = ""
+    axes: tuple[tuple[str, float], ...] = ()
+
+    @property
+    def seed_id(self) -> str:
+        """The id a cell's seeds derive from: a derived case's base id, so that every level
+        of an axis draws the same random numbers (common random numbers: a curve over
+        levels compares like with like)."""
+        return self.base_id or self.id
 
 
 SHIPPED = (
@@ -280,8 +295,9 @@ def shipped_cases() -> tuple[str, ...]:
     return SHIPPED
 
 
-def load_case(case: str | Path) -> CaseSpec:
-    """Load a shipped case by id, or a user's TOML file by path.
+def load_case_file(case: str | Path) -> CaseSpec:
+    """Load a shipped case by id, or a user's TOML file by path (a case derived by
+    difficulty axes, ``CASE@axis=value``, is :func:`lfd_sim.sim.load_case`'s).
 
     A user file may not reuse the id of a shipped case unless it is that case (same
     content): results are keyed by case id, and two different cases under one id would
@@ -290,6 +306,24 @@ def load_case(case: str | Path) -> CaseSpec:
     Raises:
         CaseFileError: unknown id (the valid ones are listed), missing, malformed or
             invalid file.
+    """
+    raw, source = read_case_table(case)
+    spec = parse_case(raw, source)
+    if not source.startswith("shipped:") and spec.id in SHIPPED:
+        if spec.content_hash != load_case_file(spec.id).content_hash:
+            raise CaseFileError(
+                f"case file {source}: id {spec.id!r} is the id of a shipped case but the "
+                "content differs; give your case an id of its own (results are keyed by id)"
+            )
+    return spec
+
+
+def read_case_table(case: str | Path) -> tuple[dict[str, Any], str]:
+    """The parsed TOML table of a shipped case (by id) or a case file, unchecked, and its
+    source (``shipped:ID`` or the path).
+
+    Raises:
+        CaseFileError: unknown id, missing, unreadable or malformed file.
     """
     text: str
     if isinstance(case, str) and case in SHIPPED:
@@ -310,17 +344,9 @@ def load_case(case: str | Path) -> CaseSpec:
             raise CaseFileError(f"cannot read case file {str(path)!r}: {reason}") from None
         source = str(path)
     try:
-        raw = tomllib.loads(text)
+        return tomllib.loads(text), source
     except tomllib.TOMLDecodeError as exc:
         raise CaseFileError(f"case file {source} is not valid TOML: {exc}") from None
-    spec = parse_case(raw, source)
-    if not source.startswith("shipped:") and spec.id in SHIPPED:
-        if spec.content_hash != load_case(spec.id).content_hash:
-            raise CaseFileError(
-                f"case file {source}: id {spec.id!r} is the id of a shipped case but the "
-                "content differs; give your case an id of its own (results are keyed by id)"
-            )
-    return spec
 
 
 def content_hash(raw: dict[str, Any]) -> str:
@@ -340,7 +366,13 @@ def parse_case(raw: dict[str, Any], source: str = "") -> CaseSpec:
         raise where.fail("the case", "a table", raw)
     digest = content_hash({k: v for k, v in raw.items() if k not in PRESENTATION_KEYS})
     raw = dict(raw)
-    allowed = {f.name for f in fields(CaseSpec)} - {"source", "content_hash", "user_demos"}
+    allowed = {f.name for f in fields(CaseSpec)} - {
+        "source",
+        "content_hash",
+        "user_demos",
+        "base_id",
+        "axes",
+    }
     unknown = set(raw) - allowed
     if unknown:
         raise CaseFileError(
@@ -399,6 +431,7 @@ def parse_case(raw: dict[str, Any], source: str = "") -> CaseSpec:
             {
                 "start_offset": lambda v, k: _vec(v, 2, k, where),
                 "start_jitter_m": lambda v, k: _number(v, k, where, minimum=0),
+                "takt_s": lambda v, k: _number(v, k, where, positive=True, maximum=MAX_TAKT_S),
             },
         )
     if "search" in raw:
@@ -578,8 +611,9 @@ def check_case(spec: CaseSpec) -> None:
 
     Raises:
         CaseFileError: the K range is empty or exceeds the fitted points, the index space
-            is too large, an obstacle stands in the robot's base, or the pick point, a
-            via-point or the box lies beyond the UR5e's reach.
+            is too large, an obstacle stands in the robot's base, the test's object would
+            start off the belt, or the pick point, a via-point, the test start or the box
+            lies beyond the UR5e's reach.
 
     Warns:
         CaseWarning: the last via-point is not above the box opening.
@@ -623,6 +657,26 @@ def check_case(spec: CaseSpec) -> None:
                 f"(this one is {reach * 1000:.0f} mm away)",
                 list(point),
             )
+    # The test's object must rest on the belt wherever its jitter puts it, and within reach.
+    c, t = spec.conveyor, spec.test
+    start = np.asarray(spec.demos.via[0][:2]) + np.asarray(t.start_offset)
+    half = np.asarray(c.size[:2]) - spec.object_half_size - t.start_jitter_m
+    if np.any(np.abs(start - np.asarray(c.pos[:2])) > half):
+        raise where.fail(
+            "test.start_offset",
+            "an offset that keeps the object (with its jitter) on the belt, whose top spans "
+            f"x {c.pos[0] - c.size[0]:.3f}..{c.pos[0] + c.size[0]:.3f}, "
+            f"y {c.pos[1] - c.size[1]:.3f}..{c.pos[1] + c.size[1]:.3f} m",
+            list(t.start_offset),
+        )
+    resting = [*start, c.pos[2] + c.size[2] + spec.object_half_size]
+    if math.dist(resting, shoulder) > UR5E_REACH_M:
+        raise where.fail(
+            "test.start_offset",
+            f"an offset that keeps the object within the UR5e's {UR5E_REACH_M * 1000:.0f} mm "
+            f"reach (it would be {math.dist(resting, shoulder) * 1000:.0f} mm away)",
+            list(t.start_offset),
+        )
     b = spec.box
     box_top = np.array([b.pos[0], b.pos[1], b.pos[2] + b.height])
     reach = math.dist(box_top, shoulder)

@@ -514,6 +514,14 @@ class PickAndPlace:
         if carry_mask.sum() >= 4:
             metrics["executed_squared_jerk_m2_s5"] = integrated_squared_jerk(executed, dt)
         metrics.update(self._dynamics(carry_mask, times))
+        takt = cell.case.test.takt_s
+        cycle = metrics.get("cycle_time_s")
+        if reason is None and takt is not None and (cycle is None or cycle > takt):
+            # Last, as a production cell judges a cycle: only a cycle that did everything
+            # else right can be too slow.
+            reason = "takt"
+            shown = "did not finish" if cycle is None else f"took {cycle:.2f} s"
+            detail = f"the cycle {shown}, over the takt time of {takt:g} s"
         if carry_path is not None and carry_path.shape[0] >= 4:
             # Geometry of the commanded carry path (evenly spaced points: curvature is
             # ill-conditioned where a time-sampled trajectory stands still).

@@ -17,6 +17,7 @@ FAILURE_REASONS = (
     "tracking",  # the simulated tcp strayed beyond the case's tracking tolerance
     "sim_unstable",  # the simulation diverged
     "timeout",  # the simulated-time budget ran out
+    "takt",  # every other predicate held, but the cycle took longer than the case's takt time
 )
 #: Reasons a result may carry: the above, and ``error`` for an exception inside the cell.
 RESULT_REASONS = (*FAILURE_REASONS, "error")

@@ -94,7 +94,7 @@ def compute_figure_data(
             carries[name], ends[name] = outcome.tcp_sim[carrying], outcome.object_pos[-1]
         outcomes[name] = "success" if result.success else str(result.reason)
     cell = group[0][1].cell
-    start_xy = episode_start_xy(case, np.random.default_rng(cell_seeds(case.id, 0).test))
+    start_xy = episode_start_xy(case, np.random.default_rng(cell_seeds(case.seed_id, 0).test))
     box = case.box
     evaluator, table = ibe_table(case, 0, n_jobs, cache)
     space = evaluator.space

@@ -27,7 +27,7 @@ def ibe_table(
 ) -> tuple[IndexEvaluator, list]:
     """The IBE method's evaluator on a seed's demos and its exhaustive table (flat order),
     read from ``cache`` where it holds them (the sweep and the other studies fill it)."""
-    seeds = cell_seeds(case.id, seed)
+    seeds = cell_seeds(case.seed_id, seed)
     with single_threaded():
         demos = record_demos(case, seed, cache)
     evaluator = make_evaluator(case, METHODS["ibe"], demos.demos, seeds)

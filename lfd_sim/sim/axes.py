@@ -1,0 +1,308 @@
+"""Difficulty axes: named, validated transforms of any case, written ``CASE@axis=value``.
+
+``case2_obstacles@tremor=2,demos=3`` is case 2 with a hand twice as shaky and three
+demonstrations. A derived case is the base case's TOML table with the axes applied, then
+parsed and checked like any case file (so it passes ``validate`` or fails with the case
+file's one-line errors); its id is the canonical text (axes sorted by name), its content
+hash that of the changed table. Its cells draw the base case's random numbers
+(:attr:`~lfd_sim.sim.case.CaseSpec.seed_id`), so the levels of an axis differ only by the
+axis. Every result of a derived case records the axis values.
+
+The axes (:data:`AXES`):
+
+- ``tremor``: scales the demonstrator's tremor RMS and jerk amplitude (1 = the case's own);
+- ``demos``: the number of demonstrations;
+- ``offset``: the test start's distance from the demonstrated pick, in [m], along the
+  case's own offset direction (+y when the case has none);
+- ``gap``: scales each obstacle's clearance to the demonstrated hand path (the via-points'
+  smooth path), moving it horizontally; cases with obstacles only;
+- ``takt``: a cycle-time budget in [s]: success also needs cycle time <= takt.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+import re
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lfd_sim.errors import CaseFileError, did_you_mean
+from lfd_sim.learning.data.synthetic import smooth_path
+from lfd_sim.learning.path.geometry import min_clearance
+from lfd_sim.sim.case import (
+    MAX_TAKT_S,
+    CaseSpec,
+    ObstacleSpec,
+    load_case_file,
+    parse_case,
+    read_case_table,
+)
+
+#: Samples of the demonstrated hand path the gap is measured on (~2 mm apart on a carry).
+GAP_PATH_SAMPLES = 600
+#: How close a moved obstacle's clearance comes to the scaled one, [m].
+GAP_TOLERANCE_M = 1e-5
+#: Farthest an obstacle is moved to scale its gap, [m] (beyond it, the gap is unreachable).
+GAP_MAX_SHIFT_M = 1.0
+#: Step of the scan for the shift that brackets the scaled gap, [m].
+GAP_SCAN_STEP_M = 0.005
+
+Apply = Callable[[dict[str, Any], float, CaseSpec], None]
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One difficulty axis.
+
+    Attributes:
+        name: As written after ``@``.
+        unit: Of its value (``""`` for a factor or a count).
+        description: One line.
+        minimum, maximum: The values it accepts (inclusive), physical or practical limits.
+        integer: Whether the value is a count.
+        apply: Changes a case's TOML table in place: (table, value, the base case).
+    """
+
+    name: str
+    unit: str
+    description: str
+    minimum: float
+    maximum: float
+    integer: bool
+    apply: Apply
+
+
+def _table(raw: dict[str, Any], key: str) -> dict[str, Any]:
+    table = raw.setdefault(key, {})
+    assert isinstance(table, dict)
+    return table
+
+
+def _tremor(raw: dict[str, Any], factor: float, case: CaseSpec) -> None:
+    motion = _table(_table(raw, "demos"), "motion")
+    motion["tremor_rms_m"] = case.demos.motion.tremor_rms_m * factor
+    motion["jerk_amplitude_m"] = case.demos.motion.jerk_amplitude_m * factor
+
+
+def _demos(raw: dict[str, Any], n: float, case: CaseSpec) -> None:
+    _table(raw, "demos")["n"] = int(n)
+
+
+def _offset(raw: dict[str, Any], distance: float, case: CaseSpec) -> None:
+    own = np.asarray(case.test.start_offset, dtype=np.float64)
+    direction = own / np.linalg.norm(own) if np.linalg.norm(own) > 0 else np.array([0.0, 1.0])
+    _table(raw, "test")["start_offset"] = [float(v) for v in direction * distance]
+
+
+def _takt(raw: dict[str, Any], seconds: float, case: CaseSpec) -> None:
+    _table(raw, "test")["takt_s"] = float(seconds)
+
+
+def _clearance(case: CaseSpec, spec: ObstacleSpec, path: np.ndarray) -> float:
+    # Imported here: the scene module loads MuJoCo and dm_control, and `lfd-sim cases` or
+    # `validate` on a case without a gap axis should not pay for them.
+    from lfd_sim.sim.scene import obstacle_primitives
+
+    (primitive,) = obstacle_primitives(replace(case, obstacles=(spec,)))
+    return min_clearance(path, [primitive])
+
+
+def _gap(raw: dict[str, Any], factor: float, case: CaseSpec) -> None:
+    if not case.obstacles:
+        raise CaseFileError(f"case {case.id} has no obstacles: the gap axis does not apply")
+    path = smooth_path(np.array(case.demos.via), GAP_PATH_SAMPLES)
+    moved = []
+    for spec in case.obstacles:
+        before = _clearance(case, spec, path)
+        if before <= 0:
+            raise CaseFileError(
+                f"case {case.id}: the demonstrated path enters obstacle {spec.name!r}; "
+                "its gap cannot be scaled"
+            )
+        # Horizontally away from the path's nearest point: obstacles stay on their floor.
+        nearest = path[np.argmin(np.linalg.norm(path[:, :2] - spec.pos[:2], axis=1))]
+        away = np.asarray(spec.pos[:2]) - nearest[:2]
+        if np.linalg.norm(away) < 1e-9:
+            raise CaseFileError(
+                f"case {case.id}: obstacle {spec.name!r} stands under the demonstrated path; "
+                "the gap axis moves obstacles horizontally and cannot widen its gap"
+            )
+        away /= np.linalg.norm(away)
+        target = factor * before
+
+        def shifted(s: float, spec: ObstacleSpec = spec, away: np.ndarray = away) -> ObstacleSpec:
+            pos = (spec.pos[0] + s * away[0], spec.pos[1] + s * away[1], spec.pos[2])
+            return replace(spec, pos=pos)
+
+        # Scan the shift s in GAP_SCAN_STEP_M steps (toward the path, s < 0, closes the
+        # gap; away widens it) to the first crossing of the scaled clearance, then bisect:
+        # far enough, an obstacle passed through the path gains clearance again.
+        sign = 1.0 if factor >= 1 else -1.0
+        lo, f_lo = 0.0, before - target
+        hi = f_hi = None
+        for step in range(1, int(GAP_MAX_SHIFT_M / GAP_SCAN_STEP_M) + 1):
+            s = sign * step * GAP_SCAN_STEP_M
+            f = _clearance(case, shifted(s), path) - target
+            if f == 0 or (f > 0) != (f_lo > 0):
+                hi, f_hi = s, f
+                break
+            lo, f_lo = s, f
+        if hi is None or f_hi is None:
+            raise CaseFileError(
+                f"case {case.id}: obstacle {spec.name!r} cannot be moved to a gap of {factor:g}"
+                f" x {before * 1000:.0f} mm within {GAP_MAX_SHIFT_M:g} m"
+            )
+        mid = hi
+        for _ in range(60):
+            if abs(f_hi) < GAP_TOLERANCE_M / 2:
+                break
+            mid = (lo + hi) / 2
+            f_mid = _clearance(case, shifted(mid), path) - target
+            if (f_mid > 0) == (f_lo > 0):
+                lo, f_lo = mid, f_mid
+            else:
+                hi, f_hi = mid, f_mid
+            mid = hi
+        moved.append(shifted(mid))
+    for table, spec in zip(raw["obstacles"], moved, strict=True):
+        table["pos"] = [float(v) for v in spec.pos]
+
+
+AXES: dict[str, Axis] = {
+    a.name: a
+    for a in (
+        Axis(
+            "tremor",
+            "",
+            "scales the hand's tremor and jerks (1 = the case's)",
+            0,
+            20,
+            False,
+            _tremor,
+        ),
+        Axis("demos", "", "number of demonstrations", 2, 50, True, _demos),
+        Axis(
+            "offset",
+            "m",
+            "test start's distance from the demonstrated pick",
+            0,
+            0.5,
+            False,
+            _offset,
+        ),
+        Axis(
+            "gap",
+            "",
+            "scales the obstacles' clearance to the demonstrated path",
+            0.05,
+            5,
+            False,
+            _gap,
+        ),
+        Axis(
+            "takt",
+            "s",
+            "cycle-time budget: success needs cycle time <= takt",
+            0.1,
+            MAX_TAKT_S,
+            False,
+            _takt,
+        ),
+    )
+}
+
+_VARIANT = re.compile(r"^(?P<base>[^@]+)@(?P<axes>.*)$")
+
+
+def parse_axes(text: str) -> tuple[str, dict[str, float]]:
+    """``CASE@axis=value[,axis=value]`` -> (CASE, {axis: value}); a text without ``@`` is
+    (text, {}).
+
+    Raises:
+        CaseFileError: an unknown axis ("did you mean"), a value that is not a number or
+            out of the axis's range, an axis given twice, or an empty list.
+    """
+    match = _VARIANT.match(text)
+    if match is None:
+        return text, {}
+    base, items = match["base"], match["axes"]
+    values: dict[str, float] = {}
+    if not items.strip():
+        raise CaseFileError(f"{text!r}: no axis after '@' (write CASE@axis=value[,axis=value])")
+    for item in items.split(","):
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep:
+            raise CaseFileError(f"{text!r}: {item!r} is not axis=value")
+        if name not in AXES:
+            raise CaseFileError(
+                f"{text!r}: unknown axis {name!r}; {did_you_mean(name, tuple(AXES))}"
+                f"axes: {', '.join(AXES)}"
+            )
+        if name in values:
+            raise CaseFileError(f"{text!r}: axis {name!r} is given twice")
+        axis = AXES[name]
+        try:
+            number = float(value)
+        except ValueError:
+            raise CaseFileError(f"{text!r}: {name} must be a number, got {value!r}") from None
+        if axis.integer and number != int(number):
+            raise CaseFileError(f"{text!r}: {name} must be a whole number, got {value!r}")
+        if not axis.minimum <= number <= axis.maximum:
+            raise CaseFileError(
+                f"{text!r}: {name} must lie in [{axis.minimum:g}, {axis.maximum:g}]"
+                f"{' ' + axis.unit if axis.unit else ''}, got {number:g}"
+            )
+        values[name] = number
+    return base, values
+
+
+def variant_id(base_id: str, axes: dict[str, float]) -> str:
+    """The canonical id of a derived case: axes sorted by name, values as ``%g``."""
+    return base_id + "@" + ",".join(f"{n}={axes[n]:g}" for n in sorted(axes))
+
+
+def derive(base: str | Path, axes: dict[str, float]) -> CaseSpec:
+    """The case ``base`` (a shipped id or a case file) with ``axes`` applied.
+
+    Raises:
+        CaseFileError: the base is unknown or invalid, an axis does not apply to it, or
+            the derived case fails a case-file check (the message names the key).
+    """
+    raw, source = read_case_table(base)
+    case = load_case_file(base)
+    changed = copy.deepcopy(raw)
+    for name in sorted(axes):
+        AXES[name].apply(changed, axes[name], case)
+    new_id = variant_id(case.id, axes)
+    derived = parse_case(changed, f"{source}@{new_id.partition('@')[2]}")
+    # The hash covers the axes too: two axes may leave the table equal (tremor=1).
+    canonical = json.dumps({"table": derived.content_hash, "axes": sorted(axes.items())})
+    return replace(
+        derived,
+        id=new_id,
+        base_id=case.id,
+        axes=tuple(sorted(axes.items())),
+        content_hash=hashlib.sha256(canonical.encode()).hexdigest(),
+    )
+
+
+def load_case(case: str | Path) -> CaseSpec:
+    """Load a shipped case by id, a case file by path, or either with difficulty axes
+    (``CASE@axis=value[,axis=value]``, see :data:`AXES`).
+
+    Raises:
+        CaseFileError: unknown id (the valid ones are listed), missing, malformed or
+            invalid file, or an invalid axis.
+    """
+    if isinstance(case, str) and not Path(case).exists():  # a file's name may hold an '@'
+        base, axes = parse_axes(case)
+        if axes:
+            return derive(base, axes)
+    return load_case_file(case)

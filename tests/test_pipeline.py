@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+from lfd_sim.bench import METHODS
 from lfd_sim.bench.cache import Cache
 from lfd_sim.sim import load_case
 from lfd_sim.studies.pipeline import ReproductionPlan, reproduce
@@ -34,7 +35,7 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
     for name in (*files, "figure_data/case4_moving_conveyor.npz"):
         assert (out / name).exists(), name
     cells = (out / "episodes.jsonl").read_text().splitlines()
-    assert len(cells) == 8  # one (case, seed), every method
+    assert len(cells) == len(METHODS)  # one (case, seed), every method
     assert json.loads((out / "run.json").read_text()) == run
 
     # Resumed: the sweeps find every cell done and the studies are on file at this size.

@@ -55,9 +55,14 @@ def _output_dir(path: str, flag: str) -> Path:
 
 def cmd_cases(args: argparse.Namespace) -> int:
     from lfd_sim.sim import load_case, shipped_cases
+    from lfd_sim.sim.axes import AXES
 
     for cid in shipped_cases():
         print(f"{cid:24s} {load_case(cid).description}")
+    print("\ndifficulty axes, written CASE@axis=value[,axis=value]:")
+    for axis in AXES.values():
+        unit = f" [{axis.unit}]" if axis.unit else ""
+        print(f"  {axis.name:8s} {axis.description}{unit}, {axis.minimum:g}..{axis.maximum:g}")
     return 0
 
 
@@ -332,6 +337,25 @@ def cmd_optimisers(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_study(args: argparse.Namespace) -> int:
+    from lfd_sim.bench.sweep import progress_bar
+    from lfd_sim.report.difficulty import difficulty_markdown
+    from lfd_sim.studies.difficulty import difficulty_study
+
+    methods = tuple(methods_of(args.methods)) if args.methods is not None else None
+    study = difficulty_study(
+        Path(args.out),
+        seeds=args.seeds,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        cache=cache_of(args, args.out),
+        methods=methods,
+        progress=progress_bar,
+    )
+    print("\n".join(difficulty_markdown(study)))
+    return 0
+
+
 def cmd_learn(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -413,6 +437,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         runs=args.runs,
         sf_seeds=args.sf_seeds,
         unit_seeds=args.unit_seeds,
+        difficulty_seeds=args.difficulty_seeds,
         timing_seeds=args.timing_seeds,
         workers=args.workers,
         scheduler=args.scheduler,

@@ -282,6 +282,18 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--runs", type=COUNT, default=100, help="optimiser seeds per optimiser")
     p.add_argument("--out", required=True)
     p = command(
+        "study",
+        "a study over difficulty axes: 'difficulty' runs every method along each axis "
+        "(tremor, demos, offset, gap, takt) on the paper's two cases, to its breaking point",
+        "lfd-sim study difficulty --out results/difficulty --seeds 10",
+        commands.cmd_study,
+        (workers_options(True), cache_options("OUT/.cache")),
+    )
+    p.add_argument("name", choices=["difficulty"], help="the study")
+    p.add_argument("--out", required=True, help="results directory (resumed if it exists)")
+    p.add_argument("--seeds", type=COUNT, default=10, help="seeds per level and method")
+    p.add_argument("--methods", default=None, help="comma-separated method labels (default: all)")
+    p = command(
         "reproduce",
         "the paper reproduction: full suite, optimiser and sf studies, figures, REPORT.md",
         "lfd-sim reproduce --out benchmarks/reproduction --figures benchmarks/report "
@@ -297,6 +309,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sf-seeds", type=COUNT, default=10, help="seeds of the sf study per case")
     p.add_argument(
         "--unit-seeds", type=COUNT, default=1, help="seeds of the unit study (mm, cm, m) per case"
+    )
+    p.add_argument(
+        "--difficulty-seeds",
+        type=COUNT,
+        default=10,
+        help="seeds per level of the difficulty study (lfd-sim study difficulty)",
     )
     p.add_argument(
         "--timing-seeds",

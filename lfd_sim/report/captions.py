@@ -30,6 +30,11 @@ _CAPTIONS = {
         "each point and the points 10 mm of arc before and after it; methods that chose "
         "the same path overlap, told apart by their staggered markers."
     ),
+    "difficulty_tremor": "{axis_sentence}",
+    "difficulty_demos": "{axis_sentence}",
+    "difficulty_offset": "{axis_sentence}",
+    "difficulty_gap": "{axis_sentence}",
+    "difficulty_takt": "{axis_sentence}",
     "k_bic_sigma": (
         "For seed 0 of {case}: the K of least BIC and that BIC against sigma_noise, one "
         "line per mu_noise, over the exhaustive grid (the paper's Fig. 5)."
@@ -41,9 +46,20 @@ _CAPTIONS = {
 }
 
 
+_AXIS_SENTENCE = (
+    "The difficulty study on {case} along {axis}, easy to hard: each method's success with "
+    "its Wilson 95 % interval (left; the dashed line is the breaking rate) and the median "
+    "cycle time of its successes (right); methods are shifted slightly along x so that "
+    "equal rates stay visible."
+)
+
+
 def caption(stem: str) -> str:
     """The one-sentence caption of a figure file ``CASE_KIND`` or ``KIND`` (its stem)."""
     for kind, text in _CAPTIONS.items():
         if stem == kind or stem.endswith("_" + kind):
-            return text.format(case=stem.removesuffix("_" + kind))
+            case = stem.removesuffix("_" + kind)
+            axis = kind.removeprefix("difficulty_")
+            sentence = _AXIS_SENTENCE.format(case=case, axis=axis)
+            return text.format(case=case, axis_sentence=sentence)
     raise KeyError(f"no caption for figure {stem!r}")

@@ -1,8 +1,9 @@
 """A results directory as the reports read it: one loader for every report file.
 
 ``episodes.jsonl`` (the sweep), ``optimisers.json`` (optimiser study), ``sf.json`` (sf
-study), and when present ``units.json`` (unit study), ``min-jerk/`` (the comparison
-sweep) and ``run.json`` (the command and its wall time per stage).
+study), and when present ``units.json`` (unit study), ``difficulty.json`` (difficulty
+study), ``min-jerk/`` (the comparison sweep) and ``run.json`` (the command and its wall
+time per stage).
 """
 
 from __future__ import annotations
@@ -25,6 +26,9 @@ REPORT_FILES = ("episodes.jsonl", "optimisers.json", "sf.json")
 MIN_JERK_DIR = "min-jerk"
 #: The unit study's file.
 UNITS_FILE = "units.json"
+#: The difficulty study's sweep (a subdirectory) and its table.
+DIFFICULTY_DIR = "difficulty"
+DIFFICULTY_FILE = "difficulty.json"
 
 
 def read_min_jerk(results_dir: Path) -> list[EpisodeResult]:
@@ -38,6 +42,12 @@ def read_min_jerk(results_dir: Path) -> list[EpisodeResult]:
 def read_units(results_dir: Path) -> dict[str, Any] | None:
     """The unit study, or None if the directory has none."""
     path = Path(results_dir) / UNITS_FILE
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def read_difficulty(results_dir: Path) -> dict[str, Any] | None:
+    """The difficulty study's table, or None if the directory has none."""
+    path = Path(results_dir) / DIFFICULTY_FILE
     return json.loads(path.read_text()) if path.exists() else None
 
 
@@ -61,6 +71,7 @@ class Results:
         self.optimisers = json.loads((results_dir / "optimisers.json").read_text())
         self.sf = json.loads((results_dir / "sf.json").read_text())
         self.units = read_units(results_dir)
+        self.difficulty = read_difficulty(results_dir)
         self.min_jerk = read_min_jerk(results_dir)
         run_file = results_dir / "run.json"
         self.run = json.loads(run_file.read_text()) if run_file.exists() else {}
@@ -70,7 +81,7 @@ class Results:
         self.cells = cells
         self.cases = sorted(cells)
         methods = {m for rows in cells.values() for m in rows}
-        order = [*GMR_METHODS, "dmp"]
+        order = [*GMR_METHODS, "dmp", "mean-demo", "nearest-demo", "straight"]
         self.methods = [m for m in order if m in methods] + sorted(methods - set(order))
 
     def get(self, case: str, method: str) -> list[EpisodeResult]:

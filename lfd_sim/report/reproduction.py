@@ -17,10 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from lfd_sim.bench.results import write_atomic
+from lfd_sim.bench.results import discrimination, write_atomic
 from lfd_sim.learning.search.budget import SF_SAMPLE
 from lfd_sim.report.captions import caption
 from lfd_sim.report.data import GMR_METHODS, Results
+from lfd_sim.report.difficulty import difficulty_markdown
 from lfd_sim.report.execution_claims import dynamics_table, sharp_turn_claim
 from lfd_sim.report.markdown import md_table, median_of, rate, spread, verdict_cell
 from lfd_sim.report.paper import (
@@ -344,9 +345,40 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
     ]
     lines += _dmp_section(results, success)
     lines += _constrained_section(results, success)
+    lines += _discrimination_section(results)
+    if results.difficulty is not None:
+        lines += [
+            "### Difficulty axes: where each method breaks",
+            "",
+            *difficulty_markdown(results.difficulty),
+        ]
+        for c, axes in results.difficulty["cases"].items():
+            for axis in axes:
+                lines += link(f"{c}_difficulty_{axis}")
     for c in results.cases:
         lines += link(f"{c}_k_bic_sigma")
     return "\n".join(lines).rstrip() + "\n"
+
+
+def _discrimination_section(results: Results) -> list[str]:
+    """How well the shipped suite tells the methods apart, per case (success only)."""
+    rows = []
+    for case in results.cases:
+        counts = {}
+        for method in results.methods:
+            rs = results.get(case, method)
+            counts[method] = (sum(r.success for r in rs), len(rs))
+        disjoint, pairs, saturated = discrimination(counts)
+        rows.append([case, f"{disjoint}/{pairs}", f"{len(saturated)}: {', '.join(saturated)}"])
+    return [
+        "### How well the shipped cases tell the methods apart",
+        "",
+        "Per case, over its seeds: method pairs whose success intervals (Wilson 95 %) are "
+        "disjoint, and the methods at >= 95 % success (saturated: success alone cannot rank "
+        "them; their cycle times still can).",
+        "",
+        *md_table(["case", "disjoint pairs", "methods at >= 95 %"], rows),
+    ]
 
 
 def _readings(

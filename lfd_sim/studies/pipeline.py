@@ -1,14 +1,15 @@
 """The paper reproduction as a pipeline of named, resumable stages.
 
 Stages, in order: the full sweep (every shipped case and method, ``seeds`` seeds), the
-min-jerk comparison sweep, the optimiser study, the sf study, the unit study and each
-case's figure data (:mod:`lfd_sim.studies.figure_data`, skipped when current); a
-caller adds its own stages after them (the CLI adds the figures, which live in
-:mod:`lfd_sim.viz`). Every stage resumes: the sweeps per cell, the studies as a whole
-(a study file on disk at the requested size is not redone). ``run.json`` in the output
-directory records each stage's wall time, summed over resumed invocations, so it stays
-the cost of the whole run. One cache serves every stage, so the studies reuse the fits
-and demonstrations of the sweep.
+min-jerk comparison sweep, the optimiser study, the sf study, the unit study, the
+difficulty study (:mod:`lfd_sim.studies.difficulty`) and each case's figure data
+(:mod:`lfd_sim.studies.figure_data`, skipped when current); a caller adds its own
+stages after them (the CLI adds the figures, which live in :mod:`lfd_sim.viz`). Every
+stage resumes: the sweeps per cell, the studies as a whole (a study file on disk at the
+requested size is not redone). ``run.json`` in the output directory records each
+stage's wall time, summed over resumed invocations, so it stays the cost of the whole
+run. One cache serves every stage, so the studies reuse the fits and demonstrations of
+the sweep.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from lfd_sim.bench.sweep import SweepSpec, run_sweep
 from lfd_sim.learning import make_optimiser
 from lfd_sim.report.data import MIN_JERK_DIR, UNITS_FILE
 from lfd_sim.sim.case import CaseSpec
+from lfd_sim.studies.difficulty import DIFFICULTY_CASES, difficulty_study
 from lfd_sim.studies.figure_data import write_figure_data
 from lfd_sim.studies.optimisers import run_study
 from lfd_sim.studies.sf import sf_study
@@ -51,6 +53,7 @@ class ReproductionPlan:
         runs: Runs per optimiser of the optimiser study.
         sf_seeds: Seeds per case of the sf study (exhaustive tables).
         unit_seeds: Seeds per case of the unit study (tables refitted in mm, cm, m).
+        difficulty_seeds: Seeds per level of the difficulty study (0: not run).
         timing_seeds: Seeds of the min-jerk comparison sweep (at most ``seeds``).
         workers: Worker processes.
         scheduler: Dask scheduler address, ``"local"``, or None for processes.
@@ -64,6 +67,7 @@ class ReproductionPlan:
     runs: int = 100
     sf_seeds: int = 10
     unit_seeds: int = 1
+    difficulty_seeds: int = 10
     timing_seeds: int = 10
     workers: int = 1
     scheduler: str | None = None
@@ -149,6 +153,23 @@ def stages(
                 "units",
                 lambda: unit_study(
                     cases, plan.unit_seeds, out, n_jobs=plan.workers, cache=cache, note=note
+                ),
+            )
+        )
+    # The paper's two cases, every method along each axis (a resumable sweep).
+    paper = tuple(c for c in plan.cases if c.id in DIFFICULTY_CASES)
+    if plan.difficulty_seeds and paper:
+        out_stages.append(
+            (
+                "difficulty",
+                lambda: difficulty_study(
+                    out,
+                    seeds=plan.difficulty_seeds,
+                    workers=plan.workers,
+                    scheduler=plan.scheduler,
+                    cache=cache,
+                    progress=progress,
+                    cases=paper,
                 ),
             )
         )

@@ -40,6 +40,8 @@ from lfd_sim.bench.results import summarise, summary_markdown, write_atomic
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import curvature_at_scale
 from lfd_sim.report.captions import caption
+from lfd_sim.report.data import read_difficulty
+from lfd_sim.report.difficulty import axis_label
 from lfd_sim.report.figure_data import (
     FIGURE_DATA_DIR,
     PLANES,
@@ -325,6 +327,75 @@ def path_figures(data: FigureData, out_dir: Path) -> list[Path]:
     return paths
 
 
+def difficulty_figures(study: dict, out_dir: Path) -> list[Path]:
+    """Per case and axis of the difficulty study: success (Wilson 95 %) and median cycle
+    time of every method against the level, easy to hard, the breaking rate marked."""
+    paths = []
+    for case, axes in study["cases"].items():
+        for axis, table in axes.items():
+            levels = study["levels"][axis]
+            xs = np.arange(len(levels))
+            fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4))
+            methods = study["methods"]
+            for rank, method in enumerate(methods):
+                rows = [table["methods"][method]["levels"][f"{v:g}"] for v in levels]
+                style = method_style(method)
+                # Methods at one rate stack: each is shifted a little along x (stated in
+                # the caption), so that every one stays visible.
+                shift = (rank - (len(methods) - 1) / 2) * 0.025
+                rate = np.array([r["rate"] for r in rows])
+                lo = rate - np.array([r["ci95"][0] for r in rows])
+                hi = np.array([r["ci95"][1] for r in rows]) - rate
+                ax1.errorbar(
+                    xs + shift,
+                    rate,
+                    yerr=[lo, hi],
+                    color=style.colour,
+                    ls=style.dashes,
+                    marker=style.marker,
+                    ms=5,
+                    mec="black",
+                    mew=0.4,
+                    capsize=2,
+                    lw=1.2,
+                    label=method,
+                )
+                cycle = [
+                    np.nan if r["median_cycle_time_s"] is None else r["median_cycle_time_s"]
+                    for r in rows
+                ]
+                ax2.plot(
+                    xs + shift,
+                    cycle,
+                    color=style.colour,
+                    ls=style.dashes,
+                    marker=style.marker,
+                    ms=5,
+                    mec="black",
+                    mew=0.4,
+                    lw=1.2,
+                )
+            for ax in (ax1, ax2):
+                ax.set_xticks(xs, [f"{v:g}" for v in levels])
+                ax.set_xlabel(axis_label(axis) + ", easy -> hard")
+            ax1.axhline(study["breaking_rate"], color="0.5", ls="--", lw=0.8)
+            ax1.set_ylim(-0.03, 1.03)
+            ax1.set_ylabel("task success (Wilson 95 %)")
+            ax1.set_title(f"{case}: success along {axis}")
+            ax2.set_ylabel("median cycle time of the successes [s]")
+            ax2.set_title(f"{case}: cycle time along {axis}")
+            fig.legend(
+                *ax1.get_legend_handles_labels(),
+                loc="lower center",
+                ncol=6,
+                fontsize=7.5,
+                frameon=False,
+            )
+            fig.tight_layout(rect=(0, 0.1, 1, 1))
+            paths.append(_save(fig, out_dir / f"{case}_difficulty_{axis}.png", tight=False))
+    return paths
+
+
 def table_figures(data: FigureData, out_dir: Path) -> list[Path]:
     """From the exhaustive table: K and BIC against sigma (Fig. 5), K and IBE against sf."""
     case_id, bic, ks, sigmas = data.case_id, data.bic, data.n_components, data.sigma_noise_mm
@@ -387,6 +458,9 @@ def write_report(results_dir: Path, out_dir: Path) -> list[Path]:
         figures.append(
             optimiser_figure(json.loads(study_file.read_text()), out_dir / "optimisers.png")
         )
+    difficulty = read_difficulty(results_dir)
+    if difficulty is not None:
+        figures += difficulty_figures(difficulty, out_dir)
     missing = []
     for case_id in summary["cases"]:
         path = figure_data_path(results_dir, case_id)

@@ -1,0 +1,127 @@
+"""The difficulty study's tables (``difficulty.json``, :mod:`lfd_sim.studies.difficulty`):
+each method's breaking point per axis, success per level, and how well the levels tell
+the methods apart."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from lfd_sim.bench.results import discrimination
+from lfd_sim.report.markdown import md_table
+
+#: How each axis's values read: a factor (x the case's own), a count, or a unit.
+AXIS_UNITS = {"tremor": "x", "demos": "demos", "offset": "m", "gap": "x", "takt": "s"}
+
+
+def _level(value: float | None, axis: str) -> str:
+    return "none" if value is None else f"{value:g} {AXIS_UNITS[axis]}"
+
+
+def axis_label(axis: str) -> str:
+    """An axis as a table header or a figure's axis label."""
+    return {
+        "tremor": "tremor (x the case's)",
+        "demos": "demonstrations",
+        "offset": "start offset [m]",
+        "gap": "obstacle gap (x the case's)",
+        "takt": "takt time [s]",
+    }[axis]
+
+
+def _interval(ci: list[float] | None) -> str:
+    return "" if ci is None else f" [{ci[0]:.2f}, {ci[1]:.2f}]"
+
+
+def breaking_point_table(study: dict[str, Any], case: str) -> list[str]:
+    """Per method (rows) and axis (columns): the breaking point, the last level before
+    success falls below the study's rate, with that level's Wilson 95 % interval."""
+    axes = study["cases"][case]
+    rows = []
+    for method in study["methods"]:
+        row = [method]
+        for axis, table in axes.items():
+            point = table["methods"][method]["breaking_point"]
+            row.append(_level(point["level"], axis) + _interval(point["ci95"]))
+        rows.append(row)
+    header = [f"method \\ axis ({' -> '.join(('easy', 'hard'))})", *axes]
+    return md_table(header, rows)
+
+
+def level_table(study: dict[str, Any], case: str, axis: str) -> list[str]:
+    """Success k/n per method (rows) and level (columns, easy to hard), with each level's
+    failures split into the learned path's and the recording's."""
+    table = study["cases"][case][axis]
+    levels = [f"{v:g}" for v in study["levels"][axis]]
+    rows = []
+    for method in study["methods"]:
+        cells = table["methods"][method]["levels"]
+        rows.append(
+            [method]
+            + [
+                f"{cells[lv]['successes']}/{cells[lv]['n']}"
+                + (
+                    f" ({cells[lv]['failures_recording']} rec.)"
+                    if cells[lv]["failures_recording"]
+                    else ""
+                )
+                for lv in levels
+            ]
+        )
+    own = table["own_value"]
+    header = [
+        f"{axis} ({AXIS_UNITS[axis]})",
+        *[lv + (" *" if own is not None and float(lv) == own else "") for lv in levels],
+    ]
+    return md_table(header, rows)
+
+
+def discrimination_line(study: dict[str, Any]) -> str:
+    """Over every (case, axis, level): method pairs whose Wilson intervals are disjoint."""
+    disjoint = pairs = 0
+    for axes in study["cases"].values():
+        for table in axes.values():
+            for level in table["methods"][study["methods"][0]]["levels"]:
+                counts = {
+                    m: (t["levels"][level]["successes"], t["levels"][level]["n"])
+                    for m, t in table["methods"].items()
+                }
+                d, p, _ = discrimination(counts)
+                disjoint, pairs = disjoint + d, pairs + p
+    share = disjoint / pairs if pairs else 0.0
+    return (
+        f"Method pairs with disjoint Wilson 95 % intervals, over every case, axis and level: "
+        f"{disjoint} of {pairs} ({share:.0%})."
+    )
+
+
+def difficulty_markdown(study: dict[str, Any]) -> list[str]:
+    """The study's section: breaking points, then success per level, per case."""
+    lines = [
+        f"Every method along each axis, {study['seeds']} seeds per level; a method's "
+        f"breaking point is the last level, from easy to hard, before its success falls "
+        f"below {study['breaking_rate']:.0%} (`none`: it is below already at the easiest "
+        "level). `rec.` counts cells that failed while the demonstrations were recorded "
+        "(the demonstrator's failure, before any learning); `*` marks the case's own "
+        "value. The takt levels are read from the case's own cells (a takt adds only the "
+        "last predicate, cycle time <= takt).",
+        "",
+        discrimination_line(study),
+        "",
+    ]
+    for case, axes in study["cases"].items():
+        lines += [f"#### {case}: breaking points", "", *breaking_point_table(study, case)]
+        spans = [
+            axis
+            for axis, table in axes.items()
+            if table["spans"]["all_at_least_90_at_easiest"]
+            and table["spans"]["all_at_most_50_at_hardest"]
+        ]
+        lines += [
+            "Axes spanning from every method >= 90 % to every method <= 50 %: "
+            + (", ".join(spans) if spans else "none")
+            + ".",
+            "",
+        ]
+        for axis in axes:
+            lines += [f"#### {case}: {axis}", "", *level_table(study, case, axis)]
+    return lines

@@ -1,0 +1,231 @@
+"""The difficulty study: every method along each difficulty axis, to its breaking point.
+
+On the paper's two cases (§5.1 conveyor, §5.2 obstacles), each axis of
+:mod:`lfd_sim.sim.axes` at :data:`DIFFICULTY_LEVELS`, every method, ``seeds`` seeds per
+level. The cells are one resumable sweep into ``DIFFICULTY_DIR/`` of the results
+directory; :data:`DIFFICULTY_FILE` then holds, per case, axis, level and method, the
+success rate with its Wilson 95 % interval, the median cycle time, and the failures split
+into those of the learned path (the carry's reasons) and those of recording the
+demonstrations (the cell failed before anything was learned); and per method and axis
+its breaking point, the last level, from easy to hard, before the first level whose
+success falls below :data:`BREAKING_RATE`.
+
+A level equal to the case's own value is the case itself (the derived case has the same
+table and draws the same random numbers: the same cells, bit for bit). The ``takt``
+levels are read from the base cells: a takt only adds the last predicate, cycle time <=
+takt, to an episode whose physics it does not change (``tests/test_axes.py`` shows the
+metrics are equal), so success at takt t is success with a cycle time <= t.
+
+Levels are physical ranges, not tuned to a method: see each entry's comment.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lfd_sim.bench.cache import Cache
+from lfd_sim.bench.methods import METHODS, Method
+from lfd_sim.bench.results import EpisodeResult, load_results, wilson_interval, write_atomic
+from lfd_sim.bench.sweep import SweepSpec, run_sweep
+from lfd_sim.report.data import DIFFICULTY_DIR, DIFFICULTY_FILE
+from lfd_sim.sim.axes import derive
+from lfd_sim.sim.case import CaseSpec, load_case_file
+
+#: The paper's two cases.
+DIFFICULTY_CASES = ("case1_conveyor", "case2_obstacles")
+#: Levels per axis, from easy to hard.
+DIFFICULTY_LEVELS: dict[str, tuple[float, ...]] = {
+    # Tremor RMS 0.75 to 9 mm and jerks 2.5 to 30 mm (the cases' hand: 1.5 and 5 mm):
+    # from a steady hand to a pathological tremor.
+    "tremor": (0.5, 1.0, 2.0, 3.0, 4.0, 6.0),
+    # From ten demonstrations down to the two a GMM over time needs at least.
+    "demos": (10.0, 7.0, 5.0, 4.0, 3.0, 2.0),
+    # The test start's distance from the demonstrated pick along the case's offset
+    # direction, from the pick itself to 25 cm (the belt holds the object to ~40 cm).
+    "offset": (0.0, 0.05, 0.10, 0.15, 0.20, 0.25),
+    # Obstacle clearance to the demonstrated path from twice the case's to a quarter (the
+    # held cube is 40 mm wide: at a quarter the machine's gap is ~29 mm). Obstacle cases.
+    "gap": (2.0, 1.5, 1.0, 0.75, 0.5, 0.25),
+    # Takt times from 16 s to 10 s: slower than every learned cycle of the shipped cases to
+    # faster than the fastest GMR cycle (10.7 s in the quick suite).
+    "takt": (16.0, 14.0, 13.0, 12.0, 11.0, 10.0),
+}
+#: A level a method passes: success rate >= this (its breaking point is the last one).
+BREAKING_RATE = 0.9
+#: Axes whose levels are read from the base cells instead of being simulated.
+POST_HOC_AXES = ("takt",)
+
+
+def own_value(case: CaseSpec, axis: str) -> float | None:
+    """The case's own value on an axis (None for takt: a case has none by default)."""
+    return {
+        "tremor": 1.0,
+        "demos": float(case.demos.n),
+        "offset": float(np.linalg.norm(case.test.start_offset)),
+        "gap": 1.0,
+        "takt": case.test.takt_s,
+    }[axis]
+
+
+def applies(case: CaseSpec, axis: str) -> bool:
+    """Whether an axis applies to a case (``gap`` needs obstacles)."""
+    return axis != "gap" or bool(case.obstacles)
+
+
+def _reference(case: CaseSpec) -> str:
+    """What :func:`~lfd_sim.sim.axes.derive` reads the case from: its id or its file."""
+    return case.id if case.source.startswith("shipped:") else case.source
+
+
+def level_cases(case: CaseSpec) -> dict[tuple[str, float], CaseSpec]:
+    """The case each simulated (axis, level) runs: the case itself at its own value."""
+    out = {}
+    for axis, levels in DIFFICULTY_LEVELS.items():
+        if axis in POST_HOC_AXES or not applies(case, axis):
+            continue
+        for level in levels:
+            same = own_value(case, axis)
+            out[(axis, level)] = (
+                case
+                if same is not None and math.isclose(level, same)
+                else derive(case.id, {axis: level})
+            )
+    return out
+
+
+def _cell_rows(results: list[EpisodeResult], takt: float | None = None) -> dict[str, Any]:
+    """Success, interval, cycle time and failure split of one (level, method)'s cells."""
+    n = len(results)
+
+    def passed(r: EpisodeResult) -> bool:
+        cycle = r.metrics.get("cycle_time_s")
+        return r.success and (takt is None or (cycle is not None and cycle <= takt))
+
+    k = sum(passed(r) for r in results)
+    # Failed before the method learned anything, and not by raising: the demonstrations
+    # could not be recorded (the demonstrator's failure, not the method's).
+    recording = sum(
+        not r.success and r.reason != "error" and not r.learning_record.learned for r in results
+    )
+    cycles = [r.metrics["cycle_time_s"] for r in results if passed(r)]
+    lo, hi = wilson_interval(k, n)
+    return {
+        "n": n,
+        "successes": k,
+        "rate": k / n if n else 0.0,
+        "ci95": [lo, hi],
+        "median_cycle_time_s": float(np.median(cycles)) if cycles else None,
+        "failures_recording": recording,
+        "failures_learned_path": n - k - recording,
+    }
+
+
+def breaking_point(levels: list[float], rows: dict[str, dict[str, Any]]) -> dict[str, Any]:
+    """The last level (easy to hard) before the first whose rate falls below
+    :data:`BREAKING_RATE`, with that level's interval; None if the easiest fails."""
+    last = None
+    for level in levels:
+        row = rows[f"{level:g}"]
+        if row["rate"] < BREAKING_RATE:
+            break
+        last = level
+    if last is None:
+        return {"level": None, "ci95": None}
+    return {"level": last, "ci95": rows[f"{last:g}"]["ci95"]}
+
+
+def tabulate(
+    cases: list[CaseSpec], results: list[EpisodeResult], methods: list[str]
+) -> dict[str, Any]:
+    """The study file's content from the sweep's results (see the module docstring)."""
+    by_cell: dict[tuple[str, str], list[EpisodeResult]] = {}
+    for r in results:
+        by_cell.setdefault((r.case, r.method), []).append(r)
+    study: dict[str, Any] = {
+        "levels": {a: list(v) for a, v in DIFFICULTY_LEVELS.items()},
+        "breaking_rate": BREAKING_RATE,
+        "methods": methods,
+        "cases": {},
+    }
+    for case in cases:
+        axes: dict[str, Any] = {}
+        simulated = level_cases(case)
+        for axis, levels in DIFFICULTY_LEVELS.items():
+            if not applies(case, axis):
+                continue
+            per_method: dict[str, Any] = {}
+            for method in methods:
+                rows = {}
+                for level in levels:
+                    if axis in POST_HOC_AXES:
+                        cells, takt = by_cell.get((case.id, method), []), level
+                    else:
+                        cells, takt = by_cell.get((simulated[(axis, level)].id, method), []), None
+                    rows[f"{level:g}"] = _cell_rows(cells, takt)
+                per_method[method] = {
+                    "levels": rows,
+                    "breaking_point": breaking_point(list(levels), rows),
+                }
+            hardest, easiest = f"{levels[-1]:g}", f"{levels[0]:g}"
+            axes[axis] = {
+                "own_value": own_value(case, axis),
+                "methods": per_method,
+                "spans": {
+                    "all_at_least_90_at_easiest": all(
+                        per_method[m]["levels"][easiest]["rate"] >= BREAKING_RATE for m in methods
+                    ),
+                    "all_at_most_50_at_hardest": all(
+                        per_method[m]["levels"][hardest]["rate"] <= 0.5 for m in methods
+                    ),
+                },
+            }
+        study["cases"][case.id] = axes
+    return study
+
+
+def difficulty_study(
+    out: Path,
+    seeds: int = 10,
+    workers: int = 1,
+    scheduler: str | None = None,
+    cache: Cache | None = None,
+    methods: tuple[Method, ...] | None = None,
+    progress: Callable | None = None,
+    cases: tuple[CaseSpec, ...] | None = None,
+) -> dict[str, Any]:
+    """Run (or resume) the study's sweep into ``out/DIFFICULTY_DIR`` and write
+    ``out/DIFFICULTY_FILE``; return its content.
+
+    ~4,200 cells with 11 methods and 10 seeds (~27 min on 2 cores from scratch).
+    """
+    methods = tuple(METHODS.values()) if methods is None else methods
+    cases = tuple(load_case_file(c) for c in DIFFICULTY_CASES) if cases is None else cases
+    runs: list[CaseSpec] = []
+    for case in cases:
+        runs.append(case)
+        runs += [c for c in level_cases(case).values() if c is not case]
+    spec = SweepSpec(tuple(runs), tuple(range(seeds)), methods)
+    where = Path(out) / DIFFICULTY_DIR
+    run_sweep(
+        spec,
+        where,
+        workers=workers,
+        scheduler=scheduler,
+        resume=True,
+        progress=progress,
+        cache=cache,
+    )
+    results, _ = load_results(where / "episodes.jsonl")
+    wanted = {(c.id, m.label, s) for c, s, m in spec.cells()}
+    study = tabulate(
+        list(cases), [r for r in results if r.key in wanted], [m.label for m in methods]
+    )
+    study["seeds"] = seeds
+    write_atomic(Path(out) / DIFFICULTY_FILE, json.dumps(study, indent=2))
+    return study

@@ -1,0 +1,118 @@
+"""The difficulty study: breaking points and takt levels by closed form, the levels'
+cases, the discrimination count, and a small study end to end (sweep, table, report,
+figures), resumed without re-running a cell."""
+
+from __future__ import annotations
+
+import json
+
+import matplotlib.image as mpimg
+import pytest
+
+from lfd_sim.bench import METHODS
+from lfd_sim.bench.results import EpisodeResult, discrimination, wilson_interval
+from lfd_sim.report.data import DIFFICULTY_DIR, DIFFICULTY_FILE
+from lfd_sim.report.difficulty import difficulty_markdown
+from lfd_sim.sim import load_case
+from lfd_sim.studies.difficulty import (
+    DIFFICULTY_LEVELS,
+    _cell_rows,
+    breaking_point,
+    difficulty_study,
+    level_cases,
+)
+from lfd_sim.viz.figures import difficulty_figures
+
+
+def _result(seed: int, success: bool, cycle: float | None, learned: bool = True) -> EpisodeResult:
+    return EpisodeResult(
+        case="c",
+        seed=seed,
+        method="m",
+        success=success,
+        reason=None if success else ("demo_collision" if not learned else "collision"),
+        detail="",
+        learning={"learner": "straight"} if learned else {},
+        metrics={"cycle_time_s": cycle},
+    )
+
+
+def test_breaking_point_is_the_last_level_before_the_first_below_the_rate():
+    def rows(*rates: float) -> dict:
+        return {f"{i:g}": {"rate": r, "ci95": [r - 0.1, r]} for i, r in enumerate(rates)}
+
+    assert breaking_point([0, 1, 2, 3], rows(1.0, 0.9, 0.5, 1.0)) == {
+        "level": 1,
+        "ci95": [0.8, 0.9],
+    }
+    assert breaking_point([0, 1], rows(0.8, 1.0))["level"] is None  # fails at the easiest
+    assert breaking_point([0, 1, 2], rows(1.0, 1.0, 0.95))["level"] == 2  # never breaks
+
+
+def test_a_takt_level_counts_successes_with_a_cycle_within_it_and_splits_failures():
+    results = [
+        _result(0, True, 11.0),
+        _result(1, True, 12.5),
+        _result(2, True, 13.0),
+        _result(3, False, None),  # a collision of the learned path
+        _result(4, False, None, learned=False),  # the demonstrations could not be recorded
+    ]
+    row = _cell_rows(results, takt=12.5)
+    assert (row["n"], row["successes"]) == (5, 2)
+    assert row["ci95"] == list(wilson_interval(2, 5))
+    assert row["median_cycle_time_s"] == pytest.approx(11.75)
+    assert (row["failures_recording"], row["failures_learned_path"]) == (1, 2)
+    plain = _cell_rows(results)
+    assert (plain["successes"], plain["failures_learned_path"]) == (3, 1)
+
+
+def test_discrimination_counts_disjoint_intervals_and_saturated_methods():
+    disjoint, pairs, saturated = discrimination({"a": (10, 10), "b": (0, 10), "c": (5, 10)})
+    # Wilson: a [0.72, 1], b [0, 0.28], c [0.24, 0.76]: only a and b are apart.
+    assert (disjoint, pairs, saturated) == (1, 3, ["a"])
+
+
+def test_each_level_runs_the_case_itself_at_its_own_value_else_a_derived_case():
+    case = load_case("case2_obstacles")
+    runs = level_cases(case)
+    assert ("takt", 12.0) not in runs  # read from the base cells, not simulated
+    assert runs[("tremor", 1.0)] is case and runs[("demos", 5.0)] is case
+    assert runs[("gap", 1.0)] is case and runs[("offset", 0.05)] is case
+    assert runs[("gap", 0.5)].id == "case2_obstacles@gap=0.5"
+    assert runs[("demos", 2.0)].demos.n == 2
+    assert not any(axis == "gap" for axis, _ in level_cases(load_case("case1_conveyor")))
+
+
+def test_a_small_study_end_to_end_and_resumed(tmp_path):
+    case = load_case("case1_conveyor")
+    straight = (METHODS["straight"],)
+    study = difficulty_study(tmp_path, seeds=1, workers=2, methods=straight, cases=(case,))
+    on_file = json.loads((tmp_path / DIFFICULTY_FILE).read_text())
+    assert on_file == study and study["seeds"] == 1
+    axes = study["cases"]["case1_conveyor"]
+    assert set(axes) == {"tremor", "demos", "offset", "takt"}
+    for axis, table in axes.items():
+        rows = table["methods"]["straight"]["levels"]
+        assert [float(v) for v in rows] == list(DIFFICULTY_LEVELS[axis])
+        assert all(r["n"] == 1 for r in rows.values()), axis
+    # The takt levels are the base cell judged against each takt.
+    base = [
+        EpisodeResult.from_dict(json.loads(line))
+        for line in (tmp_path / DIFFICULTY_DIR / "episodes.jsonl").read_text().splitlines()
+    ]
+    (plain,) = [r for r in base if r.case == "case1_conveyor"]
+    for level, row in axes["takt"]["methods"]["straight"]["levels"].items():
+        assert row["successes"] == int(
+            plain.success and plain.metrics["cycle_time_s"] <= float(level)
+        )
+    # Results of derived cases record their axis.
+    assert {tuple(r.axes) for r in base} == {(), ("tremor",), ("demos",), ("offset",)}
+    cells = (tmp_path / DIFFICULTY_DIR / "episodes.jsonl").read_bytes()
+    difficulty_study(tmp_path, seeds=1, workers=2, methods=straight, cases=(case,))
+    assert (tmp_path / DIFFICULTY_DIR / "episodes.jsonl").read_bytes() == cells  # nothing re-run
+    text = "\n".join(difficulty_markdown(study))
+    assert "#### case1_conveyor: breaking points" in text and "disjoint" in text
+    figures = difficulty_figures(study, tmp_path)
+    assert len(figures) == 4
+    for path in figures:
+        assert mpimg.imread(path).shape[0] > 200

@@ -41,12 +41,11 @@ def test_breaking_point_is_the_last_level_before_the_first_below_the_rate():
     def rows(*rates: float) -> dict:
         return {f"{i:g}": {"rate": r, "ci95": [r - 0.1, r]} for i, r in enumerate(rates)}
 
-    assert breaking_point([0, 1, 2, 3], rows(1.0, 0.9, 0.5, 1.0)) == {
-        "level": 1,
-        "ci95": [0.8, 0.9],
-    }
+    point = breaking_point([0, 1, 2, 3], rows(1.0, 0.9, 0.5, 1.0))
+    assert point == {"level": 1, "ci95": [0.8, 0.9], "held": False}
     assert breaking_point([0, 1], rows(0.8, 1.0))["level"] is None  # fails at the easiest
-    assert breaking_point([0, 1, 2], rows(1.0, 1.0, 0.95))["level"] == 2  # never breaks
+    held = breaking_point([0, 1, 2], rows(1.0, 1.0, 0.95))
+    assert (held["level"], held["held"]) == (2, True)  # never breaks in the range
 
 
 def test_a_takt_level_counts_successes_with_a_cycle_within_it_and_splits_failures():

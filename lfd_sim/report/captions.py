@@ -26,9 +26,9 @@ _CAPTIONS = {
     ),
     "curvature": (
         "Curvature of each method's learned path of seed 0 of {case} (the GMR paths "
-        "before the cut-in, the DMP's rollout) against arc length, from the circle through "
-        "each point and the points 10 mm of arc before and after it; methods that chose "
-        "the same path overlap, told apart by their staggered markers."
+        "before the cut-in, the DMP's rollout, the demos' mean) against arc length, from "
+        "the circle through each point and the points 10 mm of arc before and after it; "
+        "methods that chose the same path overlap, told apart by their staggered markers."
     ),
     "difficulty_tremor": "{axis_sentence}",
     "difficulty_demos": "{axis_sentence}",

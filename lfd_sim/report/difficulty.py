@@ -41,7 +41,8 @@ def breaking_point_table(study: dict[str, Any], case: str) -> list[str]:
         row = [method]
         for axis, table in axes.items():
             point = table["methods"][method]["breaking_point"]
-            row.append(_level(point["level"], axis) + _interval(point["ci95"]))
+            held = "held to " if point.get("held") else ""
+            row.append(held + _level(point["level"], axis) + _interval(point["ci95"]))
         rows.append(row)
     header = [f"method \\ axis ({' -> '.join(('easy', 'hard'))})", *axes]
     return md_table(header, rows)
@@ -100,7 +101,8 @@ def difficulty_markdown(study: dict[str, Any]) -> list[str]:
         f"Every method along each axis, {study['seeds']} seeds per level; a method's "
         f"breaking point is the last level, from easy to hard, before its success falls "
         f"below {study['breaking_rate']:.0%} (`none`: it is below already at the easiest "
-        "level). `rec.` counts cells that failed while the demonstrations were recorded "
+        "level; `held to`: it never fell below, the axis's range did not break it). `rec.` "
+        "counts cells that failed while the demonstrations were recorded "
         "(the demonstrator's failure, before any learning); `*` marks the case's own "
         "value. The takt levels are read from the case's own cells (a takt adds only the "
         "last predicate, cycle time <= takt).",

@@ -38,7 +38,7 @@ if TYPE_CHECKING:  # reading figure data (the report) imports neither the simula
 #: Subdirectory of a results directory holding one ``CASE.npz`` per case.
 FIGURE_DATA_DIR = "figure_data"
 #: Bumped when the stored fields change; an older file is recomputed, never misread.
-FIGURE_DATA_VERSION = 2
+FIGURE_DATA_VERSION = 3
 #: The planes every figure draws: world axes (x, y) and (x, z), the paper's.
 PLANES = ((0, 1), (0, 2))
 
@@ -53,8 +53,9 @@ class FigureData:
         timing: How the traced carries were timed (the sweep's ``--timing``).
         demos_m: The traced cell's demonstrations, (n, T, 3), in [m].
         paths_m: Learned path per method (its label), each (T', 3), in [m]: a GMR
-            method's chosen path, the DMP's rollout from the demonstrated start. Methods
-            that learn nothing before the grasp (a plug-in, a given path) have none.
+            method's chosen path, the DMP's rollout from the demonstrated start, the
+            demos' mean. Methods whose path depends on the grasp (a plug-in, a given
+            path, nearest-demo, straight) have none.
         labels: Legend per method (its label and K, or the DMP's weight count).
         carries_m: Per method, the simulated tcp during the carry phase, (M, 3), in [m];
             empty (0, 3) when the episode failed before the carry.

@@ -128,7 +128,8 @@ def _cell_rows(results: list[EpisodeResult], takt: float | None = None) -> dict[
 
 def breaking_point(levels: list[float], rows: dict[str, dict[str, Any]]) -> dict[str, Any]:
     """The last level (easy to hard) before the first whose rate falls below
-    :data:`BREAKING_RATE`, with that level's interval; None if the easiest fails."""
+    :data:`BREAKING_RATE`, with that level's interval (None if the easiest fails), and
+    whether the method held to the hardest level (then it did not break in the range)."""
     last = None
     for level in levels:
         row = rows[f"{level:g}"]
@@ -136,8 +137,8 @@ def breaking_point(levels: list[float], rows: dict[str, dict[str, Any]]) -> dict
             break
         last = level
     if last is None:
-        return {"level": None, "ci95": None}
-    return {"level": last, "ci95": rows[f"{last:g}"]["ci95"]}
+        return {"level": None, "ci95": None, "held": False}
+    return {"level": last, "ci95": rows[f"{last:g}"]["ci95"], "held": last == levels[-1]}
 
 
 def tabulate(

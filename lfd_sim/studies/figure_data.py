@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from lfd_sim.baselines import fit_dmp
+from lfd_sim.baselines.trivial import mean_demo
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import METHODS, Method
 from lfd_sim.bench.runner import episode_start_xy, trace_group
@@ -86,6 +87,8 @@ def compute_figure_data(
             policy = fit_dmp(demos.demos)
             paths[name] = policy.rollout()
             labels[name] = f"{name} ({policy.n_weights_per_dim} weights/axis)"
+        elif method.learner == "mean-demo":
+            paths[name] = mean_demo(demos.demos)  # its averaged tremor is its cycle time
         outcome = trace.outcome
         if outcome is None:
             carries[name], ends[name] = np.zeros((0, 3)), np.full(3, np.nan)

@@ -25,9 +25,22 @@ __getattr__, __dir__ = attach(__name__, __file__)
 SUITES: dict[str, int] = {"quick": 8, "full": 50}
 """Seeds per (case, method) of each named suite; both cover every shipped case and method."""
 
+SUITE_LEVELS: dict[str, tuple[str, ...]] = {
+    "quick": ("case2_obstacles@takt=12", "case2_obstacles@offset=0.15"),
+    "full": (),
+}
+"""Difficulty levels (``CASE@axis=value``) a suite runs besides the shipped cases, every
+method at the suite's seeds. The quick suite's are the two levels of the difficulty
+study (``benchmarks/REPORT.md``) where no method reaches 100 % and most are in between:
+a takt of 12 s on case 2 (cycle time decides: bic 0, eudis 3, ibe-z 3, dmp 5 of 10) and a
+start 15 cm up the belt (the cut-in meets the machine: most methods at 5 of 10). There a
+method getting a little worse flips seeds, so the gate sees it where the shipped cases
+saturate. Picked for being in between, for every method alike, not for a winner."""
+
 __all__ = [
     "METHODS",
     "SUITES",
+    "SUITE_LEVELS",
     "EpisodeResult",
     "GateReport",
     "Method",

@@ -204,11 +204,13 @@ def _given_paths(source: str, cases: list[CaseSpec], n_seeds: int) -> Method:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     options = render_options(args) if args.video else None
-    from lfd_sim.bench import METHODS, SUITES, SweepSpec, run_sweep
+    from lfd_sim.bench import METHODS, SUITE_LEVELS, SUITES, SweepSpec, run_sweep
     from lfd_sim.bench.sweep import progress_bar
     from lfd_sim.sim import load_case, shipped_cases
 
-    cases = _case_list(args.case) if args.case else [load_case(c) for c in shipped_cases()]
+    # A suite is its shipped cases plus its difficulty levels (unless --case says which).
+    suite = [*shipped_cases(), *(SUITE_LEVELS[args.suite] if args.seeds is None else ())]
+    cases = _case_list(args.case) if args.case else [load_case(c) for c in suite]
     cases = [with_demos(c, args.demos) for c in cases]
     n_seeds = args.seeds if args.seeds is not None else SUITES[args.suite]
     if args.paths is not None:

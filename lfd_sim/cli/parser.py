@@ -33,7 +33,7 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``lfd-sim``."""
     from lfd_sim import __version__
-    from lfd_sim.bench import SUITES
+    from lfd_sim.bench import SUITE_LEVELS, SUITES
 
     parser = _Parser(
         prog="lfd-sim", description="MuJoCo benchmark for GMM/GMR learning from demonstration."
@@ -199,7 +199,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--suite",
         choices=list(SUITES),
         default="quick",
-        help=", ".join(f"{name}: {n} seeds" for name, n in SUITES.items()) + " per case and method",
+        help="; ".join(
+            f"{name}: {n} seeds per case and method"
+            + (
+                f", the shipped cases and {', '.join(SUITE_LEVELS[name])}"
+                if SUITE_LEVELS[name]
+                else ""
+            )
+            for name, n in SUITES.items()
+        ),
     )
     p.add_argument(
         "--no-figure-data",

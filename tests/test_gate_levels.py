@@ -1,0 +1,51 @@
+"""The quick suite's difficulty levels let the gate see a method getting a little worse:
+ibe-z with its K forced 3 below its search's choice, on the takt level, fails `check`
+against the committed baseline's cells of that level."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+from lfd_sim.bench import METHODS, SUITE_LEVELS, SUITES, SweepSpec, check, run_sweep, runner
+from lfd_sim.sim import load_case
+
+BASELINE = Path(__file__).resolve().parents[1] / "benchmarks" / "baseline.json"
+LEVEL = "case2_obstacles@takt=12"
+
+
+def test_the_quick_suite_runs_its_levels_and_the_baseline_holds_them():
+    baseline = json.loads(BASELINE.read_text())
+    assert LEVEL in SUITE_LEVELS["quick"]
+    for level in SUITE_LEVELS["quick"]:
+        cells = [k for k in baseline["outcomes"] if k.startswith(level + "|")]
+        assert len(cells) == len(METHODS) * SUITES["quick"], level
+        # Chosen where no method reaches 100 %: the gate can see a method get worse.
+        assert max(baseline["rates"][level].values()) < 1.0, level
+
+
+def test_a_slightly_worse_method_fails_the_gate_on_a_level(tmp_path, monkeypatch):
+    baseline = json.loads(BASELINE.read_text())
+    mine = {k: v for k, v in baseline["outcomes"].items() if k.startswith(f"{LEVEL}|ibe-z|")}
+    assert len(mine) == SUITES["quick"]
+    chosen = runner.search
+
+    def three_fewer_components(*args, **kwargs):
+        found, sf = chosen(*args, **kwargs)
+        mu, sigma, k = found.best_index
+        return replace(found, best_index=(mu, sigma, max(0, k - 3))), sf
+
+    monkeypatch.setattr(runner, "search", three_fewer_components)
+    spec = SweepSpec((load_case(LEVEL),), tuple(range(SUITES["quick"])), (METHODS["ibe-z"],))
+    run_sweep(spec, tmp_path / "worse", workers=1)  # in this process: the patch holds
+    part = {
+        "suite": "quick",
+        "versions": baseline["versions"],
+        "outcomes": mine,
+        "rates": {LEVEL: {"ibe-z": baseline["rates"][LEVEL]["ibe-z"]}},
+    }
+    (tmp_path / "baseline.json").write_text(json.dumps(part))
+    report = check(tmp_path / "worse", tmp_path / "baseline.json")
+    assert not report.passed
+    assert all(LEVEL in line and "ibe-z" in line for line in report.regressions)

@@ -36,12 +36,14 @@ gate: $(STAMP)
 
 test: lint unit gate
 
-# The main job: the quick suite (all cases and methods, 8 seeds) into results/quick.
+# The main job: the quick suite (all cases and methods, 8 seeds, and two difficulty
+# levels) into results/quick.
 bench: $(STAMP)
 	$(LFD) bench --suite quick --out results/quick --resume
 
 # The paper reproduction: full suite (50 seeds), optimiser, sf and unit studies, figures,
-# the README's gallery and benchmarks/REPORT.md. About 19 minutes on 2 cores; resumes.
+# the difficulty study, the README's gallery and benchmarks/REPORT.md. About 46 minutes on
+# 2 cores from scratch; resumes.
 reproduce: $(STAMP)
 	$(LFD) reproduce --out benchmarks/reproduction --figures benchmarks/report \
 		--report benchmarks/REPORT.md --media benchmarks/media

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import pytest
 
+from lfd_sim.baselines.trivial import TRIVIAL_LEARNERS
+from lfd_sim.bench import METHODS
 from lfd_sim.bench.records import AxisValues, LearningRecord, PathCurvature, SearchRecord
 from lfd_sim.errors import ResultsFileError
 
@@ -15,7 +17,7 @@ RESULTS = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduction"
 
 
 def _committed():
-    for name in ("episodes.jsonl", "min-jerk/episodes.jsonl"):
+    for name in ("episodes.jsonl", "min-jerk/episodes.jsonl", "difficulty/episodes.jsonl"):
         for line in (RESULTS / name).read_text().splitlines():
             yield json.loads(line)
 
@@ -26,12 +28,18 @@ def test_every_committed_learning_record_round_trips_exactly():
         record = LearningRecord.from_dict(row["learning"])
         assert record.to_dict() == row["learning"], (row["case"], row["method"], row["seed"])
         assert record.extra == {}
-        if row["method"] == "dmp":
+        if not row["learning"]:  # failed before learning (the demonstrations, in a study)
+            assert not row["success"] and record == LearningRecord()
+        elif row["method"] == "dmp":
             assert record.search is None and record.n_weights_per_dim == 20
+        elif row["method"] in TRIVIAL_LEARNERS:
+            assert record.search is None and record.learner == row["method"]
+            assert record.criterion is None and record.variance is not None
         else:
             assert record.search is not None and record.criterion is not None
         n += 1
-    assert n == 2250
+    # The full sweep, the min-jerk sweep and the difficulty study.
+    assert n == 50 * 5 * len(METHODS) + 10 * 5 * 5 + 4180
 
 
 def test_a_record_of_a_failure_before_learning_writes_nothing():

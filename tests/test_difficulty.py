@@ -12,7 +12,7 @@ import pytest
 from lfd_sim.bench import METHODS
 from lfd_sim.bench.results import EpisodeResult, discrimination, wilson_interval
 from lfd_sim.report.data import DIFFICULTY_DIR, DIFFICULTY_FILE
-from lfd_sim.report.difficulty import difficulty_markdown
+from lfd_sim.report.difficulty import demos_claim, difficulty_markdown
 from lfd_sim.sim import load_case
 from lfd_sim.studies.difficulty import (
     DIFFICULTY_LEVELS,
@@ -115,3 +115,30 @@ def test_a_small_study_end_to_end_and_resumed(tmp_path):
     assert len(figures) == 4
     for path in figures:
         assert mpimg.imread(path).shape[0] > 200
+
+
+def test_claim_10_needs_both_methods_at_4_and_7_demonstrations():
+    def study(ibe: tuple[int, int], ibe_z: tuple[int, int]) -> dict:
+        def method(at4: int, at7: int) -> dict:
+            levels = {
+                n: {"successes": k, "n": 10, "rate": k / 10}
+                for n, k in (("10", 10), ("7", at7), ("5", 10), ("4", at4), ("3", 10), ("2", 10))
+            }
+            return {
+                "levels": levels,
+                "breaking_point": {"level": 2.0 if min(at4, at7) >= 9 else None},
+            }
+
+        methods = {"ibe": method(*ibe), "ibe-z": method(*ibe_z)}
+        return {
+            "methods": ["ibe", "ibe-z"],
+            "breaking_rate": 0.9,
+            "cases": {"c": {"demos": {"methods": methods}}},
+        }
+
+    assert demos_claim(study((9, 10), (10, 10)), ["c"])[1] == {"c": "reproduced"}
+    assert demos_claim(study((8, 10), (10, 9)), ["c"])[1] == {"c": "partly"}
+    assert demos_claim(study((8, 10), (10, 8)), ["c"])[1] == {"c": "not reproduced"}
+    assert demos_claim(None, ["c"]) == ([], {})
+    row, _ = demos_claim(study((10, 10), (2, 1)), ["c"])
+    assert row[0].startswith("10. ") and "c ibe-z: 4 demos 2/10, 7 demos 1/10" in row[2]

@@ -8,6 +8,11 @@ from typing import Any
 
 from lfd_sim.bench.results import discrimination
 from lfd_sim.report.markdown import md_table
+from lfd_sim.report.paper import claim
+
+#: Claim 10's methods (the paper's literal IBE and its unit-free form) and counts.
+DEMOS_CLAIM_METHODS = ("ibe", "ibe-z")
+DEMOS_CLAIM_COUNTS = ("4", "7")
 
 #: How each axis's values read: a factor (x the case's own), a count, or a unit.
 AXIS_UNITS = {"tremor": "x", "demos": "demos", "offset": "m", "gap": "x", "takt": "s"}
@@ -127,3 +132,43 @@ def difficulty_markdown(study: dict[str, Any]) -> list[str]:
         for axis in axes:
             lines += [f"#### {case}: {axis}", "", *level_table(study, case, axis)]
     return lines
+
+
+def demos_claim(study: dict[str, Any] | None, cases: list[str]) -> tuple[list[str], dict[str, str]]:
+    """Claim 10 from the demos axis: the summary row and the verdict per case (nothing
+    without the study, or without those methods in it)."""
+    if study is None or not all(m in study["methods"] for m in DEMOS_CLAIM_METHODS):
+        return [], {}
+    present = [c for c in cases if "demos" in study["cases"].get(c, {})]
+    verdicts, ours, readings = {}, [], []
+    rate = study["breaking_rate"]
+    for case in present:
+        table = study["cases"][case]["demos"]["methods"]
+        held = []
+        for method in DEMOS_CLAIM_METHODS:
+            cells = [table[method]["levels"][n] for n in DEMOS_CLAIM_COUNTS]
+            held.append(all(c["rate"] >= rate for c in cells))
+            ours.append(
+                f"{case} {method}: "
+                + ", ".join(
+                    f"{n} demos {c['successes']}/{c['n']}"
+                    for n, c in zip(DEMOS_CLAIM_COUNTS, cells, strict=True)
+                )
+            )
+            point = table[method]["breaking_point"]
+            readings.append(
+                f"{case} {method}: below {rate:.0%} at every count"
+                if point["level"] is None
+                else f"{case} {method}: >= {rate:.0%} down to {point['level']:g} demos"
+            )
+        verdicts[case] = "reproduced" if all(held) else "partly" if any(held) else "not reproduced"
+    if not verdicts:
+        return [], {}
+    row = [
+        claim("10").title,
+        claim("10").paper,
+        "; ".join(ours),
+        "; ".join(f"{c}: {verdicts[c]}" for c in present),
+        "the fewest demonstrations still at the breaking rate: " + "; ".join(readings),
+    ]
+    return row, verdicts

@@ -143,6 +143,15 @@ CLAIMS: tuple[Claim, ...] = (
         "comparisons), partly if at least 3 of the 6 hold",
         "execution_claims.sharp_turn_claim",
     ),
+    Claim(
+        "10",
+        "4-7 demonstrations suffice (§5.3 (4))",
+        "§5.3 (4) (no figure or table)",
+        "reproduced if, on the difficulty study's demos axis, the paper's method (ibe) and "
+        "its unit-free form (ibe-z) each succeed in >= 90 % of the cells at both 4 and 7 "
+        "demonstrations, partly if one of the two does, not reproduced if neither",
+        "difficulty.demos_claim",
+    ),
 )
 
 

@@ -21,7 +21,7 @@ from lfd_sim.bench.results import discrimination, write_atomic
 from lfd_sim.learning.search.budget import SF_SAMPLE
 from lfd_sim.report.captions import caption
 from lfd_sim.report.data import GMR_METHODS, Results
-from lfd_sim.report.difficulty import difficulty_markdown
+from lfd_sim.report.difficulty import demos_claim, difficulty_markdown
 from lfd_sim.report.execution_claims import dynamics_table, sharp_turn_claim
 from lfd_sim.report.markdown import md_table, median_of, rate, spread, verdict_cell
 from lfd_sim.report.paper import (
@@ -221,7 +221,8 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
     unit_row, unit_section = unit_claim(results.units, cs)
     noise_row, noise_section = noise_claim(results, cs, curvature_key)
     turn_row, turn_section, _ = sharp_turn_claim(results, results.min_jerk, cs)
-    summary_rows += [r for r in (unit_row, noise_row, turn_row) if r]
+    demos_row, _ = demos_claim(results.difficulty, cs)
+    summary_rows += [r for r in (unit_row, noise_row, turn_row, demos_row) if r]
     lines += md_table(["claim", "paper", "ours", "verdict", "reading"], summary_rows)
     tally = Counter(
         v

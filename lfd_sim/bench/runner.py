@@ -426,10 +426,7 @@ def trace_cell(
 ) -> tuple[EpisodeResult, CellTrace]:
     """Run one cell and keep what a recording needs: the same result as :func:`run_cell`
     (same seeds), plus every other criterion's choice and the bodies' poses."""
-    result, trace = _execute_group(case, seed, (method,), traced=True, cache=cache, timing=timing)[
-        0
-    ]
-    assert trace is not None
+    ((result, trace),) = trace_group(case, seed, (method,), cache=cache, timing=timing)
     return result, trace
 
 

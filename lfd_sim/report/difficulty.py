@@ -49,7 +49,7 @@ def breaking_point_table(study: dict[str, Any], case: str) -> list[str]:
             held = "held to " if point.get("held") else ""
             row.append(held + _level(point["level"], axis) + _interval(point["ci95"]))
         rows.append(row)
-    header = [f"method \\ axis ({' -> '.join(('easy', 'hard'))})", *axes]
+    header = ["method \\ axis (easy -> hard)", *axes]
     return md_table(header, rows)
 
 

@@ -142,9 +142,13 @@ def breaking_point(levels: list[float], rows: dict[str, dict[str, Any]]) -> dict
 
 
 def tabulate(
-    cases: list[CaseSpec], results: list[EpisodeResult], methods: list[str]
+    cases: list[CaseSpec],
+    level_runs: dict[str, dict[tuple[str, float], CaseSpec]],
+    results: list[EpisodeResult],
+    methods: list[str],
 ) -> dict[str, Any]:
-    """The study file's content from the sweep's results (see the module docstring)."""
+    """The study file's content from the sweep's results (see the module docstring);
+    ``level_runs`` is :func:`level_cases` of each case, by case id."""
     by_cell: dict[tuple[str, str], list[EpisodeResult]] = {}
     for r in results:
         by_cell.setdefault((r.case, r.method), []).append(r)
@@ -156,7 +160,7 @@ def tabulate(
     }
     for case in cases:
         axes: dict[str, Any] = {}
-        simulated = level_cases(case)
+        simulated = level_runs[case.id]
         for axis, levels in DIFFICULTY_LEVELS.items():
             if not applies(case, axis):
                 continue
@@ -207,10 +211,12 @@ def difficulty_study(
     """
     methods = tuple(METHODS.values()) if methods is None else methods
     cases = tuple(load_case_file(c) for c in DIFFICULTY_CASES) if cases is None else cases
+    # Derived once: a gap level moves obstacles by a scan and a bisection.
+    levels = {case.id: level_cases(case) for case in cases}
     runs: list[CaseSpec] = []
     for case in cases:
         runs.append(case)
-        runs += [c for c in level_cases(case).values() if c is not case]
+        runs += [c for c in levels[case.id].values() if c is not case]
     spec = SweepSpec(tuple(runs), tuple(range(seeds)), methods)
     where = Path(out) / DIFFICULTY_DIR
     run_sweep(
@@ -225,7 +231,7 @@ def difficulty_study(
     results, _ = load_results(where / "episodes.jsonl")
     wanted = {(c.id, m.label, s) for c, s, m in spec.cells()}
     study = tabulate(
-        list(cases), [r for r in results if r.key in wanted], [m.label for m in methods]
+        list(cases), levels, [r for r in results if r.key in wanted], [m.label for m in methods]
     )
     study["seeds"] = seeds
     write_atomic(Path(out) / DIFFICULTY_FILE, json.dumps(study, indent=2))

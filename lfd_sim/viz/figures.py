@@ -64,6 +64,16 @@ class MethodStyle:
     dashes: str | tuple[float, tuple[float, ...]]
     marker: str
 
+    def line(self) -> dict[str, Any]:
+        """Matplotlib line keywords of this style (markers edged in black)."""
+        return {
+            "color": self.colour,
+            "ls": self.dashes,
+            "marker": self.marker,
+            "mec": "black",
+            "mew": 0.4,
+        }
+
 
 METHOD_STYLES = {
     "bic": MethodStyle("#8b0000", "-", "o"),  # dark red, L* 28
@@ -200,20 +210,15 @@ _PART_STYLE = {
 
 
 def _line(ax: Any, xs: np.ndarray, ys: np.ndarray, name: str, rank: int, n: int, **kw: Any) -> None:
-    style = method_style(name)
     step = max(1, len(xs) // MARKERS_PER_LINE)
     ax.plot(
         xs,
         ys,
-        color=style.colour,
-        ls=style.dashes,
-        marker=style.marker,
         markevery=(rank * step // max(1, n), step),
         ms=4.5,
-        mec="black",
-        mew=0.4,
         lw=1.5,
         zorder=3,
+        **method_style(name).line(),
         **kw,
     )
 
@@ -297,16 +302,7 @@ def path_figures(data: FigureData, out_dir: Path) -> list[Path]:
             label="object's end (failed)",
         ),
     ] + [
-        Line2D(
-            [],
-            [],
-            color=method_style(n).colour,
-            ls=method_style(n).dashes,
-            marker=method_style(n).marker,
-            mec="black",
-            mew=0.4,
-            label=f"{data.labels[n]}: {data.outcomes[n]}",
-        )
+        Line2D([], [], label=f"{data.labels[n]}: {data.outcomes[n]}", **method_style(n).line())
         for n in methods
     ]
     fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=7.5, frameon=False)
@@ -346,35 +342,13 @@ def difficulty_figures(study: dict, out_dir: Path) -> list[Path]:
                 rate = np.array([r["rate"] for r in rows])
                 lo = rate - np.array([r["ci95"][0] for r in rows])
                 hi = np.array([r["ci95"][1] for r in rows]) - rate
-                ax1.errorbar(
-                    xs + shift,
-                    rate,
-                    yerr=[lo, hi],
-                    color=style.colour,
-                    ls=style.dashes,
-                    marker=style.marker,
-                    ms=5,
-                    mec="black",
-                    mew=0.4,
-                    capsize=2,
-                    lw=1.2,
-                    label=method,
-                )
+                line = {"ms": 5, "lw": 1.2, **style.line()}
+                ax1.errorbar(xs + shift, rate, yerr=[lo, hi], capsize=2, label=method, **line)
                 cycle = [
                     np.nan if r["median_cycle_time_s"] is None else r["median_cycle_time_s"]
                     for r in rows
                 ]
-                ax2.plot(
-                    xs + shift,
-                    cycle,
-                    color=style.colour,
-                    ls=style.dashes,
-                    marker=style.marker,
-                    ms=5,
-                    mec="black",
-                    mew=0.4,
-                    lw=1.2,
-                )
+                ax2.plot(xs + shift, cycle, **line)
             for ax in (ax1, ax2):
                 ax.set_xticks(xs, [f"{v:g}" for v in levels])
                 ax.set_xlabel(axis_label(axis) + ", easy -> hard")

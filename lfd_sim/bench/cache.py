@@ -106,12 +106,18 @@ class Cache:
 
     # -- demonstrations --------------------------------------------------------------
 
-    def _demos_key(self, case: CaseSpec, seed: int) -> str:
-        return self._key("demos", {"case": case.content_hash or case.id, "seed": int(seed)})
+    def _demos_key(self, case: CaseSpec, seed: int, purpose: str) -> str:
+        parts: dict = {"case": case.content_hash or case.id, "seed": int(seed)}
+        if purpose != "demos":  # the training demos keep the keys they always had
+            parts["purpose"] = purpose
+        return self._key("demos", parts)
 
-    def load_demos(self, case: CaseSpec, seed: int) -> Demonstrations | None:
-        """The recorded demonstrations of (case, seed), if cached and valid."""
-        key = self._demos_key(case, seed)
+    def load_demos(
+        self, case: CaseSpec, seed: int, purpose: str = "demos"
+    ) -> Demonstrations | None:
+        """The recorded demonstrations of (case, seed), if cached and valid; ``purpose``
+        ``"heldout"`` names the held-out ones (their own seed stream)."""
+        key = self._demos_key(case, seed, purpose)
         arrays = self._read("demos", key)
         if arrays is None:
             return None
@@ -121,10 +127,14 @@ class Cache:
         except (KeyError, ValueError, TypeError):
             return None
 
-    def save_demos(self, case: CaseSpec, seed: int, recorded: Demonstrations) -> None:
+    def save_demos(
+        self, case: CaseSpec, seed: int, recorded: Demonstrations, purpose: str = "demos"
+    ) -> None:
         metadata = np.array(json.dumps(recorded.metadata))
         self._write(
-            "demos", self._demos_key(case, seed), {**recorded.to_arrays(), "metadata": metadata}
+            "demos",
+            self._demos_key(case, seed, purpose),
+            {**recorded.to_arrays(), "metadata": metadata},
         )
 
     # -- index evaluations -----------------------------------------------------------

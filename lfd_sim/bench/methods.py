@@ -43,7 +43,8 @@ class Method:
             ``"plugin"`` (a user's learner, see :mod:`lfd_sim.bench.learners`),
             ``"path"`` (given carry paths, see :mod:`lfd_sim.bench.given_paths`) or a
             trivial baseline's name (``"mean-demo"``, ``"nearest-demo"``, ``"straight"``,
-            see :mod:`lfd_sim.baselines.trivial`).
+            see :mod:`lfd_sim.baselines.trivial`), ``"promp"`` (a ProMP conditioned on
+            the grasp) or ``"gmr-bic"`` (the gmr package's GMM/GMR, K by BIC).
         plugin: For a plug-in, its ``module:attr`` path; for given paths, their file or
             directory.
     """
@@ -118,6 +119,22 @@ METHODS: dict[str, Method] = {
         *(
             Method(name, "none", noise=False, optimiser="none", learner=name, description=text)
             for name, text in TRIVIAL_LEARNERS.items()
+        ),
+        Method(
+            "promp",
+            "none",
+            noise=False,
+            optimiser="none",
+            learner="promp",
+            description="ProMP (movement_primitives) conditioned on the grasp point",
+        ),
+        Method(
+            "gmr-bic",
+            "none",
+            noise=False,
+            optimiser="none",
+            learner="gmr-bic",
+            description="the gmr package's GMM/GMR, K by BIC over the case's K range, cut-in",
         ),
     )
 }

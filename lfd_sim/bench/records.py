@@ -145,7 +145,9 @@ class LearningRecord:
         criterion: The method's criterion (None for the DMP and plug-ins).
         search: The GMR search's choice, or None.
         n_weights_per_dim: The DMP's basis functions per axis, or None.
-        learner: A plug-in learner's ``module:attr``, or None.
+        learner: A plug-in learner's ``module:attr``, or a baseline's name, or None.
+        n_components: The K a baseline chose by itself (``gmr-bic``), or None (a GMR
+            search's K is in ``search``).
         variance: Per-axis variance between reproduced path and demos [mm^2], or None.
         curvature: The reproduced path's curvature, or None.
         demo_rejections: Demonstrations recorded and rejected (they touched obstacles).
@@ -159,6 +161,7 @@ class LearningRecord:
     search: SearchRecord | None = None
     n_weights_per_dim: int | None = None
     learner: str | None = None
+    n_components: int | None = None
     variance: AxisValues | None = None
     curvature: PathCurvature | None = None
     demo_rejections: int | None = None
@@ -189,6 +192,8 @@ class LearningRecord:
             out["n_weights_per_dim"] = self.n_weights_per_dim
         if self.learner is not None:
             out["learner"] = self.learner
+        if self.n_components is not None and self.search is None:
+            out["n_components"] = self.n_components
         if self.variance is not None:
             out.update(self.variance.to_dict("variance"))
         if self.curvature is not None:
@@ -207,11 +212,13 @@ class LearningRecord:
             ResultsFileError: a known part present with a missing or malformed key.
         """
         try:
+            search = SearchRecord.from_dict(data)
             record = cls(
                 criterion=data.get("criterion"),
-                search=SearchRecord.from_dict(data),
+                search=search,
                 n_weights_per_dim=data.get("n_weights_per_dim"),
                 learner=data.get("learner"),
+                n_components=data.get("n_components") if search is None else None,
                 variance=AxisValues.from_dict(data, "variance"),
                 curvature=PathCurvature.from_dict(data),
                 demo_rejections=data.get("demo_rejections"),

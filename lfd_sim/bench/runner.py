@@ -21,6 +21,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from lfd_sim.baselines import fit_dmp
+from lfd_sim.baselines.gmr_bic import fit_gmr_bic
+from lfd_sim.baselines.promp import fit_promp
 from lfd_sim.baselines.trivial import (
     TRIVIAL_LEARNERS,
     mean_demo,
@@ -29,6 +31,7 @@ from lfd_sim.baselines.trivial import (
     straight_path,
 )
 from lfd_sim.bench.given_paths import path_for_seed, read_given_path
+from lfd_sim.bench.heldout import HELDOUT_DEMOS, heldout_errors
 from lfd_sim.bench.learners import LearnerContext, checked_path, resolve
 from lfd_sim.bench.methods import Method
 from lfd_sim.bench.records import AxisValues, LearningRecord, PathCurvature, SearchRecord
@@ -98,6 +101,27 @@ def record_demos(case: CaseSpec, seed: int, cache: Cache | None = None) -> Demon
         recorded = generate_demonstrations(cached_cell(case), np.random.default_rng(seeds.demos))
         if cache is not None:
             cache.save_demos(case, seed, recorded)
+    return recorded
+
+
+def record_heldout(case: CaseSpec, seed: int, cache: Cache | None = None) -> Demonstrations | None:
+    """The held-out demonstrations of (case, seed) (:mod:`lfd_sim.bench.heldout`), from
+    the cache or recorded from their own seed stream; None for a user's own demonstrations
+    (nothing is held out of them).
+
+    Raises:
+        SimulationError: they cannot be recorded.
+    """
+    if case.user_demos:
+        return None
+    recorded = cache.load_demos(case, seed, "heldout") if cache is not None else None
+    if recorded is None:
+        seeds = cell_seeds(case.seed_id, seed)
+        recorded = generate_demonstrations(
+            cached_cell(case), np.random.default_rng(seeds.heldout), n_demos=HELDOUT_DEMOS
+        )
+        if cache is not None:
+            cache.save_demos(case, seed, recorded, "heldout")
     return recorded
 
 
@@ -293,6 +317,61 @@ def _learn_dmp(recorded: Demonstrations, plan: _Plan) -> Adapt:
     return adapt
 
 
+def _learn_promp(recorded: Demonstrations, plan: _Plan) -> Adapt:
+    """Fit the ProMP; at the grasp it is conditioned to start there."""
+    policy = fit_promp(recorded.demos)
+    reproduced = policy.reproduce()
+    plan.learning = replace(
+        plan.learning,
+        criterion=None,
+        learner="promp",
+        n_weights_per_dim=policy.n_weights_per_dim,
+        variance=AxisValues.of(
+            reproduction_variance(reproduced * 1000.0, recorded.demos.positions_mm)
+        ),
+        curvature=reproduced_curvature(reproduced),
+    )
+    if plan.trace is not None:
+        plan.trace.demos = recorded
+
+    def adapt(grasp: np.ndarray) -> np.ndarray:
+        path = policy.adapt(grasp)
+        if plan.trace is not None:
+            plan.trace.adapted = path
+        return path
+
+    return adapt
+
+
+def _learn_gmr_bic(
+    case: CaseSpec, recorded: Demonstrations, seeds: CellSeeds, plan: _Plan
+) -> Adapt:
+    """Fit the gmr package's GMM for every K of the case's range, keep the least BIC;
+    the cut-in adapts its GMR path at the grasp, as for the project's GMR methods."""
+    ks = range(case.search.k_min, case.search.k_max + 1)
+    policy = fit_gmr_bic(recorded.demos, ks, seed=int(seeds.evaluator.generate_state(1)[0]))
+    path_m = policy.reproduce()
+    plan.learning = replace(
+        plan.learning,
+        criterion=None,
+        learner="gmr-bic",
+        n_components=policy.n_components,
+        variance=AxisValues.of(reproduction_variance(path_m * 1000.0, recorded.demos.positions_mm)),
+        curvature=reproduced_curvature(path_m),
+    )
+    trace = plan.trace
+    if trace is not None:
+        trace.demos = recorded
+
+    def adapt(grasp: np.ndarray) -> np.ndarray:
+        cut = cut_in(path_m, grasp)
+        if trace is not None:
+            trace.cut, trace.adapted = cut, cut.points
+        return cut.points
+
+    return adapt
+
+
 def _learn_trivial(method: Method, recorded: Demonstrations, plan: _Plan) -> Adapt:
     """A trivial baseline (:mod:`lfd_sim.baselines.trivial`): its path at the grasp.
 
@@ -453,8 +532,10 @@ class _Plan:
     timings: dict[str, float] = field(default_factory=dict)
     adapt: Adapt | None = None
     path_key: bytes | None = None  # equal keys -> identical carry paths -> one episode
+    reproductions: list[np.ndarray] = field(default_factory=list)  # from held-out starts
     outcome: EpisodeOutcome | None = None
     failure: tuple[str, str] | None = None  # (reason, detail) of an exception
+    heldout: dict[str, float] = field(default_factory=dict)  # errors vs held-out demos
 
 
 def _failure(exc: BaseException) -> tuple[str, str]:
@@ -546,9 +627,62 @@ def _execute_group(
             for plan in plans:
                 _learn(case, seed, plan, recorded, seeds, evaluators)
             evaluators.save()
+            t0 = time.perf_counter()
+            try:
+                heldout = record_heldout(case, seed, cache)
+            except Exception:
+                # Held-out demos that cannot be recorded leave the cells' errors off the
+                # record; the cells themselves stand.
+                heldout = None
+            references = (
+                [] if heldout is None else list(zip(heldout.times, heldout.raw, strict=True))
+            )
+            for plan in plans:
+                _reproduce_heldout(plan, references)
+            shared["heldout_s"] = time.perf_counter() - t0
             _episodes(case, cell, seeds, plans, traced, timing)
+            for plan in plans:
+                _heldout_errors(plan, references)
     shared["group_s"] = time.perf_counter() - t_group
     return [_result(case, seed, plan, shared, traced, timing) for plan in plans]
+
+
+def _reproduce_heldout(plan: _Plan, references: list[tuple[np.ndarray, np.ndarray]]) -> None:
+    """Each held-out demonstration's reproduction: the method's path from that demo's own
+    start (its ``adapt``, as at the grasp), kept on the plan for the errors.
+
+    ``adapt`` may note what it did (the learning record, a trace, a plug-in's fit time):
+    those belong to the test episode, so they are put back as they were.
+    """
+    if plan.adapt is None or plan.failure is not None or not references:
+        return
+    learning, timings = plan.learning, dict(plan.timings)
+    trace = plan.trace
+    kept = (trace.cut, trace.adapted) if trace is not None else None
+    try:
+        plan.reproductions = [np.array(plan.adapt(points[0])) for _, points in references]
+    except Exception:
+        plan.reproductions = []  # not reproducible from there: no shape errors on file
+    plan.learning, plan.timings = learning, timings
+    if trace is not None and kept is not None:
+        trace.cut, trace.adapted = kept
+
+
+def _heldout_errors(plan: _Plan, references: list[tuple[np.ndarray, np.ndarray]]) -> None:
+    """The reproductions against their held-out demos, and the timed carry (if it ran)
+    against the demos' velocity profiles (:func:`lfd_sim.bench.heldout.heldout_errors`)."""
+    if len(plan.reproductions) != len(references) or not references:
+        return
+    carry = None
+    outcome = plan.outcome
+    if outcome is not None:
+        mask = np.array([p == "carry" for p in outcome.phase], dtype=bool)
+        if np.count_nonzero(mask) >= 2:
+            carry = (outcome.times[mask], outcome.target[mask])
+    try:
+        plan.heldout = heldout_errors(plan.reproductions, references, carry)
+    except LfdSimError:
+        plan.heldout = {}  # a degenerate reproduction (one point): no shape to compare
 
 
 def _learn(
@@ -573,6 +707,10 @@ def _learn(
             plan.adapt = _given_path(case, method, seed, plan)
         elif method.learner in TRIVIAL_LEARNERS:
             plan.adapt = _learn_trivial(method, recorded, plan)
+        elif method.learner == "promp":
+            plan.adapt = _learn_promp(recorded, plan)
+        elif method.learner == "gmr-bic":
+            plan.adapt = _learn_gmr_bic(case, recorded, seeds, plan)
         else:
             plan.adapt = _learn_dmp(recorded, plan)
         # The floor of the Tables 4-7 variance: no path is closer to the demos than
@@ -648,9 +786,13 @@ def _result(
     else:
         success, reason, detail = outcome.success, outcome.reason, outcome.detail
         metrics = outcome.metrics
+    if plan.heldout:
+        metrics = {**metrics, **plan.heldout}
     timings = {**plan.timings}
     if "demos_s" in shared:
         timings["demos_s"] = shared["demos_s"]
+    if "heldout_s" in shared:
+        timings["heldout_s"] = shared["heldout_s"]
     timings["episode_s"] = timings.get("pick_s", 0.0) + timings.get("place_s", 0.0)
     own = ("demos_s", "learning_s", "comparison_s", "episode_s")
     timings["total_s"] = sum(timings.get(k, 0.0) for k in own)

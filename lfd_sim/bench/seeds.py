@@ -2,8 +2,9 @@
 
 The case id enters through CRC-32 (stable across processes and machines, unlike
 ``hash``), so two cases with the same seed draw different demonstrations. The method does
-not enter: every method of a (case, seed) learns from the same demonstrations and is
-tested on the same start point, a paired comparison.
+not enter: every method of a (case, seed) learns from the same demonstrations, is
+tested on the same start point and scored against the same held-out demonstrations, a
+paired comparison.
 """
 
 from __future__ import annotations
@@ -13,7 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-PURPOSES = ("demos", "evaluator", "sample", "optimiser", "test")
+# Appended only: SeedSequence.spawn(n) gives the first children the same keys for every
+# n, so a new purpose leaves every earlier stream, and every earlier result, unchanged.
+PURPOSES = ("demos", "evaluator", "sample", "optimiser", "test", "heldout")
 
 
 @dataclass(frozen=True)
@@ -25,6 +28,7 @@ class CellSeeds:
     sample: np.random.SeedSequence
     optimiser: np.random.SeedSequence
     test: np.random.SeedSequence
+    heldout: np.random.SeedSequence
 
 
 def cell_seeds(case_id: str, seed: int) -> CellSeeds:

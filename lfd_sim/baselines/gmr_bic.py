@@ -1,0 +1,132 @@
+"""GMM/GMR from the ``gmr`` package, with K chosen by BIC: a third-party reference for the
+project's own GMM/GMR.
+
+The paper's pipeline without its additions: a GMM over (t, x, y, z) fitted by the
+package's EM (k-means++ start) for every K of the case's range, the K of least BIC
+(eq. 20), Gaussian mixture regression of (x, y, z) on t (the package's ``predict``), and
+the same B-spline cut-in at the grasp as the GMR methods. No noise, no IBE, no search
+budget: every K is fitted. Where this and the project's ``bic`` method differ, the
+difference is the EM implementation (start, stopping rule, no covariance floor).
+
+Hyper-parameters, stated once: the package's EM defaults (100 iterations at most,
+tolerance 1e-4 on the responsibilities), k-means++ start, one seed per cell.
+
+Columns are standardised before fitting (phase in [0, 1], positions in [mm], each minus
+its mean over the points, over its standard deviation) for the EM's numerics. An affine
+change of the columns shifts every K's log-likelihood by the same constant, so the BIC
+ranking, and the chosen K, do not depend on it.
+
+Units: positions in [m] in and out; BIC of the standardised data (dimensionless).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from gmr import GMM
+
+from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning import DemonstrationSet
+
+#: Dimensions of the fitted data: phase and three positions.
+N_COLUMNS = 4
+
+
+def gmm_parameters(n_components: int, n_dims: int = N_COLUMNS) -> int:
+    """Free parameters of a full-covariance GMM: means, covariances, weights."""
+    return n_components * (n_dims + n_dims * (n_dims + 1) // 2) + n_components - 1
+
+
+@dataclass(frozen=True, eq=False)
+class GMRBICPolicy:
+    """The GMM of least BIC and its regression of position on phase.
+
+    Attributes:
+        path_m: The GMR path (conditional mean at T phases), shape (T, 3), in [m].
+        n_components: The chosen K.
+        bic: Its BIC (standardised data).
+        bic_by_k: Every fitted K's BIC (None where the fit failed).
+        failed_fits: Ks whose EM failed (singular covariance, non-finite likelihood).
+    """
+
+    path_m: np.ndarray
+    n_components: int
+    bic: float
+    bic_by_k: dict[int, float | None]
+    failed_fits: int
+
+    def reproduce(self) -> np.ndarray:
+        """The GMR path from the demonstrations' own start, shape (T, 3), in [m]."""
+        return np.array(self.path_m)
+
+
+def _fit(data: np.ndarray, n_components: int, seed: int) -> tuple[GMM, float] | None:
+    """One K's fit and its total log-likelihood, or None if the EM failed."""
+    gmm = GMM(n_components=n_components, random_state=np.random.RandomState(seed))
+    try:
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            gmm.from_samples(data, init_params="kmeans++")
+            density = gmm.to_probability_density(data)
+            log_likelihood = float(np.sum(np.log(density)))
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    if not math.isfinite(log_likelihood):
+        return None
+    return gmm, log_likelihood
+
+
+def fit_gmr_bic(
+    demos: DemonstrationSet, k_values: range | tuple[int, ...], seed: int
+) -> GMRBICPolicy:
+    """Fit every K of ``k_values``, keep the least BIC, regress position on phase.
+
+    Args:
+        demos: Demonstrations resampled to T points, shape (n, T, 3), in [m].
+        k_values: The Ks to fit (the case's ``k_min`` to ``k_max``).
+        seed: Seed of every K's EM start (the same for each K, so a K's fit does not
+            depend on which other Ks are fitted).
+
+    Raises:
+        InvalidInputError: no K given, a K above the number of points, or no K's fit
+            succeeded.
+    """
+    if not isinstance(demos, DemonstrationSet):
+        raise InvalidInputError(f"demos must be a DemonstrationSet, got {type(demos).__name__}")
+    ks = tuple(int(k) for k in k_values)
+    n_demos, n_steps, _ = demos.positions.shape
+    n_points = n_demos * n_steps
+    if not ks or min(ks) < 1 or max(ks) > n_points:
+        raise InvalidInputError(f"K must lie in [1, {n_points}] (the fitted points), got {ks}")
+    phase = np.linspace(0.0, 1.0, n_steps)
+    data = np.column_stack([np.tile(phase, n_demos), demos.positions_mm.reshape(-1, 3)])
+    centre = data.mean(axis=0)
+    scale = data.std(axis=0)
+    scale[scale < 1e-12] = 1.0  # a constant column (flat demos) stays as it is
+    standard = (data - centre) / scale
+    best: tuple[float, int, GMM] | None = None
+    bic_by_k: dict[int, float | None] = {}
+    for k in ks:
+        fitted = _fit(standard, k, seed)
+        if fitted is None:
+            bic_by_k[k] = None
+            continue
+        gmm, log_likelihood = fitted
+        bic = -2.0 * log_likelihood + gmm_parameters(k) * math.log(n_points)
+        bic_by_k[k] = bic
+        if best is None or bic < best[0]:
+            best = (bic, k, gmm)
+    if best is None:
+        raise InvalidInputError(f"the gmr package's EM failed for every K of {ks}")
+    bic, k, gmm = best
+    query = ((phase - centre[0]) / scale[0])[:, None]
+    predicted = np.asarray(gmm.predict(np.array([0]), query), dtype=np.float64)
+    path_mm = predicted * scale[1:] + centre[1:]
+    return GMRBICPolicy(
+        path_m=path_mm / 1000.0,
+        n_components=k,
+        bic=bic,
+        bic_by_k=bic_by_k,
+        failed_fits=sum(v is None for v in bic_by_k.values()),
+    )

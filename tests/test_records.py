@@ -32,14 +32,21 @@ def test_every_committed_learning_record_round_trips_exactly():
             assert not row["success"] and record == LearningRecord()
         elif row["method"] == "dmp":
             assert record.search is None and record.n_weights_per_dim == 20
-        elif row["method"] in TRIVIAL_LEARNERS:
+        elif row["method"] in (*TRIVIAL_LEARNERS, "promp", "gmr-bic"):
             assert record.search is None and record.learner == row["method"]
             assert record.criterion is None and record.variance is not None
+            if row["method"] == "promp":
+                assert record.n_weights_per_dim == 20
+            # gmr-bic's own K, from the case's range (2 to 21).
+            assert (record.n_components is not None) == (row["method"] == "gmr-bic")
+            if record.n_components is not None:
+                assert 2 <= record.n_components <= 21
         else:
             assert record.search is not None and record.criterion is not None
         n += 1
-    # The full sweep, the min-jerk sweep and the difficulty study.
-    assert n == 50 * 5 * len(METHODS) + 10 * 5 * 5 + 4180
+    # The full sweep, the min-jerk sweep and the difficulty study (380 (case, level,
+    # seed) groups of every method).
+    assert n == 50 * 5 * len(METHODS) + 10 * 5 * 5 + 380 * len(METHODS)
 
 
 def test_a_record_of_a_failure_before_learning_writes_nothing():
@@ -92,3 +99,15 @@ def test_a_malformed_record_is_a_clear_error():
         LearningRecord.from_dict({"index": [1, 2, 3]})  # the rest of the search is missing
     with pytest.raises(ResultsFileError, match="malformed"):
         LearningRecord.from_dict({"variance_x_mm2": 1.0})
+
+
+def test_every_committed_cell_of_the_sweeps_carries_the_held_out_errors():
+    # The full and the min-jerk sweeps were run with the held-out demonstrations: every
+    # method's every cell is scored against them (the difficulty study's earlier cells,
+    # run before they existed, are not).
+    for name in ("episodes.jsonl", "min-jerk/episodes.jsonl"):
+        for line in (RESULTS / name).read_text().splitlines():
+            row = json.loads(line)
+            metrics = row["metrics"]
+            assert metrics["heldout_demos"] == 2, (name, row["case"], row["method"], row["seed"])
+            assert metrics["heldout_frechet_mm"] >= metrics["heldout_dtw_mm"] > 0.0

@@ -35,7 +35,8 @@ N_COLUMNS = 4
 
 
 def gmm_parameters(n_components: int, n_dims: int = N_COLUMNS) -> int:
-    """Free parameters of a full-covariance GMM: means, covariances, weights."""
+    """Free parameters of a full-covariance GMM in ``n_dims`` dimensions: means,
+    covariances, weights."""
     return n_components * (n_dims + n_dims * (n_dims + 1) // 2) + n_components - 1
 
 
@@ -103,8 +104,12 @@ def fit_gmr_bic(
     data = np.column_stack([np.tile(phase, n_demos), demos.positions_mm.reshape(-1, 3)])
     centre = data.mean(axis=0)
     scale = data.std(axis=0)
-    scale[scale < 1e-12] = 1.0  # a constant column (flat demos) stays as it is
-    standard = (data - centre) / scale
+    # A constant position column (planar demos, e.g. LASA's shapes at z = 0) has no
+    # density: it is left out of the fit and comes back as its constant.
+    varying = scale > 1e-12 * max(1.0, float(np.abs(centre).max()))
+    varying[0] = True
+    columns = np.flatnonzero(varying)
+    standard = (data[:, columns] - centre[columns]) / scale[columns]
     best: tuple[float, int, GMM] | None = None
     bic_by_k: dict[int, float | None] = {}
     for k in ks:
@@ -113,7 +118,7 @@ def fit_gmr_bic(
             bic_by_k[k] = None
             continue
         gmm, log_likelihood = fitted
-        bic = -2.0 * log_likelihood + gmm_parameters(k) * math.log(n_points)
+        bic = -2.0 * log_likelihood + gmm_parameters(k, len(columns)) * math.log(n_points)
         bic_by_k[k] = bic
         if best is None or bic < best[0]:
             best = (bic, k, gmm)
@@ -122,7 +127,9 @@ def fit_gmr_bic(
     bic, k, gmm = best
     query = ((phase - centre[0]) / scale[0])[:, None]
     predicted = np.asarray(gmm.predict(np.array([0]), query), dtype=np.float64)
-    path_mm = predicted * scale[1:] + centre[1:]
+    path_mm = np.tile(centre[1:], (n_steps, 1))
+    outputs = columns[1:]
+    path_mm[:, outputs - 1] = predicted * scale[outputs] + centre[outputs]
     return GMRBICPolicy(
         path_m=path_mm / 1000.0,
         n_components=k,

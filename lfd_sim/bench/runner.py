@@ -317,22 +317,30 @@ def _learn_dmp(recorded: Demonstrations, plan: _Plan) -> Adapt:
     return adapt
 
 
-def _learn_promp(recorded: Demonstrations, plan: _Plan) -> Adapt:
-    """Fit the ProMP; at the grasp it is conditioned to start there."""
-    policy = fit_promp(recorded.demos)
-    reproduced = policy.reproduce()
+def _baseline_record(
+    plan: _Plan, learner: str, reproduced_m: np.ndarray, recorded: Demonstrations, **fields: Any
+) -> None:
+    """A third-party baseline's learning record: its name, its reproduction's variance
+    to the demos and curvature (before any adaptation), and its own ``fields``."""
+    variance = reproduction_variance(reproduced_m * 1000.0, recorded.demos.positions_mm)
     plan.learning = replace(
         plan.learning,
         criterion=None,
-        learner="promp",
-        n_weights_per_dim=policy.n_weights_per_dim,
-        variance=AxisValues.of(
-            reproduction_variance(reproduced * 1000.0, recorded.demos.positions_mm)
-        ),
-        curvature=reproduced_curvature(reproduced),
+        learner=learner,
+        variance=AxisValues.of(variance),
+        curvature=reproduced_curvature(reproduced_m),
+        **fields,
     )
     if plan.trace is not None:
         plan.trace.demos = recorded
+
+
+def _learn_promp(recorded: Demonstrations, plan: _Plan) -> Adapt:
+    """Fit the ProMP; at the grasp it is conditioned to start there."""
+    policy = fit_promp(recorded.demos)
+    _baseline_record(
+        plan, "promp", policy.reproduce(), recorded, n_weights_per_dim=policy.n_weights_per_dim
+    )
 
     def adapt(grasp: np.ndarray) -> np.ndarray:
         path = policy.adapt(grasp)
@@ -351,22 +359,12 @@ def _learn_gmr_bic(
     ks = range(case.search.k_min, case.search.k_max + 1)
     policy = fit_gmr_bic(recorded.demos, ks, seed=int(seeds.evaluator.generate_state(1)[0]))
     path_m = policy.reproduce()
-    plan.learning = replace(
-        plan.learning,
-        criterion=None,
-        learner="gmr-bic",
-        n_components=policy.n_components,
-        variance=AxisValues.of(reproduction_variance(path_m * 1000.0, recorded.demos.positions_mm)),
-        curvature=reproduced_curvature(path_m),
-    )
-    trace = plan.trace
-    if trace is not None:
-        trace.demos = recorded
+    _baseline_record(plan, "gmr-bic", path_m, recorded, n_components=policy.n_components)
 
     def adapt(grasp: np.ndarray) -> np.ndarray:
         cut = cut_in(path_m, grasp)
-        if trace is not None:
-            trace.cut, trace.adapted = cut, cut.points
+        if plan.trace is not None:
+            plan.trace.cut, plan.trace.adapted = cut, cut.points
         return cut.points
 
     return adapt

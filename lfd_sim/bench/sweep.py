@@ -29,7 +29,7 @@ from collections.abc import Callable, Generator, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any, TextIO, TypeVar
 
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import Method
@@ -239,6 +239,32 @@ def _terminate(pool: ProcessPoolExecutor) -> None:
         manager.join(timeout=1)
 
 
+T = TypeVar("T")
+
+
+def pooled(
+    fn: Callable[..., T], tasks: Sequence[tuple[Any, ...]], workers: int
+) -> Generator[tuple[int, T], None, None]:
+    """``fn(*task)`` for every task on ``workers`` local processes: (task index, result)
+    as each finishes. Workers ignore SIGINT; when the consumer stops early (an interrupt,
+    an error, a ``close``), queued tasks are cancelled and running ones killed."""
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
+    finished = False
+    try:
+        pending: dict[Future, int] = {pool.submit(fn, *task): i for i, task in enumerate(tasks)}
+        while pending:
+            # A short timeout keeps the main thread where a signal can reach it.
+            done, _ = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+            for future in done:
+                yield pending.pop(future), future.result()
+        finished = True
+    finally:
+        if finished:
+            pool.shutdown(wait=True)
+        else:
+            _terminate(pool)
+
+
 def _local(
     groups: Sequence[Group], workers: int, group_fn: GroupFn
 ) -> Generator[EpisodeResult, None, None]:
@@ -246,21 +272,8 @@ def _local(
         for case, seed, methods in groups:
             yield from group_fn(case, seed, methods)
         return
-    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
-    finished = False
-    try:
-        pending: set[Future] = {pool.submit(group_fn, c, s, ms) for c, s, ms in groups}
-        while pending:
-            # A short timeout keeps the main thread where a signal can reach it.
-            done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-            for future in done:
-                yield from future.result()
-        finished = True
-    finally:
-        if finished:
-            pool.shutdown(wait=True)
-        else:
-            _terminate(pool)
+    for _, results in pooled(group_fn, groups, workers):
+        yield from results
 
 
 def dask_client(scheduler: str, workers: int) -> Any:  # a distributed.Client

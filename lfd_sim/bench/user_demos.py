@@ -39,7 +39,10 @@ START_TOLERANCE_M = 0.05
 DERIVED_SUFFIX = "+demos"
 
 
-def _read(file: Path) -> tuple[list[np.ndarray], list[np.ndarray] | None]:
+def read_recordings(file: Path) -> tuple[list[np.ndarray], list[np.ndarray] | None]:
+    """The recordings (each (T_i, D)) and their timestamps (or None) of a demonstration
+    file: `.hdf5`/`.h5` (`lfd-sim demos --format hdf5`), `lfd-sim demos`'s `.npz` layout,
+    or the `.npz`/`.csv` formats of `lfd-sim learn`."""
     suffix = file.suffix.lower()
     if suffix in (".hdf5", ".h5"):
         from lfd_sim.sim.hdf5 import load_hdf5
@@ -114,7 +117,7 @@ def read_user_demos(file: str | Path, case: CaseSpec) -> Demonstrations:
         InvalidInputError: an unreadable HDF5 file.
     """
     path = Path(file)
-    recordings, times = _read(path)
+    recordings, times = read_recordings(path)
     check_demos_against_case(path, recordings, case)
     demos = DemonstrationSet.from_recordings(recordings, n_points=case.demos.n_points, times=times)
     raw = tuple(np.asarray(r, dtype=np.float64) for r in recordings)

@@ -156,7 +156,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     print(f"{result.case}  seed {result.seed}  method {result.method}")
     print(f"  outcome: {result.outcome}" + (f" ({result.detail})" if result.detail else ""))
     if learned.n_weights_per_dim is not None:
-        print(f"  DMP with {learned.n_weights_per_dim} weights per axis, no search")
+        kind = "ProMP" if learned.learner == "promp" else "DMP"
+        print(f"  {kind} with {learned.n_weights_per_dim} weights per axis, no search")
+    elif learned.n_components is not None and learned.search is None:
+        print(f"  chose K={learned.n_components} by BIC over every K of the range")
     elif (found := learned.search) is not None:
         print(
             f"  chose K={found.n_components}, mu_noise={found.mu_noise_mm} mm, "
@@ -175,6 +178,11 @@ def cmd_run(args: argparse.Namespace) -> int:
                 f"{result.timing}), peak tcp acceleration "
                 f"{m['tcp_acceleration_peak_m_s2']:.2f} m/s², slip {m['slip_max_m'] * 1000:.1f} mm"
             )
+    if m.get("heldout_dtw_mm") is not None:
+        print(
+            f"  against {m['heldout_demos']} held-out demos: DTW {m['heldout_dtw_mm']:.1f} mm "
+            f"per point, Fréchet {m['heldout_frechet_mm']:.1f} mm"
+        )
     print(f"  wall time {result.timings['total_s']:.1f} s")
     return _video_outcome(video_info, video_error)
 
@@ -423,6 +431,51 @@ def cmd_methods(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from lfd_sim.bench import METHODS
+    from lfd_sim.report.evaluation import read_evaluation
+    from lfd_sim.report.leaderboard import dataset_markdown, dataset_rows
+    from lfd_sim.studies.evaluate import NOT_APPLICABLE, evaluate_dataset
+
+    if args.methods is not None:
+        methods = methods_of(args.methods)
+    else:
+        methods = [m for name, m in METHODS.items() if name not in NOT_APPLICABLE]
+    shapes = [s.strip() for s in args.shapes.split(",")] if args.shapes else None
+    summary_file = evaluate_dataset(
+        args.dataset,
+        Path(args.out),
+        methods,
+        repetitions=args.repetitions,
+        workers=args.workers,
+        shapes=shapes,
+        note=_say_progress,
+    )
+    summary = read_evaluation(summary_file)
+    assert summary is not None  # just written
+    print("\n".join(dataset_markdown({"rows": dataset_rows(summary)})))
+    print(f"summary -> {summary_file}")
+    return 0
+
+
+def cmd_leaderboard(args: argparse.Namespace) -> int:
+    import json
+
+    from lfd_sim.bench.results import write_atomic
+    from lfd_sim.report.leaderboard import leaderboard, leaderboard_markdown
+
+    board = leaderboard([Path(d) for d in args.results])
+    text = leaderboard_markdown(board)
+    print(text, end="")
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        write_atomic(out / "leaderboard.md", text)
+        write_atomic(out / "leaderboard.json", json.dumps(board, indent=1, allow_nan=False))
+        print(f"leaderboard -> {out / 'leaderboard.md'}, {out / 'leaderboard.json'}")
+    return 0
+
+
 def cmd_reproduce(args: argparse.Namespace) -> int:
     from lfd_sim.bench.sweep import progress_bar
     from lfd_sim.report.reproduction import write_paper_report
@@ -440,6 +493,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         sf_seeds=args.sf_seeds,
         unit_seeds=args.unit_seeds,
         difficulty_seeds=args.difficulty_seeds,
+        dataset_repetitions=args.dataset_repetitions,
         timing_seeds=args.timing_seeds,
         workers=args.workers,
         scheduler=args.scheduler,

@@ -325,6 +325,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="seeds per level of the difficulty study (lfd-sim study difficulty)",
     )
     p.add_argument(
+        "--dataset-repetitions",
+        type=COUNT,
+        default=10,
+        help="repetitions of the LASA protocol (lfd-sim evaluate --dataset lasa)",
+    )
+    p.add_argument(
         "--timing-seeds",
         type=COUNT,
         default=10,
@@ -370,6 +376,45 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--results", required=True, help="a results directory (read only)")
     p.add_argument("--out", required=True)
+    p = command(
+        "evaluate",
+        "every learner on a demonstration dataset (LASA, or your file), scored against "
+        "held-out demonstrations (the LPV-DS protocol)",
+        "lfd-sim evaluate --dataset lasa --out results/datasets",
+        commands.cmd_evaluate,
+        (workers_options(False),),
+    )
+    p.add_argument(
+        "--dataset",
+        required=True,
+        help="'lasa' (26 single-pattern shapes; needs pip install 'lfd-sim[datasets]') or a "
+        "demonstration file (.npz, .csv, .hdf5 as `learn` and --demos read, in m)",
+    )
+    p.add_argument("--out", required=True, help="results directory (resumed if it exists)")
+    p.add_argument(
+        "--methods",
+        default=None,
+        help="comma-separated method labels or plug-ins (default: every method that applies)",
+    )
+    p.add_argument(
+        "--repetitions", type=COUNT, default=10, help="repetitions of the stochastic methods"
+    )
+    p.add_argument("--shapes", default=None, help="comma-separated LASA shapes (default: all 26)")
+    p = command(
+        "leaderboard",
+        "one ranked table per suite and per dataset, from results directories",
+        "lfd-sim leaderboard --results results/quick results/mine --out results/leaderboard",
+        commands.cmd_leaderboard,
+    )
+    p.add_argument(
+        "--results",
+        required=True,
+        nargs="+",
+        help="results directories of bench, reproduce or evaluate (the same cells merge)",
+    )
+    p.add_argument(
+        "--out", default=None, help="also write leaderboard.md and leaderboard.json here"
+    )
     p = command(
         "view",
         "open MuJoCo's interactive viewer on a case (needs a display)",

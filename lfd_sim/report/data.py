@@ -19,6 +19,7 @@ import numpy as np
 from lfd_sim.bench.gate import read_results
 from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.errors import InvalidInputError
+from lfd_sim.report.leaderboard import leaderboard
 
 GMR_METHODS = ("bic", "eudis", "lnk-bic", "ibe", "ibe-z", "ibe-z-nonoise", "ibe-constrained")
 REPORT_FILES = ("episodes.jsonl", "optimisers.json", "sf.json")
@@ -73,6 +74,8 @@ class Results:
         self.units = read_units(results_dir)
         self.difficulty = read_difficulty(results_dir)
         self.min_jerk = read_min_jerk(results_dir)
+        # The shipped suite's and the dataset protocols' ranked tables.
+        self.leaderboard = leaderboard([results_dir])
         run_file = results_dir / "run.json"
         self.run = json.loads(run_file.read_text()) if run_file.exists() else {}
         cells: dict[str, dict[str, list[EpisodeResult]]] = defaultdict(lambda: defaultdict(list))
@@ -81,7 +84,7 @@ class Results:
         self.cells = cells
         self.cases = sorted(cells)
         methods = {m for rows in cells.values() for m in rows}
-        order = [*GMR_METHODS, "dmp", "mean-demo", "nearest-demo", "straight"]
+        order = [*GMR_METHODS, "dmp", "promp", "gmr-bic", "mean-demo", "nearest-demo", "straight"]
         self.methods = [m for m in order if m in methods] + sorted(methods - set(order))
 
     def get(self, case: str, method: str) -> list[EpisodeResult]:

@@ -23,6 +23,7 @@ from lfd_sim.report.captions import caption
 from lfd_sim.report.data import GMR_METHODS, Results
 from lfd_sim.report.difficulty import demos_claim, difficulty_markdown
 from lfd_sim.report.execution_claims import dynamics_table, sharp_turn_claim
+from lfd_sim.report.leaderboard import leaderboard_markdown
 from lfd_sim.report.markdown import md_table, median_of, rate, spread, verdict_cell
 from lfd_sim.report.paper import (
     PAPER_CASES,
@@ -345,6 +346,8 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         *dynamics_table(results),
     ]
     lines += _dmp_section(results, success)
+    lines += _third_party_section(results, success)
+    lines += _heldout_section(results)
     lines += _constrained_section(results, success)
     lines += _discrimination_section(results)
     if results.difficulty is not None:
@@ -358,6 +361,9 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
                 lines += link(f"{c}_difficulty_{axis}")
     for c in results.cases:
         lines += link(f"{c}_k_bic_sigma")
+    lines += ["", *leaderboard_markdown(results.leaderboard, heading="##").splitlines()]
+    if not results.leaderboard["datasets"]:
+        lines += ["", "The LASA protocol has not been run (`lfd-sim evaluate --dataset lasa`)."]
     return "\n".join(lines).rstrip() + "\n"
 
 
@@ -526,6 +532,87 @@ def _dmp_section(results: Results, success: Success) -> list[str]:
         "methods. It searches nothing, so its learning time is a single fit.",
         "",
         *md_table(["case", "dmp", "ibe", "best GMR method", "dmp variance x/y/z [mm²]"], rows),
+    ]
+
+
+def _third_party_section(results: Results, success: Success) -> list[str]:
+    """ProMP and the gmr package's GMM/GMR against the project's own BIC and the DMP."""
+    if "promp" not in results.methods or "gmr-bic" not in results.methods:
+        return []
+    rows = []
+    for case in results.cases:
+        fails = Counter(r.reason for r in results.get(case, "promp") if not r.success)
+        k_pairs = [
+            (a.learning.get("n_components"), b.learning.get("n_components"))
+            for a, b in zip(results.get(case, "gmr-bic"), results.get(case, "bic"), strict=False)
+        ]
+        close = sum(a is not None and b is not None and abs(a - b) <= 2 for a, b in k_pairs)
+        rows.append(
+            [
+                case,
+                rate(*success(case, "gmr-bic")),
+                rate(*success(case, "bic")),
+                f"{spread(results.values(case, 'gmr-bic', 'n_components', 'learning'), '{:g}')}"
+                f" / {spread(results.values(case, 'bic', 'n_components', 'learning'), '{:g}')}"
+                f" ({close}/{len(k_pairs)} within 2)",
+                rate(*success(case, "promp")),
+                ", ".join(f"{r} {c}" for r, c in sorted(fails.items())) or "-",
+                f"{spread(results.values(case, 'promp', 'path_path_length_m'), '{:.2f}')} / "
+                f"{spread(results.values(case, 'dmp', 'path_path_length_m'), '{:.2f}')}",
+            ]
+        )
+    header = [
+        "case",
+        "gmr-bic",
+        "bic",
+        "K gmr-bic / bic",
+        "promp",
+        "promp failures",
+        "path length promp / dmp [m]",
+    ]
+    return [
+        "### Third-party baselines: ProMP and the gmr package's GMM/GMR",
+        "",
+        "`gmr-bic` fits the gmr package's GMM (its own EM, k-means++ start) for every K of "
+        "the case's range and keeps the least BIC, then the same cut-in; it checks the "
+        "project's EM and `bic` method against an independent implementation. `promp` is "
+        "movement_primitives' ProMP, its weight distribution learned from the 5 "
+        "demonstrations and conditioned on the grasp point at phase 0. The test start lies "
+        "5 cm from the demonstrated pick (the demos' own starts scatter by 1.5 cm), and a "
+        "weight covariance estimated from 5 demonstrations carries spurious correlations "
+        "between the start and the rest of the path, which the condition extrapolates: "
+        "the commanded path is longer than the DMP's, and the carry fails. From the "
+        "held-out demonstrations' own starts, inside the demonstrated spread, its "
+        "reproductions stay within a few mm of the others' (next section): what fails is "
+        "the extrapolation, not the fit.",
+        "",
+        *md_table(header, rows),
+    ]
+
+
+def _heldout_section(results: Results) -> list[str]:
+    """Each method's errors against the held-out demonstrations, per case."""
+    if not any(
+        results.values(c, m, "heldout_dtw_mm").size for c in results.cases for m in results.methods
+    ):
+        return []
+    rows = []
+    for m in results.methods:
+        cells = []
+        for case in results.cases:
+            dtw = results.values(case, m, "heldout_dtw_mm")
+            fre = results.values(case, m, "heldout_frechet_mm")
+            cells.append(f"{median_of(dtw):.1f} / {median_of(fre):.1f}" if dtw.size else "-")
+        rows.append([m, *cells])
+    return [
+        "### Shape errors against held-out demonstrations",
+        "",
+        "Per (case, seed) the demonstrator records 2 demonstrations no method sees (their own "
+        "seed stream); each method reproduces each from its first point, as it adapts to "
+        "the test grasp, and is compared with it (`docs/DEFINITIONS.md`). Median over seeds "
+        "of DTW per point / discrete Fréchet distance, in mm:",
+        "",
+        *md_table(["method", *results.cases], rows),
     ]
 
 

@@ -26,10 +26,14 @@ from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import METHODS
 from lfd_sim.bench.results import write_atomic
 from lfd_sim.bench.sweep import SweepSpec, run_sweep
+from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import make_optimiser
 from lfd_sim.report.data import MIN_JERK_DIR, UNITS_FILE
+from lfd_sim.report.evaluation import DATASETS_DIR
 from lfd_sim.sim.case import CaseSpec
+from lfd_sim.studies.datasets import LASA, lasa_shapes
 from lfd_sim.studies.difficulty import DIFFICULTY_CASES, difficulty_study
+from lfd_sim.studies.evaluate import NOT_APPLICABLE, evaluate_dataset
 from lfd_sim.studies.figure_data import write_figure_data
 from lfd_sim.studies.optimisers import run_study
 from lfd_sim.studies.sf import sf_study
@@ -54,6 +58,8 @@ class ReproductionPlan:
         sf_seeds: Seeds per case of the sf study (exhaustive tables).
         unit_seeds: Seeds per case of the unit study (tables refitted in mm, cm, m).
         difficulty_seeds: Seeds per level of the difficulty study (0: not run).
+        dataset_repetitions: Repetitions of the LASA protocol (0: not run; skipped with a
+            note when the ``datasets`` extra is not installed).
         timing_seeds: Seeds of the min-jerk comparison sweep (at most ``seeds``).
         workers: Worker processes.
         scheduler: Dask scheduler address, ``"local"``, or None for processes.
@@ -68,6 +74,7 @@ class ReproductionPlan:
     sf_seeds: int = 10
     unit_seeds: int = 1
     difficulty_seeds: int = 10
+    dataset_repetitions: int = 10
     timing_seeds: int = 10
     workers: int = 1
     scheduler: str | None = None
@@ -173,6 +180,8 @@ def stages(
                 ),
             )
         )
+    if plan.dataset_repetitions:
+        out_stages.append(("lasa", lambda: _lasa(plan, note)))
     out_stages.append(
         (
             "figure-data",
@@ -180,6 +189,26 @@ def stages(
         )
     )
     return out_stages
+
+
+def _lasa(plan: ReproductionPlan, note: Callable[[str], None] | None) -> None:
+    """The LASA protocol for every method that applies (``lfd-sim evaluate``), into
+    ``OUT/datasets/lasa``; without the ``datasets`` extra, a note and nothing else."""
+    try:
+        lasa_shapes()
+    except InvalidInputError as exc:
+        if note is not None:
+            note(f"LASA skipped: {exc}")
+        return
+    methods = [m for name, m in METHODS.items() if name not in NOT_APPLICABLE]
+    evaluate_dataset(
+        LASA,
+        plan.out / DATASETS_DIR,
+        methods,
+        repetitions=plan.dataset_repetitions,
+        workers=plan.workers,
+        note=note,
+    )
 
 
 def reproduce(

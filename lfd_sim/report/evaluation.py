@@ -1,0 +1,36 @@
+"""The dataset protocol's summary file (``OUT/<dataset>/evaluation.json``): its format,
+its reader, and its table (written by :mod:`lfd_sim.studies.evaluate`)."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+#: Version of the rows and the summary; bumped when a change alters the numbers.
+EVALUATION_VERSION = 1
+#: The summary's error keys, each in [mm] or [mm^2].
+ERRORS = ("dtw_mm", "frechet_mm", "sea_xy_mm2")
+#: Where ``reproduce`` puts the dataset protocols: ``OUT/datasets/<dataset>/``.
+DATASETS_DIR = "datasets"
+#: The file names under ``OUT/<dataset>/``.
+ROWS_FILE, SUMMARY_FILE = "rows.jsonl", "evaluation.json"
+
+
+def read_evaluation(path: Path) -> dict[str, Any] | None:
+    """A summary ``evaluation.json`` (a file, or a directory holding one), or None if
+    absent, unreadable or of another version."""
+    file = path / SUMMARY_FILE if path.is_dir() else path
+    try:
+        data = json.loads(file.read_text())
+    except (OSError, json.JSONDecodeError):
+        return None
+    if not isinstance(data, dict) or data.get("version") != EVALUATION_VERSION:
+        return None
+    return data
+
+
+def error_mean(entry: dict[str, Any] | None) -> float:
+    """An error's mean in a summary entry (inf when the method has none, for sorting)."""
+    return math.inf if not entry else float(entry["mean"])

@@ -1,0 +1,317 @@
+"""The leaderboard: one ranked table per suite, and one per dataset protocol.
+
+Inputs are results directories as ``bench`` and ``evaluate`` write them. Directories
+whose cells are the same (case, seed) pairs are one suite: a user who runs the quick
+suite with a plug-in into a directory of their own lands in the same table as the
+shipped methods (``lfd-sim leaderboard --results results/quick results/mine``). Where two
+directories hold the same cell, the first given wins.
+
+Ranking (stated once, :data:`SUITE_RULE` and :data:`DATASET_RULE`): a method's rank is 1
+plus the number of methods that are better *beyond doubt*, i.e. whose 95 % interval lies
+entirely on the better side of its own; methods sharing a rank are tied. Rows are listed
+by the point estimate, then the tie-break.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import defaultdict
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lfd_sim.bench.results import EpisodeResult, load_results, wilson_interval
+from lfd_sim.errors import ResultsFileError
+from lfd_sim.report.evaluation import ERRORS, SUMMARY_FILE, error_mean, read_evaluation
+from lfd_sim.report.markdown import md_table
+
+SUITE_RULE = (
+    "Ranked by the success rate over every cell of the suite (Wilson 95 % interval), then "
+    "by the median cycle time of the successful episodes. Rank = 1 + the number of methods "
+    "whose interval lies entirely above this one's; equal ranks are ties."
+)
+DATASET_RULE = (
+    "Ranked by the mean over shapes of the DTW distance per point to the held-out "
+    "demonstrations (bootstrap 95 % interval over shapes), then by the discrete Fréchet "
+    "distance. Rank = 1 + the number of methods whose interval lies entirely below this "
+    "one's; equal ranks are ties."
+)
+#: The held-out error a suite table shows (median over cells), [mm].
+SUITE_ERROR = "heldout_dtw_mm"
+
+
+@dataclass(frozen=True)
+class Suite:
+    """The cells of one suite, merged from one or more directories."""
+
+    name: str
+    sources: tuple[str, ...]
+    results: tuple[EpisodeResult, ...]
+
+
+def _significance_ranks(intervals: dict[str, tuple[float, float]], higher: bool) -> dict[str, int]:
+    """1 + the number of others whose interval lies entirely on the better side."""
+    ranks = {}
+    for name, (low, high) in intervals.items():
+        if higher:
+            better = sum(o[0] > high for n, o in intervals.items() if n != name)
+        else:
+            better = sum(o[1] < low for n, o in intervals.items() if n != name)
+        ranks[name] = 1 + better
+    return ranks
+
+
+def suite_rows(results: Sequence[EpisodeResult]) -> list[dict[str, Any]]:
+    """The ranked rows of one suite (:data:`SUITE_RULE`), best first."""
+    by_method: dict[str, list[EpisodeResult]] = defaultdict(list)
+    for r in results:
+        by_method[r.method].append(r)
+    cells = {(r.case, r.seed) for r in results}
+    rows: list[dict[str, Any]] = []
+    for method, rs in by_method.items():
+        k = sum(r.success for r in rs)
+        cycles = [
+            r.metrics["cycle_time_s"] for r in rs if r.success and "cycle_time_s" in r.metrics
+        ]
+        errors = [r.metrics[SUITE_ERROR] for r in rs if r.metrics.get(SUITE_ERROR) is not None]
+        frechet = [
+            r.metrics["heldout_frechet_mm"]
+            for r in rs
+            if r.metrics.get("heldout_frechet_mm") is not None
+        ]
+        rows.append(
+            {
+                "method": method,
+                "successes": k,
+                "cells": len(rs),
+                "complete": len({(r.case, r.seed) for r in rs}) == len(cells),
+                "rate": k / len(rs),
+                "ci95": list(wilson_interval(k, len(rs))),
+                "median_cycle_time_s": float(np.median(cycles)) if cycles else None,
+                "median_heldout_dtw_mm": float(np.median(errors)) if errors else None,
+                "median_heldout_frechet_mm": float(np.median(frechet)) if frechet else None,
+            }
+        )
+    intervals = {str(r["method"]): (float(r["ci95"][0]), float(r["ci95"][1])) for r in rows}
+    ranks = _significance_ranks(intervals, higher=True)
+    for row in rows:
+        row["rank"] = ranks[row["method"]]
+    rows.sort(
+        key=lambda r: (
+            -r["rate"],
+            r["median_cycle_time_s"] if r["median_cycle_time_s"] is not None else math.inf,
+            r["method"],
+        )
+    )
+    return rows
+
+
+def dataset_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
+    """The ranked rows of one dataset summary (:data:`DATASET_RULE`), best first."""
+    rows = []
+    for method, entry in summary["methods"].items():
+        dtw = entry.get("dtw_mm")
+        row = {
+            "method": method,
+            "shapes": entry["shapes"] - len(entry["failed_shapes"]),
+            "failed_shapes": len(entry["failed_shapes"]),
+            "median_k": entry.get("median_k"),
+            "median_fit_s": entry.get("median_fit_s"),
+            "repetitions": entry.get("repetitions"),
+        }
+        for key in ERRORS:
+            value = entry.get(key)
+            row[key] = value["mean"] if value else None
+            row[f"{key}_ci95"] = value["ci95"] if value else None
+        row["_interval"] = tuple(dtw["ci95"]) if dtw else (math.inf, math.inf)
+        rows.append(row)
+    ranks = _significance_ranks({r["method"]: r.pop("_interval") for r in rows}, higher=False)
+    for row in rows:
+        row["rank"] = ranks[row["method"]]
+    rows.sort(
+        key=lambda r: (
+            error_mean({"mean": r["dtw_mm"]} if r["dtw_mm"] is not None else None),
+            error_mean({"mean": r["frechet_mm"]} if r["frechet_mm"] is not None else None),
+            r["method"],
+        )
+    )
+    return rows
+
+
+def _suites(dirs: Sequence[Path]) -> list[Suite]:
+    """The directories holding ``episodes.jsonl``, merged by their (case, seed) cells."""
+    groups: dict[frozenset, list[tuple[Path, list[EpisodeResult]]]] = {}
+    for d in dirs:
+        file = d / "episodes.jsonl"
+        if not file.is_file():
+            continue
+        results, _ = load_results(file)
+        if not results:
+            continue
+        cells = frozenset((r.case, r.seed) for r in results)
+        groups.setdefault(cells, []).append((d, results))
+    suites = []
+    for members in groups.values():
+        seen: dict[tuple[str, int, str], EpisodeResult] = {}
+        for _, results in members:
+            for r in results:
+                seen.setdefault((r.case, r.seed, r.method), r)
+        names = tuple(str(d) for d, _ in members)
+        suites.append(Suite(names[0], names, tuple(seen.values())))
+    return suites
+
+
+def _datasets(dirs: Sequence[Path]) -> list[tuple[str, dict[str, Any]]]:
+    """Every readable ``evaluation.json`` in the directories or one or two levels below."""
+    found: dict[str, tuple[str, dict[str, Any]]] = {}
+    for d in dirs:
+        for file in [
+            d / SUMMARY_FILE,
+            *d.glob(f"*/{SUMMARY_FILE}"),
+            *d.glob(f"*/*/{SUMMARY_FILE}"),
+        ]:
+            summary = read_evaluation(file)
+            if summary is not None:
+                key = str(summary["dataset"])
+                if key in found:  # merge: the first given wins per method
+                    merged = dict(found[key][1])
+                    merged["methods"] = {**summary["methods"], **found[key][1]["methods"]}
+                    found[key] = (found[key][0], merged)
+                else:
+                    found[key] = (str(file.parent), summary)
+    return list(found.values())
+
+
+def leaderboard(dirs: Sequence[Path]) -> dict[str, Any]:
+    """The leaderboard of results directories (``leaderboard.json``'s content).
+
+    Raises:
+        ResultsFileError: no directory holds any results.
+    """
+    for d in dirs:
+        if not d.is_dir():
+            raise ResultsFileError(f"no results directory {d}")
+    suites = _suites(dirs)
+    datasets = _datasets(dirs)
+    if not suites and not datasets:
+        raise ResultsFileError(
+            "no results in "
+            + ", ".join(map(str, dirs))
+            + " (no episodes.jsonl, no evaluation.json)"
+        )
+    return {
+        "suite_rule": SUITE_RULE,
+        "dataset_rule": DATASET_RULE,
+        "suites": [
+            {
+                "name": s.name,
+                "sources": list(s.sources),
+                "cases": sorted({r.case for r in s.results}),
+                "seeds": len({r.seed for r in s.results}),
+                "rows": suite_rows(s.results),
+            }
+            for s in suites
+        ],
+        "datasets": [
+            {
+                "dataset": summary["dataset"],
+                "source": source,
+                "shapes": len(summary["shapes"]),
+                "protocol": summary["protocol"],
+                "rows": dataset_rows(summary),
+            }
+            for source, summary in datasets
+        ],
+    }
+
+
+def _num(value: float | None, fmt: str) -> str:
+    return "–" if value is None else fmt.format(value)
+
+
+def suite_markdown(suite: dict[str, Any]) -> list[str]:
+    """One suite's table."""
+    rows = []
+    for r in suite["rows"]:
+        low, high = r["ci95"]
+        method = r["method"] if r["complete"] else f"{r['method']} (partial)"
+        rows.append(
+            [
+                r["rank"],
+                method,
+                f"{r['successes']}/{r['cells']} = {r['rate']:.2f} [{low:.2f}, {high:.2f}]",
+                _num(r["median_cycle_time_s"], "{:.2f}"),
+                _num(r["median_heldout_dtw_mm"], "{:.1f}"),
+                _num(r["median_heldout_frechet_mm"], "{:.1f}"),
+            ]
+        )
+    header = (
+        "rank",
+        "method",
+        "success [Wilson 95 %]",
+        "median cycle time [s]",
+        "held-out DTW [mm]",
+        "held-out Fréchet [mm]",
+    )
+    return md_table(header, rows)
+
+
+def dataset_markdown(dataset: dict[str, Any]) -> list[str]:
+    """One dataset protocol's table."""
+    rows = []
+    for r in dataset["rows"]:
+        cells = [r["rank"], r["method"]]
+        for key, fmt in (("dtw_mm", "{:.2f}"), ("frechet_mm", "{:.2f}"), ("sea_xy_mm2", "{:.0f}")):
+            ci = r[f"{key}_ci95"]
+            cells.append(
+                "–"
+                if r[key] is None
+                else f"{fmt.format(r[key])} [{fmt.format(ci[0])}, {fmt.format(ci[1])}]"
+            )
+        cells += [
+            _num(r["median_k"], "{:g}"),
+            _num(r["median_fit_s"], "{:.2f}"),
+            f"{r['shapes']}" + (f" ({r['failed_shapes']} failed)" if r["failed_shapes"] else ""),
+        ]
+        rows.append(cells)
+    header = (
+        "rank",
+        "method",
+        "DTW per point [mm] [95 %]",
+        "Fréchet [mm] [95 %]",
+        "SEA x-y [mm²] [95 %]",
+        "median K",
+        "median fit [s]",
+        "shapes",
+    )
+    return md_table(header, rows)
+
+
+def leaderboard_markdown(board: dict[str, Any], heading: str = "#") -> str:
+    """The leaderboard as Markdown: the rules, then each suite's and dataset's table."""
+    lines = [f"{heading} Leaderboard", "", board["suite_rule"], ""]
+    for suite in board["suites"]:
+        where = ", ".join(f"`{s}`" for s in suite["sources"])
+        lines += [
+            f"{heading}# Suite: {len(suite['cases'])} cases x {suite['seeds']} seeds ({where})",
+            "",
+            *suite_markdown(suite),
+            "",
+        ]
+    if board["datasets"]:
+        lines += [board["dataset_rule"], ""]
+    for data in board["datasets"]:
+        protocol = data["protocol"]
+        train, test = protocol["split"]
+        lines += [
+            f"{heading}# Dataset: {data['dataset']} ({data['shapes']} shapes; demonstrations "
+            f"{train[0] + 1}-{train[-1] + 1} train, {test[0] + 1}-{test[-1] + 1} held out; "
+            f"{protocol['repetitions']} repetitions of the stochastic methods)",
+            "",
+            *dataset_markdown(data),
+            "",
+        ]
+    return "\n".join(lines).rstrip() + "\n"

@@ -1,0 +1,186 @@
+"""The dataset protocol (`lfd-sim evaluate`) and the leaderboard."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from lfd_sim.bench import METHODS
+from lfd_sim.bench.results import EpisodeResult
+from lfd_sim.errors import DemonstrationError, InvalidInputError
+from lfd_sim.report.evaluation import read_evaluation
+from lfd_sim.report.leaderboard import (
+    _significance_ranks,
+    dataset_rows,
+    leaderboard,
+    leaderboard_markdown,
+    suite_rows,
+)
+from lfd_sim.studies.datasets import lasa_shapes, load_file, load_lasa
+from lfd_sim.studies.evaluate import evaluate_dataset, evaluate_shape, split
+
+
+def test_lasa_has_26_single_pattern_shapes_of_7_demos_in_metres():
+    shapes = lasa_shapes()
+    assert len(shapes) == 26 and not any(s.startswith("Multi") for s in shapes)
+    angle = load_lasa("Angle")
+    assert len(angle.recordings) == 7 and angle.recordings[0].shape == (1000, 2)
+    # LASA ends every demonstration at the origin; positions are tens of mm -> < 0.1 m.
+    np.testing.assert_allclose(angle.recordings[0][-1], 0.0, atol=1e-9)
+    assert 0.01 < np.abs(angle.recordings[0]).max() < 0.1
+    with pytest.raises(InvalidInputError, match="unknown LASA shape 'Angel'"):
+        load_lasa("Angel")
+
+
+def test_the_protocol_split_is_lasas_four_and_three():
+    assert split(7) == ((0, 1, 2, 3), (4, 5, 6))
+    assert split(3) == ((0, 1), (2,))
+    assert split(10) == (tuple(range(6)), (6, 7, 8, 9))
+    with pytest.raises(InvalidInputError, match="at least 3"):
+        split(2)
+
+
+def test_deterministic_methods_run_once_and_rows_repeat_bit_for_bit():
+    shape = load_lasa("Sine")
+    rows = evaluate_shape(shape, [METHODS["mean-demo"], METHODS["straight"]], repetitions=3)
+    assert {r["method"] for r in rows} == {"mean-demo", "straight"}
+    # Deterministic methods run once: 3 held-out demos each.
+    assert len(rows) == 6 and all(r["repetition"] == 0 for r in rows)
+    mean = {r["test"]: r["dtw_mm"] for r in rows if r["method"] == "mean-demo"}
+    line = {r["test"]: r["dtw_mm"] for r in rows if r["method"] == "straight"}
+    assert all(0.0 < mean[t] < line[t] for t in mean)  # the mean follows the sine
+    assert "sea_xz_mm2" not in rows[0]  # planar data: the x-y plane only
+    again = evaluate_shape(shape, [METHODS["mean-demo"], METHODS["straight"]], repetitions=3)
+    assert [{k: v for k, v in r.items() if k != "fit_s"} for r in again] == [
+        {k: v for k, v in r.items() if k != "fit_s"} for r in rows
+    ]
+
+
+def test_evaluate_resumes_and_summarises(tmp_path):
+    methods = [METHODS["ibe-z"], METHODS["dmp"]]
+    summary_file = evaluate_dataset(
+        "lasa", tmp_path, methods, repetitions=2, shapes=["Angle", "Line"]
+    )
+    summary = read_evaluation(summary_file)
+    assert summary is not None and summary["shapes"] == ["Angle", "Line"]
+    ibe_z = summary["methods"]["ibe-z"]
+    assert ibe_z["repetitions"] == 2 and summary["methods"]["dmp"]["repetitions"] == 1
+    low, high = ibe_z["dtw_mm"]["ci95"]
+    assert low <= ibe_z["dtw_mm"]["mean"] <= high
+    assert 2 <= ibe_z["median_k"] <= 21
+    rows_file = tmp_path / "lasa" / "rows.jsonl"
+    lines = rows_file.read_text().splitlines()
+    assert len(lines) == 4  # (shape, method) pairs
+    # A second run reads everything from file: nothing appended, the same summary.
+    again = read_evaluation(
+        evaluate_dataset("lasa", tmp_path, methods, repetitions=2, shapes=["Angle", "Line"])
+    )
+    assert rows_file.read_text().splitlines() == lines
+    assert again is not None and again["methods"] == summary["methods"]
+    with pytest.raises(InvalidInputError, match="does not apply"):
+        evaluate_dataset("lasa", tmp_path, [METHODS["ibe-constrained"]], shapes=["Line"])
+
+
+def test_a_users_file_is_one_shape(tmp_path):
+    rng = np.random.default_rng(0)
+    t = np.linspace(0.0, 1.0, 80)
+    base = np.column_stack([0.3 * t, 0.1 * np.sin(3 * t), 0.2 - 0.1 * t])
+    positions = base[None] + rng.normal(0.0, 0.002, size=(5, 80, 3))
+    file = tmp_path / "mine.npz"
+    np.savez(file, positions=positions)
+    shape = load_file(file)
+    assert shape.name == "mine" and len(shape.recordings) == 5
+    rows = evaluate_shape(shape, [METHODS["dmp"]], repetitions=1)
+    assert [r["test"] for r in rows] == [3, 4]  # floor(3 * 5 / 7) = 2 held out
+    assert "sea_xz_mm2" in rows[0]
+    np.savez(tmp_path / "two.npz", positions=positions[:2])
+    with pytest.raises(DemonstrationError, match="at least 3"):
+        load_file(tmp_path / "two.npz")
+
+
+def test_significance_ranks_count_the_methods_better_beyond_doubt():
+    intervals = {"a": (0.9, 1.0), "b": (0.85, 0.95), "c": (0.5, 0.7), "d": (0.1, 0.3)}
+    assert _significance_ranks(intervals, higher=True) == {"a": 1, "b": 1, "c": 3, "d": 4}
+    assert _significance_ranks(intervals, higher=False) == {"a": 3, "b": 3, "c": 2, "d": 1}
+
+
+def _result(case: str, seed: int, method: str, success: bool, cycle: float) -> EpisodeResult:
+    return EpisodeResult(
+        case=case,
+        seed=seed,
+        method=method,
+        success=success,
+        reason=None if success else "collision",
+        detail="",
+        metrics={"cycle_time_s": cycle, "heldout_dtw_mm": cycle / 2},
+    )
+
+
+def test_suite_rows_rank_by_success_then_cycle_time():
+    results = [
+        _result(c, s, m, ok, cycle)
+        for c in ("x", "y")
+        for s in range(10)
+        for m, ok, cycle in (("fast", True, 10.0), ("slow", True, 12.0), ("bad", s < 2, 9.0))
+    ]
+    rows = suite_rows(results)
+    assert [r["method"] for r in rows] == ["fast", "slow", "bad"]
+    assert [r["rank"] for r in rows] == [1, 1, 3]
+    assert rows[2]["successes"] == 4 and rows[2]["cells"] == 20
+    assert rows[0]["median_heldout_dtw_mm"] == 5.0
+
+
+def test_leaderboard_merges_a_plugin_run_into_the_shipped_suite_and_the_cli(tmp_path):
+    shipped, mine = tmp_path / "quick", tmp_path / "mine"
+    for d, methods in ((shipped, ("bic", "dmp")), (mine, ("examples.gmr_fixed_k:Learner",))):
+        d.mkdir()
+        with (d / "episodes.jsonl").open("w") as fh:
+            for s in range(4):
+                for m in methods:
+                    fh.write(json.dumps(_result("case1", s, m, True, 11.0 + s).to_dict()) + "\n")
+    evaluate_dataset("lasa", tmp_path / "datasets", [METHODS["dmp"]], shapes=["Line"])
+    board = leaderboard([shipped, mine, tmp_path])
+    (suite,) = board["suites"]
+    assert {r["method"] for r in suite["rows"]} == {"bic", "dmp", "examples.gmr_fixed_k:Learner"}
+    (data,) = board["datasets"]
+    assert data["dataset"] == "lasa" and [r["method"] for r in data["rows"]] == ["dmp"]
+    text = leaderboard_markdown(board)
+    assert "examples.gmr_fixed_k:Learner" in text and "## Dataset: lasa" in text
+    out = tmp_path / "board"
+    run = subprocess.run(
+        [sys.executable, "-m", "lfd_sim.cli", "leaderboard", "--results", str(shipped), str(mine)]
+        + ["--out", str(out)],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert run.returncode == 0, run.stderr
+    assert json.loads((out / "leaderboard.json").read_text())["suites"][0]["rows"]
+    missing = subprocess.run(
+        [sys.executable, "-m", "lfd_sim.cli", "leaderboard", "--results", str(tmp_path / "no")],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert missing.returncode == 2 and "no results directory" in missing.stderr
+    assert dataset_rows(read_evaluation(tmp_path / "datasets" / "lasa"))[0]["rank"] == 1
+
+
+def test_two_worker_processes_give_the_same_summary_as_one(tmp_path):
+    methods = [METHODS["ibe-z"], METHODS["mean-demo"]]
+    shapes = ["Line", "Sine", "Angle"]
+    one = read_evaluation(evaluate_dataset("lasa", tmp_path / "one", methods, 1, 1, shapes))
+    two = read_evaluation(evaluate_dataset("lasa", tmp_path / "two", methods, 1, 2, shapes))
+    assert one is not None and two is not None
+
+    def numbers(summary):
+        return {
+            m: {k: v for k, v in entry.items() if k != "median_fit_s"}
+            for m, entry in summary["methods"].items()
+        }
+
+    assert numbers(one) == numbers(two)

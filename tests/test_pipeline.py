@@ -20,6 +20,8 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
         sf_seeds=1,
         unit_seeds=1,
         timing_seeds=1,
+        dataset_repetitions=1,
+        dataset_shapes=("Line",),
         workers=2,
         cache=Cache.at(out / ".cache"),
         command="test",
@@ -29,9 +31,25 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
     run = reproduce(
         plan, extra=[("extra", lambda: extra_calls.append(1))], announce=announced.append
     )
-    assert announced == ["sweep", "min-jerk", "optimisers", "sf", "units", "figure-data", "extra"]
+    assert announced == [
+        "sweep",
+        "min-jerk",
+        "optimisers",
+        "sf",
+        "units",
+        "lasa",
+        "figure-data",
+        "extra",
+    ]
     assert extra_calls == [1]
-    files = ("episodes.jsonl", "optimisers.json", "sf.json", "units.json", "run.json")
+    files = (
+        "episodes.jsonl",
+        "optimisers.json",
+        "sf.json",
+        "units.json",
+        "run.json",
+        "datasets/lasa/evaluation.json",
+    )
     for name in (*files, "figure_data/case4_moving_conveyor.npz"):
         assert (out / name).exists(), name
     cells = (out / "episodes.jsonl").read_text().splitlines()
@@ -39,11 +57,17 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
     assert json.loads((out / "run.json").read_text()) == run
 
     # Resumed: the sweeps find every cell done and the studies are on file at this size.
-    kept = ("episodes.jsonl", "optimisers.json", "sf.json", "figure_data/case4_moving_conveyor.npz")
+    kept = (
+        "episodes.jsonl",
+        "optimisers.json",
+        "sf.json",
+        "figure_data/case4_moving_conveyor.npz",
+        "datasets/lasa/rows.jsonl",
+    )
     before = {p: (out / p).read_bytes() for p in kept}
     announced.clear()
     run = reproduce(plan, announce=announced.append)
-    assert announced == ["sweep", "min-jerk", "figure-data"]
+    assert announced == ["sweep", "min-jerk", "lasa", "figure-data"]
     assert {p: (out / p).read_bytes() for p in before} == before
     assert run["stages"]["sweep"]["invocations"] == 2
     assert run["stages"]["optimisers"]["invocations"] == 1
@@ -54,6 +78,6 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
     (out / "optimisers.json").write_text(json.dumps(study))
     announced.clear()
     reproduce(plan, announce=announced.append)
-    assert announced == ["sweep", "min-jerk", "optimisers", "figure-data"]
+    assert announced == ["sweep", "min-jerk", "optimisers", "lasa", "figure-data"]
     again = json.loads((out / "optimisers.json").read_text())
     assert again["cases"]["case4_moving_conveyor"]["sa-rl-polish"]["version"] == 2

@@ -109,7 +109,13 @@ def fit_gmr_bic(
     varying = scale > 1e-12 * max(1.0, float(np.abs(centre).max()))
     varying[0] = True
     columns = np.flatnonzero(varying)
-    standard = (data[:, columns] - centre[columns]) / scale[columns]
+    # Every column varies (the cells' demos): the whole array, as it was first written;
+    # a column subset is a copy of another memory layout, whose sums round differently.
+    standard = (
+        (data - centre) / scale
+        if varying.all()
+        else (data[:, columns] - centre[columns]) / scale[columns]
+    )
     best: tuple[float, int, GMM] | None = None
     bic_by_k: dict[int, float | None] = {}
     for k in ks:
@@ -127,9 +133,12 @@ def fit_gmr_bic(
     bic, k, gmm = best
     query = ((phase - centre[0]) / scale[0])[:, None]
     predicted = np.asarray(gmm.predict(np.array([0]), query), dtype=np.float64)
-    path_mm = np.tile(centre[1:], (n_steps, 1))
-    outputs = columns[1:]
-    path_mm[:, outputs - 1] = predicted * scale[outputs] + centre[outputs]
+    if varying.all():
+        path_mm = predicted * scale[1:] + centre[1:]
+    else:
+        path_mm = np.tile(centre[1:], (n_steps, 1))
+        outputs = columns[1:]
+        path_mm[:, outputs - 1] = predicted * scale[outputs] + centre[outputs]
     return GMRBICPolicy(
         path_m=path_mm / 1000.0,
         n_components=k,

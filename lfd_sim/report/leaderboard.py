@@ -290,11 +290,16 @@ def dataset_markdown(dataset: dict[str, Any]) -> list[str]:
     return md_table(header, rows)
 
 
-def leaderboard_markdown(board: dict[str, Any], heading: str = "#") -> str:
-    """The leaderboard as Markdown: the rules, then each suite's and dataset's table."""
+def leaderboard_markdown(
+    board: dict[str, Any], heading: str = "#", label: str | None = None
+) -> str:
+    """The leaderboard as Markdown: the rules, then each suite's and dataset's table.
+
+    ``label`` names the suites' source instead of the directories as given (the report
+    names its results directory as the reader sees it)."""
     lines = [f"{heading} Leaderboard", "", board["suite_rule"], ""]
     for suite in board["suites"]:
-        where = ", ".join(f"`{s}`" for s in suite["sources"])
+        where = f"`{label}`" if label else ", ".join(f"`{s}`" for s in suite["sources"])
         lines += [
             f"{heading}# Suite: {len(suite['cases'])} cases x {suite['seeds']} seeds ({where})",
             "",

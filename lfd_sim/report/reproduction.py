@@ -361,7 +361,9 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
                 lines += link(f"{c}_difficulty_{axis}")
     for c in results.cases:
         lines += link(f"{c}_k_bic_sigma")
-    lines += ["", *leaderboard_markdown(results.leaderboard, heading="##").splitlines()]
+    label = source or results.dir.as_posix()
+    board = leaderboard_markdown(results.leaderboard, heading="##", label=label)
+    lines += ["", *board.splitlines()]
     if not results.leaderboard["datasets"]:
         lines += ["", "The LASA protocol has not been run (`lfd-sim evaluate --dataset lasa`)."]
     return "\n".join(lines).rstrip() + "\n"

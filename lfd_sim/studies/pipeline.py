@@ -60,6 +60,7 @@ class ReproductionPlan:
         difficulty_seeds: Seeds per level of the difficulty study (0: not run).
         dataset_repetitions: Repetitions of the LASA protocol (0: not run; skipped with a
             note when the ``datasets`` extra is not installed).
+        dataset_shapes: The LASA shapes (None: all 26).
         timing_seeds: Seeds of the min-jerk comparison sweep (at most ``seeds``).
         workers: Worker processes.
         scheduler: Dask scheduler address, ``"local"``, or None for processes.
@@ -75,6 +76,7 @@ class ReproductionPlan:
     unit_seeds: int = 1
     difficulty_seeds: int = 10
     dataset_repetitions: int = 10
+    dataset_shapes: tuple[str, ...] | None = None
     timing_seeds: int = 10
     workers: int = 1
     scheduler: str | None = None
@@ -207,6 +209,7 @@ def _lasa(plan: ReproductionPlan, note: Callable[[str], None] | None) -> None:
         methods,
         repetitions=plan.dataset_repetitions,
         workers=plan.workers,
+        shapes=plan.dataset_shapes,
         note=note,
     )
 

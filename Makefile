@@ -42,8 +42,8 @@ bench: $(STAMP)
 	$(LFD) bench --suite quick --out results/quick --resume
 
 # The paper reproduction: full suite (50 seeds), optimiser, sf and unit studies, figures,
-# the difficulty study, the README's gallery and benchmarks/REPORT.md. About 46 minutes on
-# 2 cores from scratch; resumes.
+# the difficulty study, the LASA protocol, the README's gallery and benchmarks/REPORT.md.
+# About 78 minutes on 2 cores from scratch; resumes.
 reproduce: $(STAMP)
 	$(LFD) reproduce --out benchmarks/reproduction --figures benchmarks/report \
 		--report benchmarks/REPORT.md --media benchmarks/media

@@ -207,7 +207,7 @@ def difficulty_study(
     """Run (or resume) the study's sweep into ``out/DIFFICULTY_DIR`` and write
     ``out/DIFFICULTY_FILE``; return its content.
 
-    ~4,200 cells with 11 methods and 10 seeds (~27 min on 2 cores from scratch).
+    4940 cells with 13 methods and 10 seeds (~38 min on 2 cores from scratch).
     """
     methods = tuple(METHODS.values()) if methods is None else methods
     cases = tuple(load_case_file(c) for c in DIFFICULTY_CASES) if cases is None else cases

@@ -24,7 +24,11 @@ def test_a_group_from_the_cache_equals_the_group_computed(tmp_path):
     cache = Cache.at(tmp_path / "c")
     fresh = run_group(CASE, 0, METHODS_USED)
     first = run_group(CASE, 0, METHODS_USED, cache=cache)
-    assert len(entries(cache, "demos")) == 1 and len(entries(cache, "fits")) == 2
+    # The training demos and the held-out ones (their own key), and the two index spaces.
+    assert len(entries(cache, "demos")) == 2 and len(entries(cache, "fits")) == 2
+    heldout = cache.load_demos(CASE, 0, "heldout")
+    assert heldout is not None and heldout.demos.positions.shape[0] == 2
+    assert not np.array_equal(heldout.raw[0], cache.load_demos(CASE, 0).raw[0])
     again = run_group(CASE, 0, METHODS_USED, cache=cache)
     for a, b, c in zip(fresh, first, again, strict=True):
         assert a.comparable() == b.comparable() == c.comparable()
@@ -59,17 +63,21 @@ def test_the_studies_reuse_the_sweeps_fits(tmp_path):
 def test_corrupt_and_stale_entries_are_ignored_and_rewritten(tmp_path):
     cache = Cache.at(tmp_path / "c")
     reference = run_group(CASE, 1, [METHODS["bic"]], cache=cache)[0]
-    (demos_entry,) = entries(cache, "demos")
+    demo_entries = entries(cache, "demos")  # the training and the held-out demos
     (fits_entry,) = entries(cache, "fits")
-    demos_entry.write_bytes(b"not a zip file")
+    assert len(demo_entries) == 2
+    for entry in demo_entries:
+        entry.write_bytes(b"not a zip file")
     blob = fits_entry.read_bytes()
     fits_entry.write_bytes(blob[: len(blob) // 2])  # torn
-    assert cache.load_demos(CASE, 1) is None
+    assert cache.load_demos(CASE, 1) is None and cache.load_demos(CASE, 1, "heldout") is None
     again = run_group(CASE, 1, [METHODS["bic"]], cache=cache)[0]
     assert again.comparable() == reference.comparable()
     assert cache.load_demos(CASE, 1) is not None  # rewritten
+    assert cache.load_demos(CASE, 1, "heldout") is not None
     # Stale: an entry whose stored key is another one's (as after a version change).
     other = Cache(cache.root, (("lfd-sim", "0.0.0"),))
     assert other.load_demos(CASE, 1) is None
-    np.savez(demos_entry, key=np.array("someone else's key"))
+    for entry in demo_entries:
+        np.savez(entry, key=np.array("someone else's key"))
     assert cache.load_demos(CASE, 1) is None

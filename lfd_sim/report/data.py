@@ -75,7 +75,7 @@ class Results:
         self.difficulty = read_difficulty(results_dir)
         self.min_jerk = read_min_jerk(results_dir)
         # The shipped suite's and the dataset protocols' ranked tables.
-        self.leaderboard = leaderboard([results_dir])
+        self.leaderboard = leaderboard([results_dir], {results_dir: self.episodes})
         run_file = results_dir / "run.json"
         self.run = json.loads(run_file.read_text()) if run_file.exists() else {}
         cells: dict[str, dict[str, list[EpisodeResult]]] = defaultdict(lambda: defaultdict(list))

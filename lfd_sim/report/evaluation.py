@@ -4,7 +4,6 @@ its reader, and its table (written by :mod:`lfd_sim.studies.evaluate`)."""
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Any
 
@@ -29,8 +28,3 @@ def read_evaluation(path: Path) -> dict[str, Any] | None:
     if not isinstance(data, dict) or data.get("version") != EVALUATION_VERSION:
         return None
     return data
-
-
-def error_mean(entry: dict[str, Any] | None) -> float:
-    """An error's mean in a summary entry (inf when the method has none, for sorting)."""
-    return math.inf if not entry else float(entry["mean"])

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -25,7 +25,7 @@ import numpy as np
 
 from lfd_sim.bench.results import EpisodeResult, load_results, wilson_interval
 from lfd_sim.errors import ResultsFileError
-from lfd_sim.report.evaluation import ERRORS, SUMMARY_FILE, error_mean, read_evaluation
+from lfd_sim.report.evaluation import ERRORS, SUMMARY_FILE, read_evaluation
 from lfd_sim.report.markdown import md_table
 
 SUITE_RULE = (
@@ -113,7 +113,6 @@ def dataset_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
     """The ranked rows of one dataset summary (:data:`DATASET_RULE`), best first."""
     rows = []
     for method, entry in summary["methods"].items():
-        dtw = entry.get("dtw_mm")
         row = {
             "method": method,
             "shapes": entry["shapes"] - len(entry["failed_shapes"]),
@@ -126,29 +125,35 @@ def dataset_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
             value = entry.get(key)
             row[key] = value["mean"] if value else None
             row[f"{key}_ci95"] = value["ci95"] if value else None
-        row["_interval"] = tuple(dtw["ci95"]) if dtw else (math.inf, math.inf)
         rows.append(row)
-    ranks = _significance_ranks({r["method"]: r.pop("_interval") for r in rows}, higher=False)
+    # A method without errors (it failed every shape) ranks below every other.
+    missing = (math.inf, math.inf)
+    intervals = {
+        str(r["method"]): tuple(r["dtw_mm_ci95"]) if r["dtw_mm_ci95"] else missing for r in rows
+    }
+    ranks = _significance_ranks(intervals, higher=False)
     for row in rows:
         row["rank"] = ranks[row["method"]]
-    rows.sort(
-        key=lambda r: (
-            error_mean({"mean": r["dtw_mm"]} if r["dtw_mm"] is not None else None),
-            error_mean({"mean": r["frechet_mm"]} if r["frechet_mm"] is not None else None),
-            r["method"],
-        )
-    )
+
+    def last_if_none(v: float | None) -> float:
+        return math.inf if v is None else v
+
+    rows.sort(key=lambda r: (last_if_none(r["dtw_mm"]), last_if_none(r["frechet_mm"]), r["method"]))
     return rows
 
 
-def _suites(dirs: Sequence[Path]) -> list[Suite]:
-    """The directories holding ``episodes.jsonl``, merged by their (case, seed) cells."""
-    groups: dict[frozenset, list[tuple[Path, list[EpisodeResult]]]] = {}
+def _suites(dirs: Sequence[Path], loaded: Mapping[Path, Sequence[EpisodeResult]]) -> list[Suite]:
+    """The directories holding ``episodes.jsonl``, merged by their (case, seed) cells
+    (``loaded``: results a caller has read already, by directory)."""
+    groups: dict[frozenset, list[tuple[Path, Sequence[EpisodeResult]]]] = {}
     for d in dirs:
         file = d / "episodes.jsonl"
-        if not file.is_file():
+        if d in loaded:
+            results = loaded[d]
+        elif file.is_file():
+            results, _ = load_results(file)
+        else:
             continue
-        results, _ = load_results(file)
         if not results:
             continue
         cells = frozenset((r.case, r.seed) for r in results)
@@ -185,8 +190,13 @@ def _datasets(dirs: Sequence[Path]) -> list[tuple[str, dict[str, Any]]]:
     return list(found.values())
 
 
-def leaderboard(dirs: Sequence[Path]) -> dict[str, Any]:
+def leaderboard(
+    dirs: Sequence[Path], loaded: Mapping[Path, Sequence[EpisodeResult]] | None = None
+) -> dict[str, Any]:
     """The leaderboard of results directories (``leaderboard.json``'s content).
+
+    ``loaded``: the episodes of some of the directories, already read (the report's
+    :class:`~lfd_sim.report.data.Results` has them), so they are not read again.
 
     Raises:
         ResultsFileError: no directory holds any results.
@@ -194,7 +204,7 @@ def leaderboard(dirs: Sequence[Path]) -> dict[str, Any]:
     for d in dirs:
         if not d.is_dir():
             raise ResultsFileError(f"no results directory {d}")
-    suites = _suites(dirs)
+    suites = _suites(dirs, loaded or {})
     datasets = _datasets(dirs)
     if not suites and not datasets:
         raise ResultsFileError(

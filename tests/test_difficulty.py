@@ -34,6 +34,7 @@ def _result(seed: int, success: bool, cycle: float | None, learned: bool = True)
         detail="",
         learning={"learner": "straight"} if learned else {},
         metrics={"cycle_time_s": cycle},
+        discarded=not learned,
     )
 
 
@@ -48,7 +49,7 @@ def test_breaking_point_is_the_last_level_before_the_first_below_the_rate():
     assert (held["level"], held["held"]) == (2, True)  # never breaks in the range
 
 
-def test_a_takt_level_counts_successes_with_a_cycle_within_it_and_splits_failures():
+def test_a_takt_level_counts_successes_with_a_cycle_within_it_and_leaves_discards_out():
     results = [
         _result(0, True, 11.0),
         _result(1, True, 12.5),
@@ -57,10 +58,12 @@ def test_a_takt_level_counts_successes_with_a_cycle_within_it_and_splits_failure
         _result(4, False, None, learned=False),  # the demonstrations could not be recorded
     ]
     row = _cell_rows(results, takt=12.5)
-    assert (row["n"], row["successes"]) == (5, 2)
-    assert row["ci95"] == list(wilson_interval(2, 5))
+    # The discarded draw is neither a success nor a failure of the method: out of n.
+    assert (row["n"], row["successes"], row["discarded"]) == (4, 2, 1)
+    assert row["ci95"] == list(wilson_interval(2, 4))
+    assert row["rate"] == 0.5
     assert row["median_cycle_time_s"] == pytest.approx(11.75)
-    assert (row["failures_recording"], row["failures_learned_path"]) == (1, 2)
+    assert row["failures_learned_path"] == 2
     plain = _cell_rows(results)
     assert (plain["successes"], plain["failures_learned_path"]) == (3, 1)
 

@@ -161,7 +161,12 @@ def check(results_dir: Path, baseline_file: Path) -> GateReport:
         )
     for case, methods in rates.items():
         for method, base_rate in methods.items():
-            rs = [got[k] for k in expected if k.startswith(f"{case}|{method}|")]
+            # Discarded draws (no demonstrations) are out of the rate, as in summarise.
+            rs = [
+                got[k]
+                for k in expected
+                if k.startswith(f"{case}|{method}|") and not got[k].discarded
+            ]
             k = sum(r.success for r in rs)
             lo, hi = wilson_interval(k, len(rs))
             if hi < base_rate:

@@ -49,6 +49,9 @@ class EpisodeResult:
             or ``"min-jerk"`` (the earlier arc-length profile).
         axes: A derived case's difficulty axes and their values (``CASE@axis=value``,
             :mod:`lfd_sim.sim.axes`); empty, and not written, for any other case.
+        discarded: The draw's demonstrations could not be recorded (the demonstrator
+            failed: ``reason`` says how), so no method was tried: a discarded draw,
+            counted in the summaries but left out of every rate. Written only when true.
         schema_version: Of this record.
     """
 
@@ -65,6 +68,7 @@ class EpisodeResult:
     case_hash: str = ""
     timing: str = "topp"
     axes: dict[str, float] = field(default_factory=dict)
+    discarded: bool = False
     schema_version: int = SCHEMA_VERSION
 
     @property
@@ -83,11 +87,14 @@ class EpisodeResult:
         return "success" if self.success else str(self.reason)
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-friendly form (without ``axes`` when there are none: the results of every
-        other case are the bytes they were before axes existed)."""
+        """JSON-friendly form (without ``axes`` when there are none and without
+        ``discarded`` when false: the results of every other cell are the bytes they were
+        before those fields existed)."""
         out = asdict(self)
         if not self.axes:
             del out["axes"]
+        if not self.discarded:
+            del out["discarded"]
         return out
 
     @classmethod
@@ -128,6 +135,12 @@ class EpisodeResult:
         reason = data["reason"]
         if data["success"] and reason is not None:
             raise ResultsFileError(f"a successful result has no reason, got {reason!r}")
+        discarded = data.get("discarded", False)
+        if not isinstance(discarded, bool) or (discarded and data["success"]):
+            raise ResultsFileError(
+                f"result field 'discarded' must be true or false, and false for a success, "
+                f"got {discarded!r}"
+            )
         if not data["success"] and reason not in RESULT_REASONS:
             raise ResultsFileError(
                 f"result field 'reason' must be one of {', '.join(RESULT_REASONS)}, got {reason!r}"
@@ -245,10 +258,21 @@ def _quartiles(rs: list[EpisodeResult]) -> dict[str, list[float]]:
 
 
 def summarise(results: list[EpisodeResult]) -> dict[str, Any]:
-    """The summary schema: per case and method, counts, rate, Wilson 95 %, failures, medians."""
+    """The summary schema: per case and method, counts, rate, Wilson 95 %, failures, medians.
+
+    Discarded draws (``EpisodeResult.discarded``: the demonstrations could not be
+    recorded) are counted under ``discarded`` and left out of ``episodes`` and every rate:
+    they say nothing about the method. A (case, method) whose every draw was discarded
+    has 0 episodes and the uninformative interval [0, 1].
+    """
     groups: dict[str, dict[str, list[EpisodeResult]]] = defaultdict(lambda: defaultdict(list))
+    discarded: dict[tuple[str, str], int] = Counter()
     for r in results:
-        groups[r.case][r.method].append(r)
+        if r.discarded:
+            discarded[(r.case, r.method)] += 1
+            groups[r.case].setdefault(r.method, [])
+        else:
+            groups[r.case][r.method].append(r)
     cases: dict[str, dict[str, Any]] = {}
     for case in sorted(groups):
         cases[case] = {}
@@ -259,7 +283,7 @@ def summarise(results: list[EpisodeResult]) -> dict[str, Any]:
             cases[case][method] = {
                 "episodes": len(rs),
                 "successes": k,
-                "rate": k / len(rs),
+                "rate": k / len(rs) if rs else 0.0,
                 "ci95": [lo, hi],
                 "failures": dict(sorted(Counter(r.reason for r in rs if not r.success).items())),
                 "metrics": _median_numbers([{**r.metrics, **_numeric(r.learning)} for r in rs]),
@@ -267,6 +291,8 @@ def summarise(results: list[EpisodeResult]) -> dict[str, Any]:
                 "wall_times": _median_numbers(r.timings for r in rs),
                 "seeds": {str(r.seed): r.outcome for r in rs},
             }
+            if discarded[(case, method)]:
+                cases[case][method]["discarded"] = discarded[(case, method)]
     versions = results[0].versions if results else {}
     return {"schema_version": SCHEMA_VERSION, "cases": cases, "versions": versions}
 

@@ -533,6 +533,7 @@ class _Plan:
     reproductions: list[np.ndarray] = field(default_factory=list)  # from held-out starts
     outcome: EpisodeOutcome | None = None
     failure: tuple[str, str] | None = None  # (reason, detail) of an exception
+    discarded: bool = False  # the demonstrations could not be recorded
     heldout: dict[str, float] = field(default_factory=dict)  # errors vs held-out demos
 
 
@@ -609,10 +610,12 @@ def _execute_group(
     shared: dict[str, float] = {}
     with single_threaded():  # one BLAS/OpenMP thread per worker: small fits are faster
         seeds = cell_seeds(case.seed_id, seed)
+        recording = False
         try:
             cell = cached_cell(case)
             plans = [_Plan(m, CellTrace(cell) if traced else None) for m in methods]
             t0 = time.perf_counter()
+            recording = True
             recorded = record_demos(case, seed, cache)
             shared["demos_s"] = time.perf_counter() - t0
         except Exception as exc:
@@ -620,6 +623,9 @@ def _execute_group(
             plans = plans or [_Plan(m, None) for m in methods]
             for plan in plans:
                 plan.failure = failure
+                # The demonstrator failed, not a method: a discarded draw (the error of a
+                # bug stays an error).
+                plan.discarded = recording and isinstance(exc, SimulationError)
         else:
             evaluators = _Evaluators(case, recorded.demos, seeds, cache)
             for plan in plans:
@@ -808,6 +814,7 @@ def _result(
         case_hash=case.content_hash,
         timing=timing,
         axes=dict(case.axes),
+        discarded=plan.discarded,
     )
     trace = plan.trace
     if traced and trace is None:

@@ -55,7 +55,7 @@ def breaking_point_table(study: dict[str, Any], case: str) -> list[str]:
 
 def level_table(study: dict[str, Any], case: str, axis: str) -> list[str]:
     """Success k/n per method (rows) and level (columns, easy to hard), with each level's
-    failures split into the learned path's and the recording's."""
+    discarded draws (no demonstrations: out of k/n)."""
     table = study["cases"][case][axis]
     levels = [f"{v:g}" for v in study["levels"][axis]]
     rows = []
@@ -65,11 +65,7 @@ def level_table(study: dict[str, Any], case: str, axis: str) -> list[str]:
             [method]
             + [
                 f"{cells[lv]['successes']}/{cells[lv]['n']}"
-                + (
-                    f" ({cells[lv]['failures_recording']} rec.)"
-                    if cells[lv]["failures_recording"]
-                    else ""
-                )
+                + (f" ({cells[lv]['discarded']} disc.)" if cells[lv]["discarded"] else "")
                 for lv in levels
             ]
         )
@@ -106,9 +102,10 @@ def difficulty_markdown(study: dict[str, Any]) -> list[str]:
         f"Every method along each axis, {study['seeds']} seeds per level; a method's "
         f"breaking point is the last level, from easy to hard, before its success falls "
         f"below {study['breaking_rate']:.0%} (`none`: it is below already at the easiest "
-        "level; `held to`: it never fell below, the axis's range did not break it). `rec.` "
-        "counts cells that failed while the demonstrations were recorded "
-        "(the demonstrator's failure, before any learning); `*` marks the case's own "
+        "level; `held to`: it never fell below, the axis's range did not break it). `disc.` "
+        "counts discarded draws, whose demonstrations could not be recorded (the "
+        "demonstrator's failure, before any learning): they are left out of k/n and of "
+        "every rate; `*` marks the case's own "
         "value. The takt levels are read from the case's own cells (a takt adds only the "
         "last predicate, cycle time <= takt).",
         "",

@@ -65,11 +65,16 @@ def _significance_ranks(intervals: dict[str, tuple[float, float]], higher: bool)
 
 
 def suite_rows(results: Sequence[EpisodeResult]) -> list[dict[str, Any]]:
-    """The ranked rows of one suite (:data:`SUITE_RULE`), best first."""
+    """The ranked rows of one suite (:data:`SUITE_RULE`), best first. Discarded draws
+    (no demonstrations) are counted and left out of the rates."""
     by_method: dict[str, list[EpisodeResult]] = defaultdict(list)
+    discarded: dict[str, int] = defaultdict(int)
     for r in results:
-        by_method[r.method].append(r)
-    cells = {(r.case, r.seed) for r in results}
+        if r.discarded:
+            discarded[r.method] += 1
+        else:
+            by_method[r.method].append(r)
+    cells = {(r.case, r.seed) for r in results if not r.discarded}
     rows: list[dict[str, Any]] = []
     for method, rs in by_method.items():
         k = sum(r.success for r in rs)
@@ -87,6 +92,7 @@ def suite_rows(results: Sequence[EpisodeResult]) -> list[dict[str, Any]]:
                 "method": method,
                 "successes": k,
                 "cells": len(rs),
+                "discarded": discarded[method],
                 "complete": len({(r.case, r.seed) for r in rs}) == len(cells),
                 "rate": k / len(rs),
                 "ci95": list(wilson_interval(k, len(rs))),
@@ -301,17 +307,32 @@ def dataset_markdown(dataset: dict[str, Any]) -> list[str]:
 
 
 def leaderboard_markdown(
-    board: dict[str, Any], heading: str = "#", label: str | None = None
+    board: dict[str, Any],
+    heading: str = "#",
+    label: str | None = None,
+    base: str | None = None,
 ) -> str:
     """The leaderboard as Markdown: the rules, then each suite's and dataset's table.
 
-    ``label`` names the suites' source instead of the directories as given (the report
-    names its results directory as the reader sees it)."""
+    ``label`` replaces the directory ``base`` at the start of each suite's source (the
+    report names its results directory as the reader sees it); without ``base`` it names
+    every suite's source."""
     lines = [f"{heading} Leaderboard", "", board["suite_rule"], ""]
     for suite in board["suites"]:
-        where = f"`{label}`" if label else ", ".join(f"`{s}`" for s in suite["sources"])
+        sources = list(suite["sources"])
+        if label is not None:
+            sources = [
+                label + s[len(base) :] if base is not None and s.startswith(base) else label
+                for s in sources
+            ]
+        where = ", ".join(f"`{s}`" for s in sources)
+        # Every method of a (case, seed) shares its demonstrations: a draw is discarded
+        # for all of them at once.
+        discarded = max((r.get("discarded", 0) for r in suite["rows"]), default=0)
+        dropped = f"; {discarded} discarded draws left out" if discarded else ""
         lines += [
-            f"{heading}# Suite: {len(suite['cases'])} cases x {suite['seeds']} seeds ({where})",
+            f"{heading}# Suite: {len(suite['cases'])} cases x {suite['seeds']} seeds "
+            f"({where}{dropped})",
             "",
             *suite_markdown(suite),
             "",

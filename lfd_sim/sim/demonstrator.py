@@ -4,8 +4,13 @@ A person drags the arm along a hand path through the case's via-points (minimum-
 speed profile, per-demo variation of start, via-points, duration and speed profile, with
 tremor and occasional jerks: :mod:`lfd_sim.learning.data.synthetic`). The simulated arm
 follows that hand through mink IK and physics; the demonstration is the tcp path the
-arm actually followed, plus sensor noise. So every demo is reachable by construction;
-one that touches an obstacle is rejected and redrawn, and the rejections are counted.
+arm actually followed, plus sensor noise, as a free-driven arm records it. The arm's IK
+steps and joint servos low-pass the hand: a shakier hand gives a shakier demonstration,
+however far the arm lags, never a failed recording. So every demo is reachable by
+construction; one that touches an obstacle is rejected and redrawn, and the rejections
+are counted. A draw whose demonstrations cannot be recorded at all (too many rejections,
+a diverged simulation) is the demonstrator's failure, and sweeps count it as a
+discarded draw, never as a method's.
 """
 
 from __future__ import annotations
@@ -131,7 +136,7 @@ def record_demonstration(
     demonstration that is kept). Recording them draws nothing from ``rng``.
 
     Raises:
-        SimulationError: the simulation diverged, or the IK could not follow the hand.
+        SimulationError: the simulation diverged.
     """
     sim = CellSim(cell, control_dt)
     ik = IKSolver(cell, control_dt, collision_avoidance=False)
@@ -148,8 +153,8 @@ def record_demonstration(
     for i, target in enumerate(hand):
         if not sim.step(ik.q, ik.step(target), GRIPPER_OPEN):
             raise SimulationError("sim_unstable", "diverged during a demonstration")
-        if np.linalg.norm(ik.tcp() - target) > 0.02:
-            raise SimulationError("unreachable", f"the arm cannot follow the hand at {target}")
+        # Wherever the arm lags the hand, the arm's own tcp is the demonstration (a
+        # free-driven arm records what it did, not what the hand meant).
         recorded[i] = sim.tcp
         if physics is not None:
             mujoco.mj_getState(m, d, states[i], STATE_SPEC)
@@ -176,7 +181,7 @@ def generate_demonstrations(
 
     Raises:
         SimulationError: more than ``max_rejections`` demos touched obstacles (the case's
-            via-points or tremor leave too little room), or the arm cannot follow.
+            via-points or tremor leave too little room), or the simulation diverged.
     """
     gen = as_rng(rng)
     spec = cell.case.demos

@@ -100,20 +100,22 @@ def level_cases(case: CaseSpec) -> dict[tuple[str, float], CaseSpec]:
 
 
 def _cell_rows(results: list[EpisodeResult], takt: float | None = None) -> dict[str, Any]:
-    """Success, interval, cycle time and failure split of one (level, method)'s cells."""
-    n = len(results)
+    """Success, interval, cycle time and failure split of one (level, method)'s cells.
+
+    Draws whose demonstrations could not be recorded (``EpisodeResult.discarded``) are
+    counted under ``discarded`` and left out of ``n`` and the rate: the demonstrator
+    failed, not the method.
+    """
+    discarded = sum(r.discarded for r in results)
+    kept = [r for r in results if not r.discarded]
+    n = len(kept)
 
     def passed(r: EpisodeResult) -> bool:
         cycle = r.metrics.get("cycle_time_s")
         return r.success and (takt is None or (cycle is not None and cycle <= takt))
 
-    k = sum(passed(r) for r in results)
-    # Failed before the method learned anything, and not by raising: the demonstrations
-    # could not be recorded (the demonstrator's failure, not the method's).
-    recording = sum(
-        not r.success and r.reason != "error" and not r.learning_record.learned for r in results
-    )
-    cycles = [r.metrics["cycle_time_s"] for r in results if passed(r)]
+    k = sum(passed(r) for r in kept)
+    cycles = [r.metrics["cycle_time_s"] for r in kept if passed(r)]
     lo, hi = wilson_interval(k, n)
     return {
         "n": n,
@@ -121,8 +123,8 @@ def _cell_rows(results: list[EpisodeResult], takt: float | None = None) -> dict[
         "rate": k / n if n else 0.0,
         "ci95": [lo, hi],
         "median_cycle_time_s": float(np.median(cycles)) if cycles else None,
-        "failures_recording": recording,
-        "failures_learned_path": n - k - recording,
+        "discarded": discarded,
+        "failures_learned_path": n - k,
     }
 
 

@@ -6,8 +6,11 @@ import json
 
 from lfd_sim.bench import METHODS
 from lfd_sim.bench.cache import Cache
+from lfd_sim.bench.results import load_results
+from lfd_sim.report.generalisation import generalisation_markdown
 from lfd_sim.sim import load_case
-from lfd_sim.studies.pipeline import ReproductionPlan, reproduce
+from lfd_sim.sim.families import generated_layouts
+from lfd_sim.studies.pipeline import ReproductionPlan, reproduce, stages
 
 
 def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
@@ -22,6 +25,8 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
         timing_seeds=1,
         dataset_repetitions=1,
         dataset_shapes=("Line",),
+        generalisation_seeds=1,
+        generalisation_layouts=generated_layouts("open-carry")[:1],
         workers=2,
         cache=Cache.at(out / ".cache"),
         command="test",
@@ -37,6 +42,7 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
         "optimisers",
         "sf",
         "units",
+        "generalisation",
         "lasa",
         "figure-data",
         "extra",
@@ -49,6 +55,8 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
         "units.json",
         "run.json",
         "datasets/lasa/evaluation.json",
+        "generalisation/episodes.jsonl",
+        "generalisation/families.json",
     )
     for name in (*files, "figure_data/case4_moving_conveyor.npz"):
         assert (out / name).exists(), name
@@ -67,7 +75,7 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
     before = {p: (out / p).read_bytes() for p in kept}
     announced.clear()
     run = reproduce(plan, announce=announced.append)
-    assert announced == ["sweep", "min-jerk", "lasa", "figure-data"]
+    assert announced == ["sweep", "min-jerk", "generalisation", "lasa", "figure-data"]
     assert {p: (out / p).read_bytes() for p in before} == before
     assert run["stages"]["sweep"]["invocations"] == 2
     assert run["stages"]["optimisers"]["invocations"] == 1
@@ -78,6 +86,34 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
     (out / "optimisers.json").write_text(json.dumps(study))
     announced.clear()
     reproduce(plan, announce=announced.append)
-    assert announced == ["sweep", "min-jerk", "optimisers", "lasa", "figure-data"]
+    assert announced == ["sweep", "min-jerk", "optimisers", "generalisation", "lasa", "figure-data"]
     again = json.loads((out / "optimisers.json").read_text())
     assert again["cases"]["case4_moving_conveyor"]["sa-rl-polish"]["version"] == 2
+
+
+def test_the_generalisation_stage_records_its_families_and_the_report_reads_them(tmp_path):
+    out = tmp_path / "repro"
+    layout = generated_layouts("slalom")[0]
+    plan = ReproductionPlan(
+        out=out,
+        cases=(),
+        generalisation_seeds=1,
+        generalisation_layouts=(layout,),
+        workers=1,
+    )
+    # Only the generalisation stage: the sweep over no cases and the studies are empty.
+    (_, work) = next(s for s in stages(plan) if s[0] == "generalisation")
+    work()
+    families = json.loads((out / "generalisation" / "families.json").read_text())
+    assert list(families) == ["slalom"] and "fates" not in families["slalom"]
+    assert families["slalom"]["kept"] == len(generated_layouts("slalom"))
+    results, _ = load_results(out / "generalisation" / "episodes.jsonl")
+    assert {r.case for r in results} == {layout.stem} and len(results) == len(METHODS)
+    lines = generalisation_markdown(
+        results, families, sorted(METHODS), {m: (1, 1) for m in METHODS}
+    )
+    text = "\n".join(lines)
+    assert "| slalom |" in text and "shipped cases" in text
+    straight = next(line for line in lines if line.startswith("| straight |"))
+    k = sum(r.success for r in results if r.method == "straight")
+    assert f"| {k}/1 = " in straight

@@ -22,12 +22,21 @@ if TYPE_CHECKING:
 
 __getattr__, __dir__ = attach(__name__, __file__)
 
-SUITES: dict[str, int] = {"quick": 8, "full": 50}
-"""Seeds per (case, method) of each named suite; both cover every shipped case and method."""
+SUITES: dict[str, int] = {"quick": 8, "full": 50, "generalisation": 2}
+"""Seeds per (case, method) of each named suite. ``quick`` and ``full`` cover every
+shipped case; ``generalisation`` covers the generated layouts instead
+(:data:`GENERATED_SUITES`); all of them run every method."""
+
+GENERATED_SUITES: tuple[str, ...] = ("generalisation",)
+"""Suites whose cases are the procedural families' layouts shipped with the package
+(``lfd_sim/cases/generated/FAMILY/``, written by ``lfd-sim cases generate``: 20 feasible
+draws of seed 0 per family), not the shipped cases. Their verdicts say whether a method's
+results on five hand-written layouts generalise."""
 
 SUITE_LEVELS: dict[str, tuple[str, ...]] = {
     "quick": ("case2_obstacles@takt=12", "case2_obstacles@offset=0.15"),
     "full": (),
+    "generalisation": (),
 }
 """Difficulty levels (``CASE@axis=value``) a suite runs besides the shipped cases, every
 method at the suite's seeds. The quick suite's are the two levels of the difficulty
@@ -38,6 +47,7 @@ method getting a little worse flips seeds, so the gate sees it where the shipped
 saturate. Picked for being in between, for every method alike, not for a winner."""
 
 __all__ = [
+    "GENERATED_SUITES",
     "METHODS",
     "SUITES",
     "SUITE_LEVELS",

@@ -11,7 +11,7 @@ import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from lfd_sim.cli.arguments import cache_of, methods_of, new_file, with_demos
 from lfd_sim.cli.video_commands import film_sweep_cells, render_options, say_video, video_target
@@ -63,6 +63,33 @@ def cmd_cases(args: argparse.Namespace) -> int:
     for axis in AXES.values():
         unit = f" [{axis.unit}]" if axis.unit else ""
         print(f"  {axis.name:8s} {axis.description}{unit}, {axis.minimum:g}..{axis.maximum:g}")
+    from lfd_sim.sim.families import FAMILIES, generated_layouts
+
+    print("\nprocedural task families (lfd-sim cases generate --family NAME):")
+    for fam in FAMILIES.values():
+        shipped = len(generated_layouts(fam.name))
+        print(f"  {fam.name:16s} {fam.description} ({shipped} layouts shipped)")
+    return 0
+
+
+def cmd_cases_generate(args: argparse.Namespace) -> int:
+    from lfd_sim.sim.families import family
+    from lfd_sim.studies.generate import generate
+
+    family(args.family)  # an unknown family fails before any directory is made
+    out = Path(args.out)
+
+    def note(draw: Any) -> None:
+        fate = "kept     " if draw.kept else f"{draw.stage:9s}"
+        print(f"  {draw.case_id:28s} {fate} {draw.reason[:100]}", flush=True)
+
+    record = generate(args.family, args.count, args.seed, out, workers=args.workers, note=note)
+    discarded = ", ".join(f"{n} at {stage}" for stage, n in record["discarded"].items() if n)
+    print(
+        f"{args.family}: {record['kept']} case files from {record['draws']} draws "
+        f"(discard rate {record['discard_rate']:.0%}: {discarded or 'none'}) -> "
+        f"{out / args.family}"
+    )
     return 0
 
 
@@ -212,12 +239,18 @@ def _given_paths(source: str, cases: list[CaseSpec], n_seeds: int) -> Method:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     options = render_options(args) if args.video else None
-    from lfd_sim.bench import METHODS, SUITE_LEVELS, SUITES, SweepSpec, run_sweep
+    from lfd_sim.bench import GENERATED_SUITES, METHODS, SUITE_LEVELS, SUITES, SweepSpec, run_sweep
     from lfd_sim.bench.sweep import progress_bar
     from lfd_sim.sim import load_case, shipped_cases
+    from lfd_sim.sim.families import generated_layouts
 
-    # A suite is its shipped cases plus its difficulty levels (unless --case says which).
-    suite = [*shipped_cases(), *(SUITE_LEVELS[args.suite] if args.seeds is None else ())]
+    # A suite is its shipped cases plus its difficulty levels, or the generated layouts
+    # (unless --case says which).
+    suite: list[str | Path]
+    if args.suite in GENERATED_SUITES:
+        suite = list(generated_layouts())
+    else:
+        suite = [*shipped_cases(), *(SUITE_LEVELS[args.suite] if args.seeds is None else ())]
     cases = _case_list(args.case) if args.case else [load_case(c) for c in suite]
     cases = [with_demos(c, args.demos) for c in cases]
     n_seeds = args.seeds if args.seeds is not None else SUITES[args.suite]
@@ -493,6 +526,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         sf_seeds=args.sf_seeds,
         unit_seeds=args.unit_seeds,
         difficulty_seeds=args.difficulty_seeds,
+        generalisation_seeds=args.generalisation_seeds,
         dataset_repetitions=args.dataset_repetitions,
         timing_seeds=args.timing_seeds,
         workers=args.workers,

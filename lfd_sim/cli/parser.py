@@ -33,7 +33,7 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``lfd-sim``."""
     from lfd_sim import __version__
-    from lfd_sim.bench import SUITE_LEVELS, SUITES
+    from lfd_sim.bench import GENERATED_SUITES, SUITE_LEVELS, SUITES
 
     parser = _Parser(
         prog="lfd-sim", description="MuJoCo benchmark for GMM/GMR learning from demonstration."
@@ -60,7 +60,29 @@ def build_parser() -> argparse.ArgumentParser:
         p.set_defaults(func=func)
         return p
 
-    command("cases", "list the shipped case studies", "lfd-sim cases", commands.cmd_cases)
+    p = command(
+        "cases",
+        "list the shipped case studies, the difficulty axes and the task families; "
+        "'cases generate' writes case files of a family",
+        "lfd-sim cases generate --family slalom --count 20 --seed 0 --out my_cases",
+        commands.cmd_cases,
+    )
+    actions = p.add_subparsers(dest="cases_action", metavar="ACTION", parser_class=_Parser)
+    g = actions.add_parser(
+        "generate",
+        help="write the first COUNT feasible draws of a procedural task family as case files",
+        description="write the first COUNT feasible draws of a procedural task family as "
+        "case files OUT/FAMILY/ID.toml, and OUT/FAMILY/generation.json (every draw's fate: "
+        "kept, or discarded at its geometry, its demonstrations or the mean-demo reference "
+        "path from the demonstrated start); deterministic in (family, seed, draw)",
+        epilog="example: lfd-sim cases generate --family slalom --count 20 --seed 0 --out my_cases",
+        parents=[workers_options(False)],  # type: ignore[list-item]  # as in command()
+    )
+    g.set_defaults(func=commands.cmd_cases_generate)
+    g.add_argument("--family", required=True, help="a family of `lfd-sim cases`")
+    g.add_argument("--count", type=COUNT, required=True, help="feasible case files to write")
+    g.add_argument("--seed", type=SEED, default=0, help="seed of the draws (>= 0)")
+    g.add_argument("--out", required=True, help="directory (FAMILY/ is made in it)")
     command("methods", "list the methods and the criteria", "lfd-sim methods", commands.cmd_methods)
     p = command(
         "learn",
@@ -204,6 +226,8 @@ def build_parser() -> argparse.ArgumentParser:
             + (
                 f", the shipped cases and {', '.join(SUITE_LEVELS[name])}"
                 if SUITE_LEVELS[name]
+                else ", every generated layout of the task families"
+                if name in GENERATED_SUITES
                 else ""
             )
             for name, n in SUITES.items()
@@ -323,6 +347,13 @@ def build_parser() -> argparse.ArgumentParser:
         type=COUNT,
         default=10,
         help="seeds per level of the difficulty study (lfd-sim study difficulty)",
+    )
+    p.add_argument(
+        "--generalisation-seeds",
+        type=COUNT,
+        default=SUITES["generalisation"],
+        help="seeds per generated layout of the generalisation suite "
+        "(lfd-sim bench --suite generalisation)",
     )
     p.add_argument(
         "--dataset-repetitions",

@@ -30,6 +30,10 @@ UNITS_FILE = "units.json"
 #: The difficulty study's sweep (a subdirectory) and its table.
 DIFFICULTY_DIR = "difficulty"
 DIFFICULTY_FILE = "difficulty.json"
+#: The generalisation suite's sweep (every generated layout), and the generation records
+#: of the families its layouts came from (``lfd-sim cases generate``'s, without fates).
+GENERALISATION_DIR = "generalisation"
+FAMILIES_FILE = "families.json"
 
 
 def read_min_jerk(results_dir: Path) -> list[EpisodeResult]:
@@ -44,6 +48,18 @@ def read_units(results_dir: Path) -> dict[str, Any] | None:
     """The unit study, or None if the directory has none."""
     path = Path(results_dir) / UNITS_FILE
     return json.loads(path.read_text()) if path.exists() else None
+
+
+def read_generalisation(
+    results_dir: Path,
+) -> tuple[list[EpisodeResult], dict[str, Any]] | None:
+    """The generalisation suite's results and its families' generation records, or None
+    when that stage has not run."""
+    path = Path(results_dir) / GENERALISATION_DIR
+    if not (path / "episodes.jsonl").exists() or not (path / FAMILIES_FILE).exists():
+        return None
+    results, _ = read_results(path)
+    return results, json.loads((path / FAMILIES_FILE).read_text())
 
 
 def read_difficulty(results_dir: Path) -> dict[str, Any] | None:
@@ -74,8 +90,13 @@ class Results:
         self.units = read_units(results_dir)
         self.difficulty = read_difficulty(results_dir)
         self.min_jerk = read_min_jerk(results_dir)
-        # The shipped suite's and the dataset protocols' ranked tables.
-        self.leaderboard = leaderboard([results_dir], {results_dir: self.episodes})
+        self.generalisation = read_generalisation(results_dir)
+        # The shipped suite's, the generalisation suite's and the dataset protocols'
+        # ranked tables.
+        loaded = {results_dir: self.episodes}
+        if self.generalisation is not None:
+            loaded[results_dir / GENERALISATION_DIR] = self.generalisation[0]
+        self.leaderboard = leaderboard(list(loaded), loaded)
         run_file = results_dir / "run.json"
         self.run = json.loads(run_file.read_text()) if run_file.exists() else {}
         cells: dict[str, dict[str, list[EpisodeResult]]] = defaultdict(lambda: defaultdict(list))

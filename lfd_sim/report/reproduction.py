@@ -23,6 +23,7 @@ from lfd_sim.report.captions import caption
 from lfd_sim.report.data import GMR_METHODS, Results
 from lfd_sim.report.difficulty import demos_claim, difficulty_markdown
 from lfd_sim.report.execution_claims import dynamics_table, sharp_turn_claim
+from lfd_sim.report.generalisation import generalisation_markdown
 from lfd_sim.report.leaderboard import leaderboard_markdown
 from lfd_sim.report.markdown import md_table, median_of, rate, spread, verdict_cell
 from lfd_sim.report.paper import (
@@ -359,10 +360,26 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         for c, axes in results.difficulty["cases"].items():
             for axis in axes:
                 lines += link(f"{c}_difficulty_{axis}")
+    if results.generalisation is not None:
+        episodes, families = results.generalisation
+        shipped = {
+            m: (
+                sum(r.success for c in results.cases for r in results.get(c, m)),
+                sum(len(results.get(c, m)) for c in results.cases),
+            )
+            for m in results.methods
+        }
+        lines += [
+            "### Generalisation: procedural task families",
+            "",
+            *generalisation_markdown(episodes, families, results.methods, shipped),
+        ]
     for c in results.cases:
         lines += link(f"{c}_k_bic_sigma")
     label = source or results.dir.as_posix()
-    board = leaderboard_markdown(results.leaderboard, heading="##", label=label)
+    board = leaderboard_markdown(
+        results.leaderboard, heading="##", label=label, base=str(results.dir)
+    )
     lines += ["", *board.splitlines()]
     if not results.leaderboard["datasets"]:
         lines += ["", "The LASA protocol has not been run (`lfd-sim evaluate --dataset lasa`)."]

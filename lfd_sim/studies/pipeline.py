@@ -2,7 +2,9 @@
 
 Stages, in order: the full sweep (every shipped case and method, ``seeds`` seeds), the
 min-jerk comparison sweep, the optimiser study, the sf study, the unit study, the
-difficulty study (:mod:`lfd_sim.studies.difficulty`) and each case's figure data
+difficulty study (:mod:`lfd_sim.studies.difficulty`), the generalisation suite (every
+method on the generated layouts of :mod:`lfd_sim.sim.families`), the LASA protocol
+(:mod:`lfd_sim.studies.evaluate`) and each case's figure data
 (:mod:`lfd_sim.studies.figure_data`, skipped when current); a caller adds its own
 stages after them (the CLI adds the figures, which live in :mod:`lfd_sim.viz`). Every
 stage resumes: the sweeps per cell, the studies as a whole (a study file on disk at the
@@ -28,13 +30,16 @@ from lfd_sim.bench.results import write_atomic
 from lfd_sim.bench.sweep import SweepSpec, run_sweep
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import make_optimiser
-from lfd_sim.report.data import MIN_JERK_DIR, UNITS_FILE
+from lfd_sim.report.data import FAMILIES_FILE, GENERALISATION_DIR, MIN_JERK_DIR, UNITS_FILE
 from lfd_sim.report.evaluation import DATASETS_DIR
+from lfd_sim.sim.axes import load_case
 from lfd_sim.sim.case import CaseSpec
+from lfd_sim.sim.families import FAMILIES, generated_layouts
 from lfd_sim.studies.datasets import LASA, lasa_shapes
 from lfd_sim.studies.difficulty import DIFFICULTY_CASES, difficulty_study
 from lfd_sim.studies.evaluate import NOT_APPLICABLE, evaluate_dataset
 from lfd_sim.studies.figure_data import write_figure_data
+from lfd_sim.studies.generate import GENERATION_FILE
 from lfd_sim.studies.optimisers import run_study
 from lfd_sim.studies.sf import sf_study
 from lfd_sim.studies.units import unit_study
@@ -58,6 +63,10 @@ class ReproductionPlan:
         sf_seeds: Seeds per case of the sf study (exhaustive tables).
         unit_seeds: Seeds per case of the unit study (tables refitted in mm, cm, m).
         difficulty_seeds: Seeds per level of the difficulty study (0: not run).
+        generalisation_seeds: Seeds per generated layout of the generalisation suite
+            (every method on every layout shipped under ``lfd_sim/cases/generated``;
+            0: not run).
+        generalisation_layouts: Its layouts (None: every shipped one).
         dataset_repetitions: Repetitions of the LASA protocol (0: not run; skipped with a
             note when the ``datasets`` extra is not installed).
         dataset_shapes: The LASA shapes (None: all 26).
@@ -75,6 +84,8 @@ class ReproductionPlan:
     sf_seeds: int = 10
     unit_seeds: int = 1
     difficulty_seeds: int = 10
+    generalisation_seeds: int = 2
+    generalisation_layouts: tuple[Path, ...] | None = None
     dataset_repetitions: int = 10
     dataset_shapes: tuple[str, ...] | None = None
     timing_seeds: int = 10
@@ -182,6 +193,8 @@ def stages(
                 ),
             )
         )
+    if plan.generalisation_seeds:
+        out_stages.append(("generalisation", lambda: _generalisation(plan, progress)))
     if plan.dataset_repetitions:
         out_stages.append(("lasa", lambda: _lasa(plan, note)))
     out_stages.append(
@@ -191,6 +204,37 @@ def stages(
         )
     )
     return out_stages
+
+
+def _generalisation(plan: ReproductionPlan, progress: Callable | None) -> None:
+    """Every method on every shipped generated layout (``bench --suite generalisation``),
+    into ``OUT/generalisation``, with the families' generation records beside it."""
+    where = plan.out / GENERALISATION_DIR
+    layouts = (
+        generated_layouts() if plan.generalisation_layouts is None else plan.generalisation_layouts
+    )
+    spec = SweepSpec(
+        tuple(load_case(p) for p in layouts),
+        tuple(range(plan.generalisation_seeds)),
+        tuple(METHODS.values()),
+    )
+    run_sweep(
+        spec,
+        where,
+        workers=plan.workers,
+        scheduler=plan.scheduler,
+        resume=True,
+        progress=progress,
+        cache=plan.cache,
+    )
+    records = {}
+    for name in FAMILIES:
+        mine = [p for p in generated_layouts(name) if p in layouts]
+        if mine:
+            record = json.loads((mine[0].parent / GENERATION_FILE).read_text())
+            record.pop("fates")
+            records[name] = record
+    write_atomic(where / FAMILIES_FILE, json.dumps(records, indent=2) + "\n")
 
 
 def _lasa(plan: ReproductionPlan, note: Callable[[str], None] | None) -> None:

@@ -1,0 +1,118 @@
+"""The generalisation suite's section of the report: success per method and task family,
+how the families' draws were kept or discarded, and how well each family tells the
+methods apart, next to the shipped cases' verdicts."""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from collections.abc import Sequence
+from typing import Any
+
+from lfd_sim.bench.results import EpisodeResult, discrimination, wilson_interval
+from lfd_sim.report.markdown import md_table
+
+
+def family_of(case_id: str, families: Sequence[str]) -> str | None:
+    """The family a generated layout's id (``FAMILY-sSEED-INDEX``) belongs to."""
+    head = case_id.rsplit("-", 2)[0]
+    return head if head in families else None
+
+
+def _counts(
+    results: Sequence[EpisodeResult], families: Sequence[str]
+) -> dict[str, dict[str, tuple[int, int]]]:
+    """Per family (and ``all``) and method: (successes, cells kept), discarded draws
+    left out."""
+    out: dict[str, dict[str, list[int]]] = defaultdict(lambda: defaultdict(lambda: [0, 0]))
+    for r in results:
+        if r.discarded:
+            continue
+        for group in (family_of(r.case, families) or "other", "all"):
+            out[group][r.method][0] += r.success
+            out[group][r.method][1] += 1
+    return {g: {m: (k, n) for m, (k, n) in rows.items()} for g, rows in out.items()}
+
+
+def _cell(k: int, n: int) -> str:
+    lo, hi = wilson_interval(k, n)
+    return f"{k}/{n} = {k / n:.2f} [{lo:.2f}, {hi:.2f}]" if n else "–"
+
+
+def generalisation_markdown(
+    results: Sequence[EpisodeResult],
+    families: dict[str, Any],
+    methods: Sequence[str],
+    shipped: dict[str, tuple[int, int]],
+) -> list[str]:
+    """The section's lines.
+
+    Args:
+        results: The generalisation suite's cells.
+        families: Per family, its generation record (draws, kept, discarded per stage).
+        methods: Methods in the report's order.
+        shipped: Per method, (successes, cells) over the shipped cases, to compare.
+    """
+    names = list(families)
+    counts = _counts(results, names)
+    layouts = {r.case for r in results}
+    seeds = sorted({r.seed for r in results})
+    discarded = len({(r.case, r.seed) for r in results if r.discarded})
+    lines = [
+        f"Every method on {len(layouts)} generated layouts of {len(names)} procedural "
+        f"task families (`lfd-sim cases generate`, shipped under `lfd_sim/cases/generated`), "
+        f"{len(seeds)} seeds each (`lfd-sim bench --suite generalisation`). A draw is kept "
+        "when it passes every case-file check and its family's geometric rule, the "
+        "demonstrator records its demonstrations collision-free, and the reference "
+        "`mean-demo` path succeeds from the demonstrated start; the rest are discarded "
+        "and counted:",
+        "",
+    ]
+    rows = []
+    for name, record in families.items():
+        d = record["discarded"]
+        rows.append(
+            [
+                name,
+                record["draws"],
+                record["kept"],
+                d.get("geometry", 0),
+                d.get("demos", 0),
+                d.get("reference", 0),
+                f"{record['discard_rate']:.0%}",
+            ]
+        )
+    lines += md_table(
+        ["family", "draws", "kept", "geometry", "demos", "reference", "discard rate"], rows
+    )
+    lines += [
+        "",
+        f"Success per method and family (Wilson 95 %); {discarded} (layout, seed) draws of "
+        "the suite whose demonstrations could not be recorded are left out. The last "
+        "column is the same method over the shipped cases' cells, for comparison:",
+        "",
+    ]
+    table = []
+    for method in methods:
+        row = [method]
+        for group in (*names, "all"):
+            k, n = counts.get(group, {}).get(method, (0, 0))
+            row.append(_cell(k, n))
+        k, n = shipped.get(method, (0, 0))
+        row.append(_cell(k, n))
+        table.append(row)
+    lines += md_table(["method", *names, "all families", "shipped cases"], table)
+    lines += [
+        "",
+        "How well each family tells the methods apart (success only): method pairs with "
+        "disjoint Wilson 95 % intervals, and the methods at >= 95 %:",
+        "",
+    ]
+    disc_rows = []
+    for group in (*names, "all"):
+        per = {m: counts.get(group, {}).get(m, (0, 0)) for m in methods}
+        d, p, saturated = discrimination(per)
+        disc_rows.append([group, f"{d}/{p}", f"{len(saturated)}: {', '.join(saturated)}"])
+    d, p, saturated = discrimination({m: shipped.get(m, (0, 0)) for m in methods})
+    disc_rows.append(["shipped cases", f"{d}/{p}", f"{len(saturated)}: {', '.join(saturated)}"])
+    lines += md_table(["cells", "disjoint pairs", "methods at >= 95 %"], disc_rows)
+    return lines + [""]

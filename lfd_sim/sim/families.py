@@ -1,0 +1,459 @@
+"""Procedural task families: case tables drawn at random, deterministic in (family, seed,
+index).
+
+A family draws the layout of a pick-and-place within stated physical ranges: where the
+belt and the box stand around the UR5e, how high the carry arcs, and what the family is
+about (obstacles blocking the chords of the carry, a slot, a moving belt, a cup). Each
+draw is one case table; :func:`draw_table` gives it, parsed and checked like any case
+file by :func:`~lfd_sim.sim.case.parse_case`. A draw that fails a geometric rule of its
+family or a case-file check is rejected here (:class:`DrawRejected`, with the reason);
+whether the demonstrator can record it and the reference path succeeds is
+:mod:`lfd_sim.studies.generate`'s (it simulates). The ranges are the UR5e's workspace
+and the gripper's, never chosen for a method.
+
+Families (:data:`FAMILIES`):
+
+- ``open-carry``: no obstacle; belt, box and arc height drawn;
+- ``slalom``: 1-3 columns, each standing on the chord between the neighbours of a
+  displaced via-point of the carry, so a path that cuts the corner hits it while the
+  demonstrated path passes it with a clearance of at least :data:`SLALOM_MIN_GAP_M`;
+- ``narrow-passage``: a slot of two walls on the carry, along y as case 3's, its width
+  drawn from the cube's width + 10 mm to + 50 mm;
+- ``moving-conveyor``: the belt moves at a drawn speed and the test object starts
+  upstream of the demonstrated pick;
+- ``cup``: the open cup holding a loose ball of ``case5_open_cup``, set down low in the box.
+
+Files written by ``lfd-sim cases generate`` are shipped for the generalisation suite under
+``lfd_sim/cases/generated/FAMILY/``; :func:`generated_layouts` lists them.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import zlib
+from collections.abc import Callable
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lfd_sim.errors import CaseFileError, did_you_mean
+from lfd_sim.sim.case import CaseSpec, parse_case
+
+#: Decimals of every drawn length in a file (0.1 mm): files stay readable and their bytes
+#: depend on the draw alone.
+DECIMALS = 4
+#: Belt top height [m] (the shipped belt: centre 0.025, half height 0.025) and the pick
+#: point above it: the 40 mm cube's centre.
+BELT_TOP_M = 0.05
+PICK_Z_M = 0.07
+#: The release point above the box floor [m]: the shipped cases drop from 16 cm (cube)
+#: and set the cup down from 5 cm.
+RELEASE_Z_M = 0.16
+CUP_RELEASE_Z_M = 0.05
+#: The least horizontal clearance of a slalom's demonstrated (smooth) hand path to each
+#: column, [m]: the cube's half diagonal (28 mm) plus the finger's width and margin.
+SLALOM_MIN_GAP_M = 0.05
+#: Samples of the demonstrated hand path the slalom's geometry is checked on.
+PATH_SAMPLES = 600
+GENERATED_PACKAGE = "lfd_sim.cases"
+GENERATED_DIR = "generated"
+
+
+class DrawRejected(Exception):
+    """A draw broke its family's geometric rule or a case-file check (``reason``)."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
+
+
+@dataclass(frozen=True)
+class Family:
+    """A procedural task family.
+
+    Attributes:
+        name: As given to ``--family`` (also the prefix of its case ids).
+        description: One line.
+        draw: (table without id, random generator) -> fills the table in place; raises
+            :class:`DrawRejected` for a draw that breaks the family's rule.
+    """
+
+    name: str
+    description: str
+    draw: Callable[[dict[str, Any], np.random.Generator], None]
+
+
+def _r(value: float) -> float:
+    return round(float(value), DECIMALS)
+
+
+def _vec(values: Any) -> list[float]:
+    return [_r(v) for v in values]
+
+
+def _polar(angle_deg: float, radius: float) -> np.ndarray:
+    a = math.radians(angle_deg)
+    return np.array([radius * math.cos(a), radius * math.sin(a)])
+
+
+def _layout(raw: dict[str, Any], rng: np.random.Generator) -> dict[str, np.ndarray]:
+    """The belt, the box and the carry's frame of every family: the pick on a belt in
+    front of the robot (x 0.35..0.55 m, y -0.45..-0.20 m), the box 0.40..0.60 m from the
+    base at 60..150 deg (the shipped box is at 96 deg), the carry's apex 0.22..0.38 m
+    high. Returns the points the families build their via-points from."""
+    belt_x = rng.uniform(0.35, 0.55)
+    belt_y = rng.uniform(-0.35, -0.20)
+    pick = np.array([belt_x, belt_y + rng.uniform(-0.10, -0.02), PICK_Z_M])
+    box_xy = _polar(rng.uniform(60.0, 150.0), rng.uniform(0.40, 0.60))
+    apex_z = rng.uniform(0.22, 0.38)
+    raw["conveyor"] = {
+        "pos": _vec([belt_x, belt_y, BELT_TOP_M / 2]),
+        "size": [0.12, 0.45, BELT_TOP_M / 2],
+        "speed": 0.0,
+    }
+    raw["box"] = {"pos": _vec([*box_xy, 0.0]), "inner_half": [0.1, 0.1], "height": 0.08}
+    # The belt's far end and the box's near wall must not overlap (0.11 m: inner half
+    # plus wall), or the box would stand on the belt.
+    box_lo = box_xy - 0.11
+    box_hi = box_xy + 0.11
+    belt_lo = np.array([belt_x - 0.12, belt_y - 0.45])
+    belt_hi = np.array([belt_x + 0.12, belt_y + 0.45])
+    if np.all(box_lo < belt_hi) and np.all(belt_lo < box_hi):
+        raise DrawRejected("the box stands on the belt")
+    return {"pick": pick, "box": np.array([*box_xy, 0.0]), "apex_z": np.array(apex_z)}
+
+
+def _spine(lift: np.ndarray, box: np.ndarray) -> Callable[[float], np.ndarray]:
+    """The carry's course in x-y, t in [0, 1] from above the lift to above the box: round
+    the front of the robot, the angle and the radius about the base interpolated, the
+    radius dipping by a fifth at the middle (the shipped arcs pass ~0.35 m from the base),
+    so the carry never cuts across the base."""
+    a0, a1 = math.atan2(lift[1], lift[0]), math.atan2(box[1], box[0])
+    r0, r1 = math.hypot(lift[0], lift[1]), math.hypot(box[0], box[1])
+
+    def at(t: float) -> np.ndarray:
+        radius = (r0 + t * (r1 - r0)) * (1.0 - 0.2 * math.sin(math.pi * t))
+        return _polar(math.degrees(a0 + t * (a1 - a0)), radius)
+
+    return at
+
+
+def _lift(pick: np.ndarray, z: float) -> np.ndarray:
+    return np.array([pick[0], pick[1] + 0.07, z])
+
+
+def _carry(pick: np.ndarray, box: np.ndarray, apex_z: float, release_z: float) -> list:
+    """Via-points of an arc from the pick over to the box: lift, apex (the spine's
+    middle) and a point above the release, 5 cm short of it."""
+    lift = _lift(pick, apex_z - 0.08)
+    apex = _spine(lift, box)(0.5)
+    above = box[:2] + 0.05 * (apex - box[:2]) / np.linalg.norm(apex - box[:2])
+    return [
+        pick,
+        lift,
+        np.array([*apex, apex_z]),
+        np.array([*above, apex_z - 0.06]),
+        np.array([box[0], box[1], release_z]),
+    ]
+
+
+def _test(raw: dict[str, Any], rng: np.random.Generator, along: tuple[float, float]) -> None:
+    raw["test"] = {"start_offset": [0.0, _r(rng.uniform(*along))], "start_jitter_m": 0.01}
+
+
+def _draw_open(raw: dict[str, Any], rng: np.random.Generator) -> None:
+    p = _layout(raw, rng)
+    raw["demos"] = {
+        "via": [_vec(v) for v in _carry(p["pick"], p["box"], float(p["apex_z"]), RELEASE_Z_M)]
+    }
+    _test(raw, rng, (0.03, 0.08))
+
+
+def _draw_moving(raw: dict[str, Any], rng: np.random.Generator) -> None:
+    p = _layout(raw, rng)
+    raw["conveyor"]["speed"] = _r(rng.uniform(0.02, 0.10))
+    raw["demos"] = {
+        "via": [_vec(v) for v in _carry(p["pick"], p["box"], float(p["apex_z"]), RELEASE_Z_M)]
+    }
+    # Upstream (-y) of the demonstrated pick: the belt carries the object towards it.
+    _test(raw, rng, (-0.15, -0.05))
+
+
+def _draw_cup(raw: dict[str, Any], rng: np.random.Generator) -> None:
+    p = _layout(raw, rng)
+    via = _carry(p["pick"], p["box"], float(p["apex_z"]), RELEASE_Z_M)
+    # Set down low, as case 5 does: a 14 cm drop would throw the ball out whatever the path.
+    via.append(np.array([p["box"][0], p["box"][1], CUP_RELEASE_Z_M]))
+    raw["demos"] = {"via": [_vec(v) for v in via]}
+    raw["payload"] = {
+        "ball_radius": 0.004,
+        "ball_mass": 0.0021,
+        "rim_height": 0.002,
+        "rim_thickness": 0.003,
+    }
+    _test(raw, rng, (0.03, 0.08))
+
+
+def _tangent(spine: Callable[[float], np.ndarray], t: float) -> np.ndarray:
+    """The spine's unit tangent at ``t`` in x-y (a central difference)."""
+    d = spine(min(t + 1e-3, 1.0)) - spine(max(t - 1e-3, 0.0))
+    return d / np.linalg.norm(d)
+
+
+def _normal(spine: Callable[[float], np.ndarray], t: float) -> np.ndarray:
+    """The spine's unit normal at ``t`` in x-y (its tangent turned +90 deg)."""
+    d = _tangent(spine, t)
+    return np.array([-d[1], d[0]])
+
+
+def _draw_slalom(raw: dict[str, Any], rng: np.random.Generator) -> None:
+    from lfd_sim.learning.data.synthetic import smooth_path
+
+    p = _layout(raw, rng)
+    pick, box, z = p["pick"], p["box"], float(p["apex_z"]) - 0.04
+    lift = _lift(pick, z)
+    spine = _spine(lift, box)
+    n = int(rng.integers(1, 4))
+    side = 1.0 if rng.random() < 0.5 else -1.0
+    # Spine points at t = k / (2n + 2), k = 1..2n+1: the even ones displaced sideways
+    # (alternately), the odd ones on the spine; a column on each displaced point's chord.
+    via = [pick, lift]
+    displaced = []
+    for k in range(1, 2 * n + 2):
+        t = k / (2 * n + 2)
+        xy = spine(t)
+        if k % 2 == 0:
+            xy = xy + side * rng.uniform(0.10, 0.16) * _normal(spine, t)
+            side = -side
+            displaced.append(len(via))
+        via.append(np.array([*xy, z]))
+    above = np.array([box[0], box[1], z])
+    via += [above, np.array([box[0], box[1], RELEASE_Z_M])]
+    obstacles: list[dict[str, Any]] = []
+    for number, i in enumerate(displaced, start=1):
+        a, w, b = via[i - 1], via[i], via[i + 1]
+        # The column stands where the chord of a -> b passes w: a path that cuts this
+        # corner runs into it. Its top is 5 cm above the carry, so going over it is no
+        # way round either.
+        u = np.clip(np.dot(w[:2] - a[:2], b[:2] - a[:2]) / np.sum((b[:2] - a[:2]) ** 2), 0, 1)
+        centre = a[:2] + u * (b[:2] - a[:2])
+        radius = rng.uniform(0.03, 0.05)
+        top = z + 0.05
+        obstacles.append(
+            {
+                "name": f"column_{number}",
+                "kind": "cylinder",
+                "pos": _vec([*centre, top / 2]),
+                "size": _vec([radius, top / 2]),
+            }
+        )
+    raw["obstacles"] = obstacles
+    raw["demos"] = {"via": [_vec(v) for v in via]}
+    _test(raw, rng, (0.03, 0.08))
+    hand = smooth_path(np.array(raw["demos"]["via"]), PATH_SAMPLES)
+    for obs in obstacles:
+        column, radius = np.array(obs["pos"][:2]), float(obs["size"][0])
+        gap = float(np.min(np.linalg.norm(hand[:, :2] - column, axis=1))) - radius
+        if gap < SLALOM_MIN_GAP_M:
+            raise DrawRejected(
+                f"the demonstrated path passes {obs['name']} {gap * 1000:.0f} mm away "
+                f"(< {SLALOM_MIN_GAP_M * 1000:.0f} mm)"
+            )
+
+
+def _draw_passage(raw: dict[str, Any], rng: np.random.Generator) -> None:
+    p = _layout(raw, rng)
+    pick, box = p["pick"], p["box"]
+    z = rng.uniform(0.18, 0.26)
+    lift = _lift(pick, z)
+    spine = _spine(lift, box)
+    # The slot runs along world y, as case 3's: the gripper holds its fingers along y
+    # whatever the path (the tracker's fixed tool orientation), so across the slot it
+    # presents the cube's 40 mm. Its centre is the spine's point at a drawn angle 5..35 deg
+    # past the home pose's tcp, so the approach from home to the pick does not cross it.
+    a0, a1 = math.atan2(lift[1], lift[0]), math.atan2(box[1], box[0])
+    home = home_tcp()
+    past = math.atan2(home[1], home[0]) + math.radians(rng.uniform(5.0, 35.0))
+    t = (past - a0) / (a1 - a0)
+    if not 0.15 < t < 0.85:
+        raise DrawRejected("the slot would stand at an end of the carry")
+    centre = spine(t)
+    width = 2 * MAX_CUBE_HALF + rng.uniform(0.01, 0.05)
+    half_length = 0.1
+    walls = []
+    for name, sign in (("slot_wall_left", 1.0), ("slot_wall_right", -1.0)):
+        walls.append(
+            {
+                "name": name,
+                "kind": "box",
+                "pos": _vec([centre[0] + sign * (width / 2 + 0.01), centre[1], (z + 0.02) / 2]),
+                "size": _vec([0.01, half_length, (z + 0.02) / 2]),
+            }
+        )
+    raw["obstacles"] = walls
+    # The hand lines up 5 cm before the walls and holds the line through the slot until
+    # 5 cm after it (via-points every 5-10 cm on its axis: the spline through them stays
+    # within 1 mm of the axis, where one via-point at each end lets it swing ~8 mm).
+    line = [
+        np.array([centre[0], centre[1] + dy, z])
+        for dy in (-half_length - 0.05, -half_length, 0.0, half_length, half_length + 0.05)
+    ]
+    if line[0][1] < lift[1] + 0.02:
+        raise DrawRejected("the slot's entry lies behind the lift")
+    above = np.array([box[0], box[1], z])
+    raw["demos"] = {
+        "via": [_vec(v) for v in (pick, lift, *line, above, [box[0], box[1], RELEASE_Z_M])],
+        # Case 3's careful demonstrator: through a slot a person slows and steadies.
+        "start_jitter_m": 0.005,
+        "motion": {"via_jitter_m": 0.002, "jerk_amplitude_m": 0.002, "tremor_rms_m": 0.001},
+    }
+    raw["test"] = {"start_offset": [0.0, _r(rng.uniform(0.02, 0.05))], "start_jitter_m": 0.005}
+    # Noise across the slot collides: the constrained IBE's threshold is case 3's.
+    raw["search"] = {"theta_m": 0.005}
+    raw["description"] += f"; slot {width * 1000:.0f} mm wide"
+
+
+#: Half edge of the shipped cube [m] (the slot's width is drawn above its width).
+MAX_CUBE_HALF = 0.02
+
+FAMILIES: dict[str, Family] = {
+    f.name: f
+    for f in (
+        Family("open-carry", "no obstacle: belt, box and arc height drawn", _draw_open),
+        Family(
+            "slalom",
+            "1-3 columns on the chords of a displaced via path: cutting a corner collides",
+            _draw_slalom,
+        ),
+        Family(
+            "narrow-passage",
+            "a slot of two walls on the carry, 50-90 mm wide (the cube is 40 mm)",
+            _draw_passage,
+        ),
+        Family(
+            "moving-conveyor",
+            "the belt moves at 2-10 cm/s; the object starts 5-15 cm upstream",
+            _draw_moving,
+        ),
+        Family("cup", "an open cup holding a loose ball, set down low in the box", _draw_cup),
+    )
+}
+
+
+def family(name: str) -> Family:
+    """The family called ``name``.
+
+    Raises:
+        CaseFileError: unknown family (the valid names are listed).
+    """
+    if name not in FAMILIES:
+        raise CaseFileError(
+            f"unknown family {name!r}; {did_you_mean(name, FAMILIES)}"
+            f"families: {', '.join(FAMILIES)}"
+        )
+    return FAMILIES[name]
+
+
+def layout_id(name: str, seed: int, index: int) -> str:
+    """The case id of draw ``index`` of family ``name`` under ``seed``."""
+    return f"{name}-s{seed}-{index:03d}"
+
+
+def draw_rng(name: str, seed: int, index: int) -> np.random.Generator:
+    """The generator of one draw: SeedSequence([crc32(family), seed, index]), so a file
+    depends on (family, seed, index) alone, not on the draws before it."""
+    return np.random.default_rng(np.random.SeedSequence([zlib.crc32(name.encode()), seed, index]))
+
+
+def draw_table(name: str, seed: int, index: int) -> tuple[dict[str, Any], CaseSpec]:
+    """Draw ``index`` of family ``name`` under ``seed``: its TOML table and its case.
+
+    Raises:
+        CaseFileError: unknown family.
+        DrawRejected: the draw breaks its family's rule or a case-file check.
+    """
+    fam = family(name)
+    cid = layout_id(name, seed, index)
+    raw: dict[str, Any] = {
+        "id": cid,
+        "description": f"{fam.name} layout {index} of seed {seed}: {fam.description}",
+    }
+    fam.draw(raw, draw_rng(name, seed, index))
+    try:
+        case = parse_case(raw, f"family {name}, seed {seed}, draw {index}")
+    except CaseFileError as exc:
+        raise DrawRejected(str(exc).partition(": ")[2] or str(exc)) from None
+    blocked = approach_blocked(case)
+    if blocked:
+        raise DrawRejected(blocked)
+    return raw, case
+
+
+#: Room the open gripper needs around the tcp on its way to the pick, [m]: each finger
+#: stands 42.5 mm out and 16 mm thick (a 59 mm half span), and reaches 20 mm below the tcp.
+APPROACH_ROOM_M = 0.06
+FINGER_DROP_M = 0.02
+
+
+@functools.cache
+def home_tcp() -> np.ndarray:
+    """The tcp [m] at the robot's home pose (where every demonstration and episode
+    starts), for a robot at the origin: forward kinematics of the cell's model."""
+    import mujoco
+
+    from lfd_sim.sim.case import load_case_file
+    from lfd_sim.sim.scene import HOME_Q, build_cell
+    from lfd_sim.sim.tracker import TCP_SITE
+
+    cell = build_cell(load_case_file("case1_conveyor"))
+    data = mujoco.MjData(cell.model)
+    data.qpos[cell.joint_qpos()] = HOME_Q
+    mujoco.mj_kinematics(cell.model, data)
+    return np.array(data.site(TCP_SITE).xpos)
+
+
+def approach_blocked(case: CaseSpec) -> str:
+    """Why the open gripper's straight moves from the home pose to the demonstrations'
+    pick point and to above the test's start would meet an obstacle (empty if not): the
+    demonstrator and the episode both start with them, before any learned path."""
+    if not case.obstacles:
+        return ""
+    from lfd_sim.learning.path.geometry import min_clearance
+    from lfd_sim.sim.scene import obstacle_primitives
+
+    home = home_tcp() + np.asarray(case.robot_base)
+    pick = np.asarray(case.demos.via[0])
+    start = np.array([*(pick[:2] + np.asarray(case.test.start_offset)), pick[2]])
+    tau = np.linspace(0.0, 1.0, 200)[:, None]
+    moves = np.concatenate([home + tau * (pick - home), home + tau * (start + [0, 0, 0.12] - home)])
+    tips = moves - [0.0, 0.0, FINGER_DROP_M]
+    primitives = obstacle_primitives(case)
+    for spec, primitive in zip(case.obstacles, primitives, strict=True):
+        room = min_clearance(np.concatenate([moves, tips]), [primitive])
+        if room < APPROACH_ROOM_M:
+            return (
+                f"the approach from the home pose passes {room * 1000:.0f} mm from "
+                f"{spec.name} (< {APPROACH_ROOM_M * 1000:.0f} mm)"
+            )
+    return ""
+
+
+def generated_layouts(name: str | None = None) -> tuple[Path, ...]:
+    """The generated case files shipped with the package (the generalisation suite's
+    layouts), of one family or of every family, sorted by path.
+
+    Raises:
+        CaseFileError: unknown family.
+    """
+    names = list(FAMILIES) if name is None else [family(name).name]
+    root = resources.files(GENERATED_PACKAGE).joinpath(GENERATED_DIR)
+    out: list[Path] = []
+    for fam in names:
+        folder = Path(str(root.joinpath(fam)))
+        if folder.is_dir():
+            out += sorted(folder.glob("*.toml"))
+    return tuple(out)

@@ -1,0 +1,175 @@
+"""``lfd-sim cases generate``: feasible case files of a procedural family.
+
+Draws ``0, 1, 2, ...`` of a family (:mod:`lfd_sim.sim.families`) are tried in order, and
+the first ``count`` feasible ones are written. A draw is feasible when
+
+1. it keeps its family's geometric rule and passes every case-file check (stage
+   ``geometry``);
+2. the demonstrator records its seed-0 demonstrations, collision-free (stage ``demos``);
+3. the reference ``mean-demo`` path succeeds from the demonstrated start: the test object
+   placed at the demonstrations' pick point, without jitter (stage ``reference``). A
+   layout that even the demonstrations' own mean cannot do tests nothing.
+
+Every draw's fate is recorded in ``FAMILY/generation.json`` next to the case files, so the
+discard rate per stage is on file. Each file depends on (family, seed, index) alone, and
+the same arguments write byte-identical files (the feasibility checks are simulations,
+deterministic for equal package versions).
+"""
+
+from __future__ import annotations
+
+import json
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
+
+import tomlkit
+
+from lfd_sim.bench.methods import METHODS
+from lfd_sim.bench.results import write_atomic
+from lfd_sim.bench.runner import run_cell
+from lfd_sim.bench.sweep import pooled
+from lfd_sim.bench.versions import versions
+from lfd_sim.errors import InvalidInputError
+from lfd_sim.sim.case import CaseSpec
+from lfd_sim.sim.families import DrawRejected, draw_table, family
+
+#: The reference method whose success from the demonstrated start makes a draw feasible.
+REFERENCE_METHOD = "mean-demo"
+#: Draws tried per requested file before giving up (a family whose draws are almost all
+#: infeasible is a defect of the family, to be reported, not looped on).
+MAX_DRAWS_PER_FILE = 20
+GENERATION_FILE = "generation.json"
+STAGES = ("geometry", "demos", "reference")
+
+
+@dataclass(frozen=True)
+class Draw:
+    """The fate of one draw.
+
+    Attributes:
+        index: The draw's index. case_id: Its case id.
+        stage: The first check it failed (:data:`STAGES`), or None when it was kept.
+        reason: Why (empty when kept).
+    """
+
+    index: int
+    case_id: str
+    stage: str | None
+    reason: str
+
+    @property
+    def kept(self) -> bool:
+        return self.stage is None
+
+
+def demonstrated_start(case: CaseSpec) -> CaseSpec:
+    """``case`` with its test object at the demonstrations' pick point, without jitter
+    (same id, so the same demonstrations)."""
+    return replace(case, test=replace(case.test, start_offset=(0.0, 0.0), start_jitter_m=0.0))
+
+
+def try_draw(name: str, seed: int, index: int) -> tuple[Draw, str]:
+    """Check draw ``index`` of family ``name``: its fate and, when kept, its file's text."""
+    from lfd_sim.sim.families import layout_id
+
+    cid = layout_id(name, seed, index)
+    try:
+        raw, case = draw_table(name, seed, index)
+    except DrawRejected as exc:
+        return Draw(index, cid, "geometry", exc.reason), ""
+    result = run_cell(demonstrated_start(case), 0, METHODS[REFERENCE_METHOD])
+    if result.discarded:
+        return Draw(index, cid, "demos", f"{result.reason}: {result.detail}"), ""
+    if not result.success:
+        return Draw(index, cid, "reference", f"{result.reason}: {result.detail}"), ""
+    return Draw(index, cid, None, ""), case_text(raw, name, seed, index)
+
+
+def case_text(raw: dict[str, Any], name: str, seed: int, index: int) -> str:
+    """The TOML text of a kept draw, with a header saying where it came from."""
+    header = (
+        f"# Draw {index} of family {name!r}, seed {seed}: written by `lfd-sim cases generate"
+        f" --family {name} --seed {seed}`.\n# Regenerate it rather than edit it (the id "
+        "names the draw).\n\n"
+    )
+    doc = tomlkit.document()
+    doc.update(raw)
+    # One via-point per line: the carry reads top to bottom.
+    via = tomlkit.array()
+    via.extend(raw["demos"]["via"])
+    doc["demos"]["via"] = via.multiline(True)
+    return header + tomlkit.dumps(doc)
+
+
+def generate(
+    name: str,
+    count: int,
+    seed: int,
+    out: Path,
+    workers: int = 1,
+    note: Callable[[Draw], None] | None = None,
+) -> dict[str, Any]:
+    """Write the first ``count`` feasible draws of family ``name`` under ``seed`` into
+    ``out/NAME/`` (one ``ID.toml`` each) with ``generation.json``; return that record.
+
+    ``workers`` processes try draws in parallel, ``workers`` at a time; the files are the
+    same for any number. ``note`` hears each draw's fate in index order.
+
+    Raises:
+        CaseFileError: unknown family.
+        InvalidInputError: ``count`` < 1, or fewer than ``count`` feasible draws among
+            ``count * MAX_DRAWS_PER_FILE``.
+    """
+    family(name)
+    if count < 1:
+        raise InvalidInputError(f"--count must be at least 1, got {count}")
+    folder = out / name
+    folder.mkdir(parents=True, exist_ok=True)
+    draws: list[Draw] = []
+    texts: dict[str, str] = {}
+    limit = count * MAX_DRAWS_PER_FILE
+    index = 0
+    while sum(d.kept for d in draws) < count:
+        if index >= limit:
+            raise InvalidInputError(
+                f"family {name}: only {sum(d.kept for d in draws)} of {limit} draws were "
+                f"feasible, fewer than --count {count}"
+            )
+        batch = range(index, min(index + max(1, workers), limit))
+        tasks = [(name, seed, i) for i in batch]
+        if workers <= 1:
+            found = [try_draw(*t) for t in tasks]
+        else:
+            found = [r for _, r in sorted(pooled(try_draw, tasks, workers), key=lambda x: x[0])]
+        for draw, text in found:
+            # Index order: the first ``count`` kept draws, whatever the batch size.
+            if sum(d.kept for d in draws) == count:
+                break
+            draws.append(draw)
+            if draw.kept:
+                texts[draw.case_id] = text
+            if note is not None:
+                note(draw)
+        index = batch[-1] + 1
+    for case_id, text in texts.items():
+        write_atomic(folder / f"{case_id}.toml", text)
+    stages = Counter(d.stage for d in draws if not d.kept)
+    record = {
+        "family": name,
+        "seed": seed,
+        "count": count,
+        "draws": len(draws),
+        "kept": count,
+        "discarded": {stage: stages.get(stage, 0) for stage in STAGES},
+        "discard_rate": 1.0 - count / len(draws),
+        "reference_method": REFERENCE_METHOD,
+        "fates": [
+            {"index": d.index, "id": d.case_id, "stage": d.stage, "reason": d.reason} for d in draws
+        ],
+        "versions": versions(),
+    }
+    write_atomic(folder / GENERATION_FILE, json.dumps(record, indent=2) + "\n")
+    return record

@@ -1,0 +1,148 @@
+"""Procedural task families: draws deterministic in (family, seed, index), each family's
+geometric promise kept, feasible files written byte-identically, and the shipped
+generalisation layouts exactly what their draws give."""
+
+from __future__ import annotations
+
+import json
+import tomllib
+
+import numpy as np
+import pytest
+
+from lfd_sim.errors import CaseFileError
+from lfd_sim.learning.data.synthetic import smooth_path
+from lfd_sim.learning.path.geometry import min_clearance
+from lfd_sim.sim import load_case
+from lfd_sim.sim.families import (
+    FAMILIES,
+    SLALOM_MIN_GAP_M,
+    DrawRejected,
+    approach_blocked,
+    draw_table,
+    generated_layouts,
+    layout_id,
+)
+from lfd_sim.sim.scene import obstacle_primitives
+from lfd_sim.studies.generate import GENERATION_FILE, case_text, generate
+
+
+def kept_draws(name: str, n: int, seed: int = 3):
+    out = []
+    for index in range(n):
+        try:
+            out.append((index, *draw_table(name, seed, index)))
+        except DrawRejected:
+            continue
+    return out
+
+
+@pytest.mark.parametrize("name", list(FAMILIES))
+def test_a_draw_depends_on_family_seed_and_index_alone(name):
+    a = kept_draws(name, 6)
+    assert a, name
+    index, raw, case = a[0]
+    again_raw, again = draw_table(name, 3, index)
+    assert again_raw == raw and again.content_hash == case.content_hash
+    assert case.id == layout_id(name, 3, index)
+    others = {c.content_hash for _, _, c in a}
+    assert len(others) == len(a)  # different draws, different layouts
+    other_seed = [c.content_hash for _, _, c in kept_draws(name, 6, seed=4)]
+    assert not set(other_seed) & others
+
+
+def test_slalom_columns_block_the_corner_cuts_and_leave_the_demonstrated_path_room():
+    draws = kept_draws("slalom", 40)
+    assert len(draws) >= 8
+    for _, _raw, case in draws:
+        via = np.array(case.demos.via)
+        hand = smooth_path(via, 600)
+        carry_z = via[1, 2]
+        assert 1 <= len(case.obstacles) <= 3
+        for obs, primitive in zip(case.obstacles, obstacle_primitives(case), strict=True):
+            # The demonstrated path keeps its stated room in x-y ...
+            gap = np.min(np.linalg.norm(hand[:, :2] - obs.pos[:2], axis=1)) - obs.size[0]
+            assert gap >= SLALOM_MIN_GAP_M - 1e-4
+            # ... while some chord between a displaced via-point's neighbours, at the
+            # carry's height, runs through the column (a path cutting that corner hits it).
+            chords = [np.linspace(via[i - 1], via[i + 1], 200) for i in range(2, len(via) - 2)]
+            assert min(min_clearance(c, [primitive]) for c in chords) < 0
+            assert obs.pos[2] + obs.size[1] > carry_z  # no way over it
+
+
+def test_narrow_passage_slots_are_wider_than_the_cube_and_along_y():
+    for _, _, case in kept_draws("narrow-passage", 30):
+        left, right = case.obstacles
+        width = (left.pos[0] - left.size[0]) - (right.pos[0] + right.size[0])
+        assert 2 * case.object_half_size + 0.01 - 1e-4 <= width <= 0.09 + 1e-4
+        assert left.pos[1] == right.pos[1] and left.yaw_deg == right.yaw_deg == 0
+        # The demonstrated path runs through the slot between the walls.
+        hand = smooth_path(np.array(case.demos.via), 2000)
+        centre_x = 0.5 * (left.pos[0] + right.pos[0])
+        inside = (np.abs(hand[:, 1] - left.pos[1]) < left.size[1]) & (
+            np.abs(hand[:, 0] - centre_x) < 0.1
+        )
+        assert inside.any()
+        assert np.all(hand[inside, 0] < left.pos[0] - left.size[0])
+        assert np.all(hand[inside, 0] > right.pos[0] + right.size[0])
+
+
+def test_moving_conveyor_and_cup_draw_what_they_say():
+    for _, _, case in kept_draws("moving-conveyor", 10):
+        assert 0.02 <= case.conveyor.speed <= 0.10
+        assert -0.15 <= case.test.start_offset[1] <= -0.05  # upstream
+    for _, _, case in kept_draws("cup", 10):
+        assert case.payload is not None
+        assert case.demos.via[-1][2] == pytest.approx(0.05)
+    for _, _, case in kept_draws("open-carry", 10):
+        assert not case.obstacles and case.conveyor.speed == 0
+
+
+def test_no_kept_draw_blocks_the_approach_from_home():
+    for name in ("slalom", "narrow-passage"):
+        for _, _, case in kept_draws(name, 20):
+            assert approach_blocked(case) == ""
+
+
+def test_an_unknown_family_is_one_line_with_the_names():
+    with pytest.raises(CaseFileError, match="families: open-carry, slalom"):
+        draw_table("slalon", 0, 0)
+
+
+def test_generate_writes_valid_files_byte_identically_and_records_every_fate(tmp_path):
+    a = generate("open-carry", 2, 5, tmp_path / "a")
+    b = generate("open-carry", 2, 5, tmp_path / "b", workers=2)
+    files_a = sorted((tmp_path / "a" / "open-carry").glob("*.toml"))
+    files_b = sorted((tmp_path / "b" / "open-carry").glob("*.toml"))
+    assert [f.name for f in files_a] == [f.name for f in files_b] and len(files_a) == 2
+    for fa, fb in zip(files_a, files_b, strict=True):
+        assert fa.read_bytes() == fb.read_bytes()
+        case = load_case(fa)  # passes every case-file check
+        assert case.id == fa.stem
+    record = json.loads((tmp_path / "a" / "open-carry" / GENERATION_FILE).read_text())
+    assert record == a and a["fates"] == b["fates"]
+    assert a["kept"] == 2 and a["draws"] == 2 + sum(a["discarded"].values())
+    assert a["discard_rate"] == pytest.approx(1 - 2 / a["draws"])
+
+
+def test_the_shipped_layouts_are_their_draws_and_their_records():
+    layouts = generated_layouts()
+    for name in FAMILIES:
+        mine = generated_layouts(name)
+        assert len(mine) >= 20, name
+        record = json.loads((mine[0].parent / GENERATION_FILE).read_text())
+        kept = {f["id"] for f in record["fates"] if f["stage"] is None}
+        assert kept == {p.stem for p in mine}
+        assert record["kept"] == len(mine)
+        for path in mine:
+            index = int(path.stem.rsplit("-", 1)[1])
+            seed = int(path.stem.rsplit("-", 2)[1][1:])
+            raw, case = draw_table(name, seed, index)
+            # The file is the draw's text: regenerating it gives the same bytes.
+            assert path.read_text() == case_text(raw, name, seed, index)
+            assert tomllib.loads(path.read_text())["id"] == case.id
+    assert len(layouts) == sum(len(generated_layouts(n)) for n in FAMILIES)
+
+
+def test_layout_ids_sort_with_their_draws():
+    assert layout_id("slalom", 0, 7) < layout_id("slalom", 0, 12)

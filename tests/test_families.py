@@ -22,9 +22,11 @@ from lfd_sim.sim.families import (
     draw_table,
     generated_layouts,
     layout_id,
+    layout_index,
+    layout_seed,
 )
 from lfd_sim.sim.scene import obstacle_primitives
-from lfd_sim.studies.generate import GENERATION_FILE, case_text, generate
+from lfd_sim.studies.generate import case_text, generate, generation_file
 
 
 def kept_draws(name: str, n: int, seed: int = 3):
@@ -119,7 +121,7 @@ def test_generate_writes_valid_files_byte_identically_and_records_every_fate(tmp
         assert fa.read_bytes() == fb.read_bytes()
         case = load_case(fa)  # passes every case-file check
         assert case.id == fa.stem
-    record = json.loads((tmp_path / "a" / "open-carry" / GENERATION_FILE).read_text())
+    record = json.loads((tmp_path / "a" / "open-carry" / generation_file(5)).read_text())
     assert record == a and a["fates"] == b["fates"]
     assert a["kept"] == 2 and a["draws"] == 2 + sum(a["discarded"].values())
     assert a["discard_rate"] == pytest.approx(1 - 2 / a["draws"])
@@ -130,13 +132,12 @@ def test_the_shipped_layouts_are_their_draws_and_their_records():
     for name in FAMILIES:
         mine = generated_layouts(name)
         assert len(mine) >= 20, name
-        record = json.loads((mine[0].parent / GENERATION_FILE).read_text())
+        record = json.loads((mine[0].parent / generation_file(0)).read_text())
         kept = {f["id"] for f in record["fates"] if f["stage"] is None}
         assert kept == {p.stem for p in mine}
         assert record["kept"] == len(mine)
         for path in mine:
-            index = int(path.stem.rsplit("-", 1)[1])
-            seed = int(path.stem.rsplit("-", 2)[1][1:])
+            index, seed = layout_index(path.stem), layout_seed(path.stem)
             raw, case = draw_table(name, seed, index)
             # The file is the draw's text: regenerating it gives the same bytes.
             assert path.read_text() == case_text(raw, name, seed, index)
@@ -146,3 +147,49 @@ def test_the_shipped_layouts_are_their_draws_and_their_records():
 
 def test_layout_ids_sort_with_their_draws():
     assert layout_id("slalom", 0, 7) < layout_id("slalom", 0, 12)
+
+
+def test_the_cases_command_generates_and_lists_the_families(tmp_path, capsys):
+    from lfd_sim.cli import main
+
+    assert (
+        main(
+            [
+                "cases",
+                "generate",
+                "--family",
+                "cup",
+                "--count",
+                "1",
+                "--seed",
+                "7",
+                "--out",
+                str(tmp_path),
+                "--workers",
+                "1",
+            ]
+        )
+        == 0
+    )
+    out = capsys.readouterr().out
+    assert "cup: 1 case files from" in out and "discard rate" in out
+    assert len(list((tmp_path / "cup").glob("cup-s7-*.toml"))) == 1
+    assert (
+        main(["cases", "generate", "--family", "cupp", "--count", "1", "--out", str(tmp_path)]) == 2
+    )
+    assert "unknown family 'cupp'" in capsys.readouterr().err
+    assert not (tmp_path / "cupp").exists()
+    assert main(["cases"]) == 0
+    listing = capsys.readouterr().out
+    for name in FAMILIES:
+        assert f"  {name}" in listing
+    assert "(20 layouts shipped)" in listing
+
+
+def test_a_smaller_regeneration_removes_its_own_stale_files_only(tmp_path):
+    generate("open-carry", 2, 5, tmp_path)
+    other = tmp_path / "open-carry" / "open-carry-s6-000.toml"
+    other.write_text("# another seed's file\n")
+    generate("open-carry", 1, 5, tmp_path)
+    left = sorted(p.name for p in (tmp_path / "open-carry").glob("*.toml"))
+    assert left == ["open-carry-s5-000.toml", "open-carry-s6-000.toml"]

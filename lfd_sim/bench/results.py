@@ -312,7 +312,11 @@ LEGEND = (
     ("episodes, successes", "cells run, and those whose every predicate held"),
     ("rate", "successes / episodes"),
     ("95 % CI", "the rate's Wilson score interval (95 %)"),
-    ("failures", "failed cells per reason, the earliest failure of each cell"),
+    (
+        "failures",
+        "failed cells per reason, the earliest failure of each cell; discarded draws "
+        "(no demonstrations could be recorded) are neither episodes nor failures",
+    ),
     ("K", "median number of GMM components chosen over the seeds (GMR methods)"),
     ("tracking max [mm]", "median over seeds of the largest physical tcp tracking error"),
     ("clearance [mm]", "median over seeds of the executed carry's minimum obstacle distance"),
@@ -409,6 +413,8 @@ def summary_markdown(summary: dict[str, Any]) -> str:
         for method, s in methods.items():
             m = s["metrics"]
             fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items()) or "-"
+            if s.get("discarded"):
+                fails += f"; {s['discarded']} discarded draws (not episodes)"
 
             def mm(key: str, m: dict[str, float] = m) -> str:
                 return f"{m[key] * 1000:.1f}" if key in m else "-"

@@ -317,6 +317,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
             print(
                 f"  {case:24s} {method:18s} {s['successes']:3d}/{s['episodes']:<3d} "
                 f"rate {s['rate']:.2f} [{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}]"
+                + (f"  ({s['discarded']} discarded draws)" if s.get("discarded") else "")
             )
     return 0
 

@@ -72,7 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
         "generate",
         help="write the first COUNT feasible draws of a procedural task family as case files",
         description="write the first COUNT feasible draws of a procedural task family as "
-        "case files OUT/FAMILY/ID.toml, and OUT/FAMILY/generation.json (every draw's fate: "
+        "case files OUT/FAMILY/ID.toml, and OUT/FAMILY/generation-sSEED.json (every draw's fate: "
         "kept, or discarded at its geometry, its demonstrations or the mean-demo reference "
         "path from the demonstrated start); deterministic in (family, seed, draw)",
         epilog="example: lfd-sim cases generate --family slalom --count 20 --seed 0 --out my_cases",

@@ -96,6 +96,40 @@ def discrimination_line(study: dict[str, Any]) -> str:
     )
 
 
+def _span_reasons(study: dict[str, Any], case: str) -> list[str]:
+    """For each axis that does not span, why: the methods still >= the breaking rate at
+    its hardest level (they do not break within its range, and why the range stops
+    there), and those already below it at its easiest level."""
+    lines = []
+    rate = study["breaking_rate"]
+    for axis, table in study["cases"][case].items():
+        if (
+            table["spans"]["all_at_least_90_at_easiest"]
+            and table["spans"]["all_at_most_50_at_hardest"]
+        ):
+            continue
+        levels = study["levels"][axis]
+        hardest, easiest = f"{levels[-1]:g}", f"{levels[0]:g}"
+        held = [m for m, t in table["methods"].items() if t["levels"][hardest]["rate"] > 0.5]
+        weak = [m for m, t in table["methods"].items() if t["levels"][easiest]["rate"] < rate]
+        parts = []
+        if held:
+            limit = table.get("hardest_limit")
+            why = f" ({limit})" if limit else ""
+            parts.append(
+                f"{len(held)} methods are above 50 % at its hardest level, "
+                f"{_level(levels[-1], axis)}{why}: "
+                + ", ".join(held)
+            )
+        if weak:
+            parts.append(
+                f"{len(weak)} below {rate:.0%} already at its easiest level, "
+                f"{_level(levels[0], axis)}: " + ", ".join(weak)
+            )
+        lines.append(f"- `{axis}` does not span: " + "; ".join(parts) + ".")
+    return [*lines, ""] if lines else []
+
+
 def difficulty_markdown(study: dict[str, Any]) -> list[str]:
     """The study's section: breaking points, then success per level, per case."""
     lines = [
@@ -125,6 +159,7 @@ def difficulty_markdown(study: dict[str, Any]) -> list[str]:
             + (", ".join(spans) if spans else "none")
             + ".",
             "",
+            *_span_reasons(study, case),
         ]
         for axis in axes:
             lines += [f"#### {case}: {axis}", "", *level_table(study, case, axis)]

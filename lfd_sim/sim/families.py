@@ -36,7 +36,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -100,11 +100,20 @@ def _polar(angle_deg: float, radius: float) -> np.ndarray:
     return np.array([radius * math.cos(a), radius * math.sin(a)])
 
 
-def _layout(raw: dict[str, Any], rng: np.random.Generator) -> dict[str, np.ndarray]:
-    """The belt, the box and the carry's frame of every family: the pick on a belt in
-    front of the robot (x 0.35..0.55 m, y -0.45..-0.20 m), the box 0.40..0.60 m from the
-    base at 60..150 deg (the shipped box is at 96 deg), the carry's apex 0.22..0.38 m
-    high. Returns the points the families build their via-points from."""
+class _Layout(NamedTuple):
+    """What every family builds its via-points from: the pick point (3,) and the box's
+    floor centre (3,) [m], and the carry's apex height [m]."""
+
+    pick: np.ndarray
+    box: np.ndarray
+    apex_z: float
+
+
+def _layout(raw: dict[str, Any], rng: np.random.Generator) -> _Layout:
+    """The belt and the box of every family, written into ``raw``: the belt's centre in
+    front of the robot (x 0.35..0.55 m, y -0.35..-0.20 m), the pick 2..10 cm before it,
+    the box 0.40..0.60 m from the base at 60..150 deg (the shipped box is at 96 deg), the
+    carry's apex 0.22..0.38 m high."""
     belt_x = rng.uniform(0.35, 0.55)
     belt_y = rng.uniform(-0.35, -0.20)
     pick = np.array([belt_x, belt_y + rng.uniform(-0.10, -0.02), PICK_Z_M])
@@ -124,7 +133,7 @@ def _layout(raw: dict[str, Any], rng: np.random.Generator) -> dict[str, np.ndarr
     belt_hi = np.array([belt_x + 0.12, belt_y + 0.45])
     if np.all(box_lo < belt_hi) and np.all(belt_lo < box_hi):
         raise DrawRejected("the box stands on the belt")
-    return {"pick": pick, "box": np.array([*box_xy, 0.0]), "apex_z": np.array(apex_z)}
+    return _Layout(pick, np.array([*box_xy, 0.0]), float(apex_z))
 
 
 def _spine(lift: np.ndarray, box: np.ndarray) -> Callable[[float], np.ndarray]:
@@ -167,27 +176,23 @@ def _test(raw: dict[str, Any], rng: np.random.Generator, along: tuple[float, flo
 
 def _draw_open(raw: dict[str, Any], rng: np.random.Generator) -> None:
     p = _layout(raw, rng)
-    raw["demos"] = {
-        "via": [_vec(v) for v in _carry(p["pick"], p["box"], float(p["apex_z"]), RELEASE_Z_M)]
-    }
+    raw["demos"] = {"via": [_vec(v) for v in _carry(p.pick, p.box, p.apex_z, RELEASE_Z_M)]}
     _test(raw, rng, (0.03, 0.08))
 
 
 def _draw_moving(raw: dict[str, Any], rng: np.random.Generator) -> None:
     p = _layout(raw, rng)
     raw["conveyor"]["speed"] = _r(rng.uniform(0.02, 0.10))
-    raw["demos"] = {
-        "via": [_vec(v) for v in _carry(p["pick"], p["box"], float(p["apex_z"]), RELEASE_Z_M)]
-    }
+    raw["demos"] = {"via": [_vec(v) for v in _carry(p.pick, p.box, p.apex_z, RELEASE_Z_M)]}
     # Upstream (-y) of the demonstrated pick: the belt carries the object towards it.
     _test(raw, rng, (-0.15, -0.05))
 
 
 def _draw_cup(raw: dict[str, Any], rng: np.random.Generator) -> None:
     p = _layout(raw, rng)
-    via = _carry(p["pick"], p["box"], float(p["apex_z"]), RELEASE_Z_M)
+    via = _carry(p.pick, p.box, p.apex_z, RELEASE_Z_M)
     # Set down low, as case 5 does: a 14 cm drop would throw the ball out whatever the path.
-    via.append(np.array([p["box"][0], p["box"][1], CUP_RELEASE_Z_M]))
+    via.append(np.array([p.box[0], p.box[1], CUP_RELEASE_Z_M]))
     raw["demos"] = {"via": [_vec(v) for v in via]}
     raw["payload"] = {
         "ball_radius": 0.004,
@@ -214,7 +219,7 @@ def _draw_slalom(raw: dict[str, Any], rng: np.random.Generator) -> None:
     from lfd_sim.learning.data.synthetic import smooth_path
 
     p = _layout(raw, rng)
-    pick, box, z = p["pick"], p["box"], float(p["apex_z"]) - 0.04
+    pick, box, z = p.pick, p.box, p.apex_z - 0.04
     lift = _lift(pick, z)
     spine = _spine(lift, box)
     n = int(rng.integers(1, 4))
@@ -267,7 +272,7 @@ def _draw_slalom(raw: dict[str, Any], rng: np.random.Generator) -> None:
 
 def _draw_passage(raw: dict[str, Any], rng: np.random.Generator) -> None:
     p = _layout(raw, rng)
-    pick, box = p["pick"], p["box"]
+    pick, box = p.pick, p.box
     z = rng.uniform(0.18, 0.26)
     lift = _lift(pick, z)
     spine = _spine(lift, box)
@@ -361,6 +366,16 @@ def family(name: str) -> Family:
 def layout_id(name: str, seed: int, index: int) -> str:
     """The case id of draw ``index`` of family ``name`` under ``seed``."""
     return f"{name}-s{seed}-{index:03d}"
+
+
+def layout_seed(case_id: str) -> int:
+    """The seed in a generated layout's id (``FAMILY-sSEED-INDEX``)."""
+    return int(case_id.rsplit("-", 2)[1][1:])
+
+
+def layout_index(case_id: str) -> int:
+    """The draw index in a generated layout's id (``FAMILY-sSEED-INDEX``)."""
+    return int(case_id.rsplit("-", 1)[1])
 
 
 def draw_rng(name: str, seed: int, index: int) -> np.random.Generator:

@@ -4,9 +4,9 @@ On the paper's two cases (§5.1 conveyor, §5.2 obstacles), each axis of
 :mod:`lfd_sim.sim.axes` at :data:`DIFFICULTY_LEVELS`, every method, ``seeds`` seeds per
 level. The cells are one resumable sweep into ``DIFFICULTY_DIR/`` of the results
 directory; :data:`DIFFICULTY_FILE` then holds, per case, axis, level and method, the
-success rate with its Wilson 95 % interval, the median cycle time, and the failures split
-into those of the learned path (the carry's reasons) and those of recording the
-demonstrations (the cell failed before anything was learned); and per method and axis
+success rate with its Wilson 95 % interval, the median cycle time, the failures of the
+learned path (the carry's reasons) and the discarded draws, whose demonstrations could
+not be recorded (left out of the rate: the demonstrator failed); and per method and axis
 its breaking point, the last level, from easy to hard, before the first level whose
 success falls below :data:`BREAKING_RATE`.
 
@@ -41,9 +41,12 @@ from lfd_sim.sim.case import CaseSpec, load_case_file
 DIFFICULTY_CASES = ("case1_conveyor", "case2_obstacles")
 #: Levels per axis, from easy to hard.
 DIFFICULTY_LEVELS: dict[str, tuple[float, ...]] = {
-    # Tremor RMS 0.75 to 9 mm and jerks 2.5 to 30 mm (the cases' hand: 1.5 and 5 mm):
-    # from a steady hand to a pathological tremor.
-    "tremor": (0.5, 1.0, 2.0, 3.0, 4.0, 6.0),
+    # Tremor RMS 0.75 to 18 mm and jerks 2.5 to 60 mm (the cases' hand: 1.5 and 5 mm):
+    # from a steady hand to a severe pathological tremor (essential and Parkinsonian
+    # tremor reach centimetres). The free-driven arm records whatever it followed, so the
+    # range is the hand's, not the recording's (it used to stop at 6x, where the earlier
+    # demonstrator could no longer record).
+    "tremor": (0.5, 1.0, 2.0, 4.0, 6.0, 8.0, 12.0),
     # From ten demonstrations down to the two a GMM over time needs at least.
     "demos": (10.0, 7.0, 5.0, 4.0, 3.0, 2.0),
     # The test start's distance from the demonstrated pick along the case's offset
@@ -55,6 +58,16 @@ DIFFICULTY_LEVELS: dict[str, tuple[float, ...]] = {
     # Takt times from 16 s to 10 s: slower than every learned cycle of the shipped cases to
     # faster than the fastest GMR cycle (10.7 s in the quick suite).
     "takt": (16.0, 14.0, 13.0, 12.0, 11.0, 10.0),
+}
+#: Why each axis's hardest level is where its range stops (the report gives it for an axis
+#: along which some method does not break): a physical limit, not a choice for a method.
+HARDEST_LEVEL_LIMITS: dict[str, str] = {
+    "tremor": "18 mm RMS tremor with 60 mm jerks, a severe pathological tremor",
+    "demos": "2 demonstrations, the fewest a GMM over time needs",
+    "offset": "25 cm, five times the shipped offset; the belt would hold the object to "
+    "~40 cm, a range not studied",
+    "gap": "a quarter of the case's clearance: the machine's gap is ~29 mm for the 40 mm cube",
+    "takt": "10 s, faster than the fastest GMR cycle of the shipped cases (10.7 s)",
 }
 #: A level a method passes: success rate >= this (its breaking point is the last one).
 BREAKING_RATE = 0.9
@@ -182,6 +195,7 @@ def tabulate(
             hardest, easiest = f"{levels[-1]:g}", f"{levels[0]:g}"
             axes[axis] = {
                 "own_value": own_value(case, axis),
+                "hardest_limit": HARDEST_LEVEL_LIMITS[axis],
                 "methods": per_method,
                 "spans": {
                     "all_at_least_90_at_easiest": all(
@@ -209,7 +223,7 @@ def difficulty_study(
     """Run (or resume) the study's sweep into ``out/DIFFICULTY_DIR`` and write
     ``out/DIFFICULTY_FILE``; return its content.
 
-    4940 cells with 13 methods and 10 seeds (~38 min on 2 cores from scratch).
+    5200 cells with 13 methods and 10 seeds (~40 min on 2 cores from scratch).
     """
     methods = tuple(METHODS.values()) if methods is None else methods
     cases = tuple(load_case_file(c) for c in DIFFICULTY_CASES) if cases is None else cases

@@ -10,8 +10,8 @@ the first ``count`` feasible ones are written. A draw is feasible when
    placed at the demonstrations' pick point, without jitter (stage ``reference``). A
    layout that even the demonstrations' own mean cannot do tests nothing.
 
-Every draw's fate is recorded in ``FAMILY/generation.json`` next to the case files, so the
-discard rate per stage is on file. Each file depends on (family, seed, index) alone, and
+Every draw's fate is recorded in ``FAMILY/generation-sSEED.json`` next to the case files,
+so the discard rate per stage is on file. Each file depends on (family, seed, index) alone, and
 the same arguments write byte-identical files (the feasibility checks are simulations,
 deterministic for equal package versions).
 """
@@ -41,7 +41,13 @@ REFERENCE_METHOD = "mean-demo"
 #: Draws tried per requested file before giving up (a family whose draws are almost all
 #: infeasible is a defect of the family, to be reported, not looped on).
 MAX_DRAWS_PER_FILE = 20
-GENERATION_FILE = "generation.json"
+
+
+def generation_file(seed: int) -> str:
+    """The name of the record of a family's draws under ``seed`` (beside its files)."""
+    return f"generation-s{seed}.json"
+
+
 STAGES = ("geometry", "demos", "reference")
 
 
@@ -113,7 +119,10 @@ def generate(
     note: Callable[[Draw], None] | None = None,
 ) -> dict[str, Any]:
     """Write the first ``count`` feasible draws of family ``name`` under ``seed`` into
-    ``out/NAME/`` (one ``ID.toml`` each) with ``generation.json``; return that record.
+    ``out/NAME/`` (one ``ID.toml`` each) with :func:`generation_file`; return that record.
+    Files of an earlier run of the same family and seed that are no longer among the
+    first ``count`` feasible draws are removed (a suite reading the folder would run
+    them); other seeds' files are left alone.
 
     ``workers`` processes try draws in parallel, ``workers`` at a time; the files are the
     same for any number. ``note`` hears each draw's fate in index order.
@@ -156,6 +165,9 @@ def generate(
         index = batch[-1] + 1
     for case_id, text in texts.items():
         write_atomic(folder / f"{case_id}.toml", text)
+    for stale in folder.glob(f"{name}-s{seed}-*.toml"):
+        if stale.stem not in texts:
+            stale.unlink()
     stages = Counter(d.stage for d in draws if not d.kept)
     record = {
         "family": name,
@@ -171,5 +183,5 @@ def generate(
         ],
         "versions": versions(),
     }
-    write_atomic(folder / GENERATION_FILE, json.dumps(record, indent=2) + "\n")
+    write_atomic(folder / generation_file(seed), json.dumps(record, indent=2) + "\n")
     return record

@@ -34,12 +34,12 @@ from lfd_sim.report.data import FAMILIES_FILE, GENERALISATION_DIR, MIN_JERK_DIR,
 from lfd_sim.report.evaluation import DATASETS_DIR
 from lfd_sim.sim.axes import load_case
 from lfd_sim.sim.case import CaseSpec
-from lfd_sim.sim.families import FAMILIES, generated_layouts
+from lfd_sim.sim.families import FAMILIES, generated_layouts, layout_seed
 from lfd_sim.studies.datasets import LASA, lasa_shapes
 from lfd_sim.studies.difficulty import DIFFICULTY_CASES, difficulty_study
 from lfd_sim.studies.evaluate import NOT_APPLICABLE, evaluate_dataset
 from lfd_sim.studies.figure_data import write_figure_data
-from lfd_sim.studies.generate import GENERATION_FILE
+from lfd_sim.studies.generate import generation_file
 from lfd_sim.studies.optimisers import run_study
 from lfd_sim.studies.sf import sf_study
 from lfd_sim.studies.units import unit_study
@@ -230,10 +230,10 @@ def _generalisation(plan: ReproductionPlan, progress: Callable | None) -> None:
     records = {}
     for name in FAMILIES:
         mine = [p for p in generated_layouts(name) if p in layouts]
-        if mine:
-            record = json.loads((mine[0].parent / GENERATION_FILE).read_text())
+        for seed in sorted({layout_seed(p.stem) for p in mine}):
+            record = json.loads((mine[0].parent / generation_file(seed)).read_text())
             record.pop("fates")
-            records[name] = record
+            records[name if seed == 0 else f"{name}-s{seed}"] = record
     write_atomic(where / FAMILIES_FILE, json.dumps(records, indent=2) + "\n")
 
 

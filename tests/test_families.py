@@ -60,11 +60,14 @@ def test_slalom_columns_block_the_corner_cuts_and_leave_the_demonstrated_path_ro
         via = np.array(case.demos.via)
         hand = smooth_path(via, 600)
         carry_z = via[1, 2]
-        assert 1 <= len(case.obstacles) <= 3
+        columns = [o.name.startswith("column_") for o in case.obstacles]
+        assert 1 <= sum(columns) <= 3 and len(case.obstacles) - sum(columns) <= 1
         for obs, primitive in zip(case.obstacles, obstacle_primitives(case), strict=True):
             # The demonstrated path keeps its stated room in x-y ...
             gap = np.min(np.linalg.norm(hand[:, :2] - obs.pos[:2], axis=1)) - obs.size[0]
             assert gap >= SLALOM_MIN_GAP_M - 1e-4
+            if obs.name == "blocker":  # on the direct route (the test below)
+                continue
             # ... while some chord between a displaced via-point's neighbours, at the
             # carry's height, runs through the column (a path cutting that corner hits it).
             chords = [np.linspace(via[i - 1], via[i + 1], 200) for i in range(2, len(via) - 2)]
@@ -74,7 +77,8 @@ def test_slalom_columns_block_the_corner_cuts_and_leave_the_demonstrated_path_ro
 
 def test_narrow_passage_slots_are_wider_than_the_cube_and_along_y():
     for _, _, case in kept_draws("narrow-passage", 30):
-        left, right = case.obstacles
+        left, right, fence = case.obstacles
+        assert fence.name == "fence" and fence.pos[1] == left.pos[1]
         width = (left.pos[0] - left.size[0]) - (right.pos[0] + right.size[0])
         assert 2 * case.object_half_size + 0.01 - 1e-4 <= width <= 0.09 + 1e-4
         assert left.pos[1] == right.pos[1] and left.yaw_deg == right.yaw_deg == 0
@@ -87,6 +91,18 @@ def test_narrow_passage_slots_are_wider_than_the_cube_and_along_y():
         assert inside.any()
         assert np.all(hand[inside, 0] < left.pos[0] - left.size[0])
         assert np.all(hand[inside, 0] > right.pos[0] + right.size[0])
+
+
+@pytest.mark.parametrize("name", ["slalom", "narrow-passage"])
+def test_the_direct_route_is_blocked_so_skipping_the_demonstrated_route_collides(name):
+    draws = kept_draws(name, 40)
+    assert len(draws) >= 5
+    for _, _, case in draws:
+        via = np.array(case.demos.via)
+        # From above the pick to above the release at the carry's height: the straight
+        # line the `straight` baseline shortens further.
+        direct = np.linspace(via[1], [*via[-1][:2], via[1][2]], 400)
+        assert min_clearance(direct, list(obstacle_primitives(case))) < 0.02
 
 
 def test_moving_conveyor_and_cup_draw_what_they_say():

@@ -118,8 +118,7 @@ def _span_reasons(study: dict[str, Any], case: str) -> list[str]:
             why = f" ({limit})" if limit else ""
             parts.append(
                 f"{len(held)} methods are above 50 % at its hardest level, "
-                f"{_level(levels[-1], axis)}{why}: "
-                + ", ".join(held)
+                f"{_level(levels[-1], axis)}{why}: " + ", ".join(held)
             )
         if weak:
             parts.append(

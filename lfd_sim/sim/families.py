@@ -15,10 +15,13 @@ Families (:data:`FAMILIES`):
 
 - ``open-carry``: no obstacle; belt, box and arc height drawn;
 - ``slalom``: 1-3 columns, each standing on the chord between the neighbours of a
-  displaced via-point of the carry, so a path that cuts the corner hits it while the
-  demonstrated path passes it with a clearance of at least :data:`SLALOM_MIN_GAP_M`;
+  displaced via-point of the carry, so a path that cuts the corner hits it, and one on
+  the direct route, so a path that cuts every corner (the straight line) hits it too;
+  the demonstrated path passes each with a clearance of at least
+  :data:`SLALOM_MIN_GAP_M`;
 - ``narrow-passage``: a slot of two walls on the carry, along y as case 3's, its width
-  drawn from the cube's width + 10 mm to + 50 mm;
+  drawn from the cube's width + 10 mm to + 50 mm, in a partition (a fence from the slot
+  towards the base) that the direct route meets, so skipping the slot collides;
 - ``moving-conveyor``: the belt moves at a drawn speed and the test object starts
   upstream of the demonstrated pick;
 - ``cup``: the open cup holding a loose ball of ``case5_open_cup``, set down low in the box.
@@ -57,6 +60,12 @@ CUP_RELEASE_Z_M = 0.05
 #: The least horizontal clearance of a slalom's demonstrated (smooth) hand path to each
 #: column, [m]: the cube's half diagonal (28 mm) plus the finger's width and margin.
 SLALOM_MIN_GAP_M = 0.05
+#: Half edge of the shipped cube [m] (a slot's width is drawn above its width; a column
+#: blocks a route it comes this close to).
+CUBE_HALF_M = 0.02
+#: The least distance of the slalom's blocking column (on the direct route) from the
+#: robot base's axis, [m]: nearer, the arm's shoulder and upper arm sweep through it.
+BLOCKER_MIN_RADIUS_M = 0.20
 #: Samples of the demonstrated hand path the slalom's geometry is checked on.
 PATH_SAMPLES = 600
 GENERATED_PACKAGE = "lfd_sim.cases"
@@ -256,10 +265,41 @@ def _draw_slalom(raw: dict[str, Any], rng: np.random.Generator) -> None:
                 "size": _vec([radius, top / 2]),
             }
         )
+    # The direct route (the chord from above the pick to above the release) must be
+    # blocked too, so that a path cutting every corner at once, down to the straight line,
+    # collides, as case 2's machine stands on its direct route. When no column stands on
+    # it already, one more does, where the demonstrated path is farthest from it, and no
+    # nearer the base than BLOCKER_MIN_RADIUS_M (the arm's shoulder sweeps there).
+    hand = smooth_path(np.array([_vec(v) for v in via]), PATH_SAMPLES)
+    direct = above[:2] - lift[:2]
+
+    def off_route(xy: np.ndarray) -> float:
+        u = np.clip(np.dot(xy - lift[:2], direct) / np.dot(direct, direct), 0, 1)
+        return float(np.linalg.norm(lift[:2] + u * direct - xy))
+
+    radius = rng.uniform(0.04, 0.06)
+    blocked = any(off_route(np.array(o["pos"][:2])) < o["size"][0] + CUBE_HALF_M for o in obstacles)
+    if not blocked:
+        along = lift[:2] + np.linspace(0.15, 0.85, 71)[:, None] * direct
+        room = np.min(np.linalg.norm(along[:, None, :] - hand[None, :, :2], axis=2), axis=1)
+        room[np.linalg.norm(along, axis=1) - radius < BLOCKER_MIN_RADIUS_M] = -np.inf
+        best = int(np.argmax(room))
+        if not np.isfinite(room[best]):
+            raise DrawRejected(
+                f"the direct route passes within {BLOCKER_MIN_RADIUS_M:.2f} m of the base: "
+                "no room for a column on it"
+            )
+        obstacles.append(
+            {
+                "name": "blocker",
+                "kind": "cylinder",
+                "pos": _vec([*along[best], (z + 0.05) / 2]),
+                "size": _vec([radius, (z + 0.05) / 2]),
+            }
+        )
     raw["obstacles"] = obstacles
     raw["demos"] = {"via": [_vec(v) for v in via]}
     _test(raw, rng, (0.03, 0.08))
-    hand = smooth_path(np.array(raw["demos"]["via"]), PATH_SAMPLES)
     for obs in obstacles:
         column, radius = np.array(obs["pos"][:2]), float(obs["size"][0])
         gap = float(np.min(np.linalg.norm(hand[:, :2] - column, axis=1))) - radius
@@ -287,7 +327,7 @@ def _draw_passage(raw: dict[str, Any], rng: np.random.Generator) -> None:
     if not 0.15 < t < 0.85:
         raise DrawRejected("the slot would stand at an end of the carry")
     centre = spine(t)
-    width = 2 * MAX_CUBE_HALF + rng.uniform(0.01, 0.05)
+    width = 2 * CUBE_HALF_M + rng.uniform(0.01, 0.05)
     half_length = 0.1
     walls = []
     for name, sign in (("slot_wall_left", 1.0), ("slot_wall_right", -1.0)):
@@ -299,6 +339,23 @@ def _draw_passage(raw: dict[str, Any], rng: np.random.Generator) -> None:
                 "size": _vec([0.01, half_length, (z + 0.02) / 2]),
             }
         )
+    # A fence from the slot's wall on the base's side towards the base, ending
+    # BLOCKER_MIN_RADIUS_M from its axis (the arm's shoulder sweeps nearer): the slot is
+    # the way through a partition, not a gate beside an open route.
+    side = -1.0 if centre[0] > 0 else 1.0
+    start_x = centre[0] + side * (width + 0.04) / 2
+    inner = BLOCKER_MIN_RADIUS_M**2 - centre[1] ** 2
+    end_x = -side * math.sqrt(inner) if inner > 0 else 0.0
+    if (end_x - start_x) * side <= 0.02:
+        raise DrawRejected("the slot stands too near the base for a fence")
+    walls.append(
+        {
+            "name": "fence",
+            "kind": "box",
+            "pos": _vec([(start_x + end_x) / 2, centre[1], (z + 0.02) / 2]),
+            "size": _vec([abs(end_x - start_x) / 2, 0.01, (z + 0.02) / 2]),
+        }
+    )
     raw["obstacles"] = walls
     # The hand lines up 5 cm before the walls and holds the line through the slot until
     # 5 cm after it (via-points every 5-10 cm on its axis: the spline through them stays
@@ -317,13 +374,17 @@ def _draw_passage(raw: dict[str, Any], rng: np.random.Generator) -> None:
         "motion": {"via_jitter_m": 0.002, "jerk_amplitude_m": 0.002, "tremor_rms_m": 0.001},
     }
     raw["test"] = {"start_offset": [0.0, _r(rng.uniform(0.02, 0.05))], "start_jitter_m": 0.005}
+    # The direct route (from above the pick to above the release) must meet the
+    # partition: otherwise a path that skips the slot would pass beside it.
+    fence_y, fence_x = centre[1], sorted((start_x, end_x))
+    crosses = (lift[1] - fence_y) * (above[1] - fence_y) < 0
+    x_at = lift[0] + (fence_y - lift[1]) * (above[0] - lift[0]) / (above[1] - lift[1])
+    if not (crosses and fence_x[0] - CUBE_HALF_M <= x_at <= fence_x[1] + CUBE_HALF_M):
+        raise DrawRejected("the direct route passes beside the slot's partition")
     # Noise across the slot collides: the constrained IBE's threshold is case 3's.
     raw["search"] = {"theta_m": 0.005}
     raw["description"] += f"; slot {width * 1000:.0f} mm wide"
 
-
-#: Half edge of the shipped cube [m] (the slot's width is drawn above its width).
-MAX_CUBE_HALF = 0.02
 
 FAMILIES: dict[str, Family] = {
     f.name: f
@@ -331,12 +392,13 @@ FAMILIES: dict[str, Family] = {
         Family("open-carry", "no obstacle: belt, box and arc height drawn", _draw_open),
         Family(
             "slalom",
-            "1-3 columns on the chords of a displaced via path: cutting a corner collides",
+            "1-3 columns on the chords of a displaced via path and one on the direct "
+            "route: cutting a corner collides",
             _draw_slalom,
         ),
         Family(
             "narrow-passage",
-            "a slot of two walls on the carry, 50-90 mm wide (the cube is 40 mm)",
+            "a slot 50-90 mm wide (the cube is 40 mm) in a partition across the carry",
             _draw_passage,
         ),
         Family(

@@ -34,13 +34,14 @@ from lfd_sim.bench.sweep import pooled
 from lfd_sim.bench.versions import versions
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.sim.case import CaseSpec
-from lfd_sim.sim.families import DrawRejected, draw_table, family
+from lfd_sim.sim.families import DrawRejected, draw_table, family, layout_id
 
 #: The reference method whose success from the demonstrated start makes a draw feasible.
 REFERENCE_METHOD = "mean-demo"
 #: Draws tried per requested file before giving up (a family whose draws are almost all
-#: infeasible is a defect of the family, to be reported, not looped on).
-MAX_DRAWS_PER_FILE = 20
+#: infeasible is a defect of the family, to be reported, not looped on). The slalom keeps
+#: ~1 draw in 25: most fail its geometric rules, which cost no simulation.
+MAX_DRAWS_PER_FILE = 50
 
 
 def generation_file(seed: int) -> str:
@@ -79,8 +80,6 @@ def demonstrated_start(case: CaseSpec) -> CaseSpec:
 
 def try_draw(name: str, seed: int, index: int) -> tuple[Draw, str]:
     """Check draw ``index`` of family ``name``: its fate and, when kept, its file's text."""
-    from lfd_sim.sim.families import layout_id
-
     cid = layout_id(name, seed, index)
     try:
         raw, case = draw_table(name, seed, index)
@@ -92,6 +91,15 @@ def try_draw(name: str, seed: int, index: int) -> tuple[Draw, str]:
     if not result.success:
         return Draw(index, cid, "reference", f"{result.reason}: {result.detail}"), ""
     return Draw(index, cid, None, ""), case_text(raw, name, seed, index)
+
+
+def _geometry(name: str, seed: int, index: int) -> Draw | None:
+    """The draw's fate when its geometry already rejects it (no simulation), else None."""
+    try:
+        draw_table(name, seed, index)
+    except DrawRejected as exc:
+        return Draw(index, layout_id(name, seed, index), "geometry", exc.reason)
+    return None
 
 
 def case_text(raw: dict[str, Any], name: str, seed: int, index: int) -> str:
@@ -124,8 +132,9 @@ def generate(
     first ``count`` feasible draws are removed (a suite reading the folder would run
     them); other seeds' files are left alone.
 
-    ``workers`` processes try draws in parallel, ``workers`` at a time; the files are the
-    same for any number. ``note`` hears each draw's fate in index order.
+    Draws rejected by their geometry cost no simulation; the others are simulated by
+    ``workers`` processes, ``workers`` at a time; the files and the record are the same
+    for any number. ``note`` hears each draw's fate in index order.
 
     Raises:
         CaseFileError: unknown family.
@@ -147,22 +156,32 @@ def generate(
                 f"family {name}: only {sum(d.kept for d in draws)} of {limit} draws were "
                 f"feasible, fewer than --count {count}"
             )
-        batch = range(index, min(index + max(1, workers), limit))
-        tasks = [(name, seed, i) for i in batch]
+        # The next draws up to ``workers`` that pass their geometry (checked here, at no
+        # cost), simulated in parallel; the geometric rejections between them in order.
+        found: dict[int, tuple[Draw, str]] = {}
+        tasks: list[tuple[str, int, int]] = []
+        while len(tasks) < max(1, workers) and index < limit:
+            rejected = _geometry(name, seed, index)
+            if rejected is None:
+                tasks.append((name, seed, index))
+            else:
+                found[index] = (rejected, "")
+            index += 1
         if workers <= 1:
-            found = [try_draw(*t) for t in tasks]
+            simulated = [try_draw(*t) for t in tasks]
         else:
-            found = [r for _, r in sorted(pooled(try_draw, tasks, workers), key=lambda x: x[0])]
-        for draw, text in found:
+            simulated = [r for _, r in pooled(try_draw, tasks, workers)]
+        found.update({draw.index: (draw, text) for draw, text in simulated})
+        for i in sorted(found):
             # Index order: the first ``count`` kept draws, whatever the batch size.
             if sum(d.kept for d in draws) == count:
                 break
+            draw, text = found[i]
             draws.append(draw)
             if draw.kept:
                 texts[draw.case_id] = text
             if note is not None:
                 note(draw)
-        index = batch[-1] + 1
     for case_id, text in texts.items():
         write_atomic(folder / f"{case_id}.toml", text)
     for stale in folder.glob(f"{name}-s{seed}-*.toml"):

@@ -81,6 +81,8 @@ def test_evaluate_resumes_and_summarises(tmp_path):
     )
     assert rows_file.read_text().splitlines() == lines
     assert again is not None and again["methods"] == summary["methods"]
+    # ... and its wall time is the first run's plus its own, not its own alone.
+    assert again["wall_s"] >= summary["wall_s"]
     with pytest.raises(InvalidInputError, match="does not apply"):
         evaluate_dataset("lasa", tmp_path, [METHODS["ibe-constrained"]], shapes=["Line"])
 

@@ -17,7 +17,12 @@ RESULTS = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduction"
 
 
 def _committed():
-    for name in ("episodes.jsonl", "min-jerk/episodes.jsonl", "difficulty/episodes.jsonl"):
+    for name in (
+        "episodes.jsonl",
+        "min-jerk/episodes.jsonl",
+        "difficulty/episodes.jsonl",
+        "generalisation/episodes.jsonl",
+    ):
         for line in (RESULTS / name).read_text().splitlines():
             yield json.loads(line)
 
@@ -44,9 +49,9 @@ def test_every_committed_learning_record_round_trips_exactly():
         else:
             assert record.search is not None and record.criterion is not None
         n += 1
-    # The full sweep, the min-jerk sweep and the difficulty study (380 (case, level,
-    # seed) groups of every method).
-    assert n == 50 * 5 * len(METHODS) + 10 * 5 * 5 + 380 * len(METHODS)
+    # The full sweep, the min-jerk sweep, the difficulty study (400 (case, level, seed)
+    # groups of every method) and the generalisation suite (100 layouts x 2 seeds).
+    assert n == 50 * 5 * len(METHODS) + 10 * 5 * 5 + 400 * len(METHODS) + 200 * len(METHODS)
 
 
 def test_a_record_of_a_failure_before_learning_writes_nothing():

@@ -96,6 +96,10 @@ def discrimination_line(study: dict[str, Any]) -> str:
     )
 
 
+def _count(n: int) -> str:
+    return f"{n} method is" if n == 1 else f"{n} methods are"
+
+
 def _span_reasons(study: dict[str, Any], case: str) -> list[str]:
     """For each axis that does not span, why: the methods still >= the breaking rate at
     its hardest level (they do not break within its range, and why the range stops
@@ -117,12 +121,12 @@ def _span_reasons(study: dict[str, Any], case: str) -> list[str]:
             limit = table.get("hardest_limit")
             why = f" ({limit})" if limit else ""
             parts.append(
-                f"{len(held)} methods are above 50 % at its hardest level, "
+                f"{_count(len(held))} above 50 % at its hardest level, "
                 f"{_level(levels[-1], axis)}{why}: " + ", ".join(held)
             )
         if weak:
             parts.append(
-                f"{len(weak)} below {rate:.0%} already at its easiest level, "
+                f"{_count(len(weak))} below {rate:.0%} already at its easiest level, "
                 f"{_level(levels[0], axis)}: " + ", ".join(weak)
             )
         lines.append(f"- `{axis}` does not span: " + "; ".join(parts) + ".")

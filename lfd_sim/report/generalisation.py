@@ -85,7 +85,6 @@ def generalisation_markdown(
         ["family", "draws", "kept", "geometry", "demos", "reference", "discard rate"], rows
     )
     lines += [
-        "",
         f"Success per method and family (Wilson 95 %); {discarded} (layout, seed) draws of "
         "the suite whose demonstrations could not be recorded are left out. The last "
         "column is the same method over the shipped cases' cells, for comparison:",
@@ -101,8 +100,20 @@ def generalisation_markdown(
         row.append(_cell(k, n))
         table.append(row)
     lines += md_table(["method", *names, "all families", "shipped cases"], table)
+    differ = []
+    for method in methods:
+        (k1, n1), (k2, n2) = counts.get("all", {}).get(method, (0, 0)), shipped.get(method, (0, 0))
+        if n1 and n2:
+            a, b = wilson_interval(k1, n1), wilson_interval(k2, n2)
+            if a[1] < b[0] or b[1] < a[0]:
+                differ.append(f"{method} ({k1 / n1:.2f} against {k2 / n2:.2f})")
     lines += [
+        "Methods whose success over the families differs from the shipped cases' (disjoint "
+        "Wilson 95 % intervals): " + (", ".join(differ) if differ else "none") + "; for "
+        "the others the shipped cases' verdict holds on the generated layouts.",
         "",
+    ]
+    lines += [
         "How well each family tells the methods apart (success only): method pairs with "
         "disjoint Wilson 95 % intervals, and the methods at >= 95 %:",
         "",
@@ -114,5 +125,4 @@ def generalisation_markdown(
         disc_rows.append([group, f"{d}/{p}", f"{len(saturated)}: {', '.join(saturated)}"])
     d, p, saturated = discrimination({m: shipped.get(m, (0, 0)) for m in methods})
     disc_rows.append(["shipped cases", f"{d}/{p}", f"{len(saturated)}: {', '.join(saturated)}"])
-    lines += md_table(["cells", "disjoint pairs", "methods at >= 95 %"], disc_rows)
-    return lines + [""]
+    return lines + md_table(["cells", "disjoint pairs", "methods at >= 95 %"], disc_rows)

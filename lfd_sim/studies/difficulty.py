@@ -63,11 +63,11 @@ DIFFICULTY_LEVELS: dict[str, tuple[float, ...]] = {
 #: along which some method does not break): a physical limit, not a choice for a method.
 HARDEST_LEVEL_LIMITS: dict[str, str] = {
     "tremor": "18 mm RMS tremor with 60 mm jerks, a severe pathological tremor",
-    "demos": "2 demonstrations, the fewest a GMM over time needs",
-    "offset": "25 cm, five times the shipped offset; the belt would hold the object to "
-    "~40 cm, a range not studied",
-    "gap": "a quarter of the case's clearance: the machine's gap is ~29 mm for the 40 mm cube",
-    "takt": "10 s, faster than the fastest GMR cycle of the shipped cases (10.7 s)",
+    "demos": "the fewest a GMM over time needs",
+    "offset": "five times the shipped offset; the belt would hold the object to ~40 cm, a "
+    "range not studied",
+    "gap": "the machine's gap is then ~29 mm for the 40 mm cube",
+    "takt": "faster than the fastest GMR cycle of the shipped cases, 10.7 s",
 }
 #: A level a method passes: success rate >= this (its breaking point is the last one).
 BREAKING_RATE = 0.9

@@ -272,6 +272,7 @@ def evaluate_dataset(
     where.mkdir(parents=True, exist_ok=True)
     rows_file = where / ROWS_FILE
     stored = _read_rows(rows_file, repetitions)
+    resumed = bool(stored)  # rows of an earlier run: its wall time counts too
     labels = [m.label for m in methods]
     pending = []
     for shape in todo_shapes:
@@ -317,11 +318,23 @@ def evaluate_dataset(
         },
         "shapes": names,
         "methods": summarise(rows, labels),
-        "wall_s": time.perf_counter() - t0,
+        # Summed over the runs that built the rows: a resume that had nothing to do must
+        # not report its own few milliseconds as the protocol's cost.
+        "wall_s": _earlier_wall_s(where / SUMMARY_FILE, resumed) + time.perf_counter() - t0,
     }
     summary_file = where / SUMMARY_FILE
     write_atomic(summary_file, json.dumps(summary, indent=1, allow_nan=False))
     return summary_file
+
+
+def _earlier_wall_s(summary_file: Path, resumed: bool) -> float:
+    """The wall time an earlier run recorded, when this run resumed it (else 0)."""
+    if not resumed or not summary_file.exists():
+        return 0.0
+    try:
+        return float(json.loads(summary_file.read_text()).get("wall_s", 0.0))
+    except (ValueError, OSError):
+        return 0.0
 
 
 def _read_rows(path: Path, repetitions: int) -> dict[tuple[str, str], list[dict[str, Any]]]:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import tomllib
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -24,6 +25,7 @@ from lfd_sim.sim.families import (
     layout_id,
     layout_index,
     layout_seed,
+    on_fixture,
 )
 from lfd_sim.sim.scene import obstacle_primitives
 from lfd_sim.studies.generate import case_text, generate, generation_file
@@ -116,10 +118,14 @@ def test_moving_conveyor_and_cup_draw_what_they_say():
         assert not case.obstacles and case.conveyor.speed == 0
 
 
-def test_no_kept_draw_blocks_the_approach_from_home():
+def test_no_kept_draw_blocks_the_approach_or_stands_on_the_belt_or_box():
     for name in ("slalom", "narrow-passage"):
-        for _, _, case in kept_draws(name, 20):
-            assert approach_blocked(case) == ""
+        for _, _, case in kept_draws(name, 40):
+            assert approach_blocked(case) == "" and on_fixture(case) == ""
+    # A column put on the belt is refused, with its name.
+    _, _, case = kept_draws("slalom", 40)[0]
+    moved = replace(case, obstacles=(replace(case.obstacles[0], pos=case.conveyor.pos),))
+    assert on_fixture(moved) == f"{case.obstacles[0].name} would stand on the belt"
 
 
 def test_an_unknown_family_is_one_line_with_the_names():

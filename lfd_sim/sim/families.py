@@ -6,8 +6,9 @@ belt and the box stand around the UR5e, how high the carry arcs, and what the fa
 about (obstacles blocking the chords of the carry, a slot, a moving belt, a cup). Each
 draw is one case table; :func:`draw_table` gives it, parsed and checked like any case
 file by :func:`~lfd_sim.sim.case.parse_case`. A draw that fails a geometric rule of its
-family or a case-file check is rejected here (:class:`DrawRejected`, with the reason);
-whether the demonstrator can record it and the reference path succeeds is
+family (or of every family: no obstacle on the belt or in the box, none in the way of the
+moves from the home pose) or a case-file check is rejected here (:class:`DrawRejected`,
+with the reason); whether the demonstrator can record it and the reference path succeeds is
 :mod:`lfd_sim.studies.generate`'s (it simulates). The ranges are the UR5e's workspace
 and the gripper's, never chosen for a method.
 
@@ -464,10 +465,35 @@ def draw_table(name: str, seed: int, index: int) -> tuple[dict[str, Any], CaseSp
         case = parse_case(raw, f"family {name}, seed {seed}, draw {index}")
     except CaseFileError as exc:
         raise DrawRejected(str(exc).partition(": ")[2] or str(exc)) from None
-    blocked = approach_blocked(case)
-    if blocked:
-        raise DrawRejected(blocked)
+    for why in (on_fixture(case), approach_blocked(case)):
+        if why:
+            raise DrawRejected(why)
     return raw, case
+
+
+def on_fixture(case: CaseSpec) -> str:
+    """Why an obstacle would stand on the belt or in the box (empty if none does): its
+    footprint (a box's rectangle, yawed, bounded by its half diagonal; a column's circle)
+    overlaps the belt's top or the box's outer walls in x-y."""
+    fixtures = {
+        "the belt": (np.asarray(case.conveyor.pos[:2]), np.asarray(case.conveyor.size[:2])),
+        "the box": (
+            np.asarray(case.box.pos[:2]),
+            np.asarray(case.box.inner_half) + case.box.wall,
+        ),
+    }
+    for obs in case.obstacles:
+        centre = np.asarray(obs.pos[:2])
+        if obs.kind == "box" and obs.yaw_deg % 180 == 0:
+            reach = np.asarray(obs.size[:2])
+        elif obs.kind == "box":
+            reach = np.full(2, math.hypot(obs.size[0], obs.size[1]))
+        else:
+            reach = np.full(2, obs.size[0])
+        for name, (middle, half) in fixtures.items():
+            if np.all(np.abs(centre - middle) < reach + half):
+                return f"{obs.name} would stand on {name}"
+    return ""
 
 
 #: Room the open gripper needs around the tcp on its way to the pick, [m]: each finger

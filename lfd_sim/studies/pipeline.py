@@ -130,18 +130,7 @@ def stages(
     out, cases, cache = plan.out, list(plan.cases), plan.cache
 
     def sweep(spec: SweepSpec, where: Path) -> Callable[[], None]:
-        def work() -> None:
-            run_sweep(
-                spec,
-                where,
-                workers=plan.workers,
-                scheduler=plan.scheduler,
-                resume=True,
-                progress=progress,
-                cache=cache,
-            )
-
-        return work
+        return lambda: _resume_sweep(plan, spec, where, progress)
 
     full = SweepSpec(plan.cases, tuple(range(plan.seeds)), tuple(METHODS.values()))
     comparison = SweepSpec(
@@ -206,6 +195,22 @@ def stages(
     return out_stages
 
 
+def _resume_sweep(
+    plan: ReproductionPlan, spec: SweepSpec, where: Path, progress: Callable | None
+) -> None:
+    """One of the reproduction's sweeps, resumed into ``where`` on the plan's workers,
+    scheduler and cache."""
+    run_sweep(
+        spec,
+        where,
+        workers=plan.workers,
+        scheduler=plan.scheduler,
+        resume=True,
+        progress=progress,
+        cache=plan.cache,
+    )
+
+
 def _generalisation(plan: ReproductionPlan, progress: Callable | None) -> None:
     """Every method on every shipped generated layout (``bench --suite generalisation``),
     into ``OUT/generalisation``, with the families' generation records beside it."""
@@ -218,15 +223,7 @@ def _generalisation(plan: ReproductionPlan, progress: Callable | None) -> None:
         tuple(range(plan.generalisation_seeds)),
         tuple(METHODS.values()),
     )
-    run_sweep(
-        spec,
-        where,
-        workers=plan.workers,
-        scheduler=plan.scheduler,
-        resume=True,
-        progress=progress,
-        cache=plan.cache,
-    )
+    _resume_sweep(plan, spec, where, progress)
     records = {}
     for name in FAMILIES:
         mine = [p for p in generated_layouts(name) if p in layouts]

@@ -43,20 +43,21 @@ def kept_draws(name: str, n: int, seed: int = 3):
 
 @pytest.mark.parametrize("name", list(FAMILIES))
 def test_a_draw_depends_on_family_seed_and_index_alone(name):
-    a = kept_draws(name, 6)
-    assert a, name
+    a = kept_draws(name, 40)[:6]  # the slalom keeps ~1 draw in 8 at its geometry
+    assert len(a) >= 2, name
     index, raw, case = a[0]
     again_raw, again = draw_table(name, 3, index)
     assert again_raw == raw and again.content_hash == case.content_hash
     assert case.id == layout_id(name, 3, index)
     others = {c.content_hash for _, _, c in a}
     assert len(others) == len(a)  # different draws, different layouts
-    other_seed = [c.content_hash for _, _, c in kept_draws(name, 6, seed=4)]
+    other_seed = [c.content_hash for _, _, c in kept_draws(name, 40, seed=4)]
+    assert other_seed, name
     assert not set(other_seed) & others
 
 
 def test_slalom_columns_block_the_corner_cuts_and_leave_the_demonstrated_path_room():
-    draws = kept_draws("slalom", 40)
+    draws = kept_draws("slalom", 150)  # ~1 draw in 8 passes the slalom's geometry
     assert len(draws) >= 8
     for _, _raw, case in draws:
         via = np.array(case.demos.via)
@@ -97,7 +98,7 @@ def test_narrow_passage_slots_are_wider_than_the_cube_and_along_y():
 
 @pytest.mark.parametrize("name", ["slalom", "narrow-passage"])
 def test_the_direct_route_is_blocked_so_skipping_the_demonstrated_route_collides(name):
-    draws = kept_draws(name, 40)
+    draws = kept_draws(name, 150)
     assert len(draws) >= 5
     for _, _, case in draws:
         via = np.array(case.demos.via)

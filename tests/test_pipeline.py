@@ -107,6 +107,7 @@ def test_the_generalisation_stage_records_its_families_and_the_report_reads_them
     families = json.loads((out / "generalisation" / "families.json").read_text())
     assert list(families) == ["slalom"] and "fates" not in families["slalom"]
     assert families["slalom"]["kept"] == len(generated_layouts("slalom"))
+    assert families["slalom"]["layouts"] == [layout.stem] and families["slalom"]["seeds"] == [0]
     results, _ = load_results(out / "generalisation" / "episodes.jsonl")
     assert {r.case for r in results} == {layout.stem} and len(results) == len(METHODS)
     lines = generalisation_markdown(

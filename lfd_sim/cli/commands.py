@@ -11,7 +11,7 @@ import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from lfd_sim.cli.arguments import cache_of, methods_of, new_file, with_demos
 from lfd_sim.cli.video_commands import film_sweep_cells, render_options, say_video, video_target
@@ -74,12 +74,12 @@ def cmd_cases(args: argparse.Namespace) -> int:
 
 def cmd_cases_generate(args: argparse.Namespace) -> int:
     from lfd_sim.sim.families import family
-    from lfd_sim.studies.generate import generate
+    from lfd_sim.studies.generate import Draw, generate
 
     family(args.family)  # an unknown family fails before any directory is made
     out = Path(args.out)
 
-    def note(draw: Any) -> None:
+    def note(draw: Draw) -> None:
         fate = "kept     " if draw.kept else f"{draw.stage:9s}"
         print(f"  {draw.case_id:28s} {fate} {draw.reason[:100]}", flush=True)
 

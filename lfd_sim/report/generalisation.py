@@ -12,22 +12,22 @@ from lfd_sim.bench.results import EpisodeResult, discrimination, wilson_interval
 from lfd_sim.report.markdown import md_table
 
 
-def family_of(case_id: str, families: Sequence[str]) -> str | None:
-    """The family a generated layout's id (``FAMILY-sSEED-INDEX``) belongs to."""
-    head = case_id.rsplit("-", 2)[0]
-    return head if head in families else None
+def family_of(families: dict[str, Any]) -> dict[str, str]:
+    """Each generated layout's family, by case id, from the families' records."""
+    return {case: name for name, record in families.items() for case in record["layouts"]}
 
 
 def _counts(
-    results: Sequence[EpisodeResult], families: Sequence[str]
+    results: Sequence[EpisodeResult], families: dict[str, Any]
 ) -> dict[str, dict[str, tuple[int, int]]]:
     """Per family (and ``all``) and method: (successes, cells kept), discarded draws
     left out."""
+    of = family_of(families)
     out: dict[str, dict[str, list[int]]] = defaultdict(lambda: defaultdict(lambda: [0, 0]))
     for r in results:
         if r.discarded:
             continue
-        for group in (family_of(r.case, families) or "other", "all"):
+        for group in (of.get(r.case, "other"), "all"):
             out[group][r.method][0] += r.success
             out[group][r.method][1] += 1
     return {g: {m: (k, n) for m, (k, n) in rows.items()} for g, rows in out.items()}
@@ -48,12 +48,13 @@ def generalisation_markdown(
 
     Args:
         results: The generalisation suite's cells.
-        families: Per family, its generation record (draws, kept, discarded per stage).
+        families: Per family, its generation record (draws, kept, discarded per stage,
+            its layouts' case ids).
         methods: Methods in the report's order.
         shipped: Per method, (successes, cells) over the shipped cases, to compare.
     """
     names = list(families)
-    counts = _counts(results, names)
+    counts = _counts(results, families)
     layouts = {r.case for r in results}
     seeds = sorted({r.seed for r in results})
     discarded = len({(r.case, r.seed) for r in results if r.discarded})

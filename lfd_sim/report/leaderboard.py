@@ -227,6 +227,9 @@ def leaderboard(
                 "sources": list(s.sources),
                 "cases": sorted({r.case for r in s.results}),
                 "seeds": len({r.seed for r in s.results}),
+                # (case, seed) draws whose demonstrations could not be recorded: out of
+                # every method's rate.
+                "discarded_draws": len({(r.case, r.seed) for r in s.results if r.discarded}),
                 "rows": suite_rows(s.results),
             }
             for s in suites
@@ -307,28 +310,20 @@ def dataset_markdown(dataset: dict[str, Any]) -> list[str]:
 
 
 def leaderboard_markdown(
-    board: dict[str, Any],
-    heading: str = "#",
-    label: str | None = None,
-    base: str | None = None,
+    board: dict[str, Any], heading: str = "#", rename: tuple[str, str] | None = None
 ) -> str:
     """The leaderboard as Markdown: the rules, then each suite's and dataset's table.
 
-    ``label`` replaces the directory ``base`` at the start of each suite's source (the
-    report names its results directory as the reader sees it); without ``base`` it names
-    every suite's source."""
+    ``rename``: (directory, label): a suite's source under that directory is named from
+    the label instead (the report names its results directory as the reader sees it)."""
     lines = [f"{heading} Leaderboard", "", board["suite_rule"], ""]
     for suite in board["suites"]:
         sources = list(suite["sources"])
-        if label is not None:
-            sources = [
-                label + s[len(base) :] if base is not None and s.startswith(base) else label
-                for s in sources
-            ]
+        if rename is not None:
+            base, label = rename
+            sources = [label + s[len(base) :] if s.startswith(base) else s for s in sources]
         where = ", ".join(f"`{s}`" for s in sources)
-        # Every method of a (case, seed) shares its demonstrations: a draw is discarded
-        # for all of them at once.
-        discarded = max((r.get("discarded", 0) for r in suite["rows"]), default=0)
+        discarded = suite.get("discarded_draws", 0)
         dropped = f"; {discarded} discarded draws left out" if discarded else ""
         lines += [
             f"{heading}# Suite: {len(suite['cases'])} cases x {suite['seeds']} seeds "

@@ -362,13 +362,11 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
                 lines += link(f"{c}_difficulty_{axis}")
     if results.generalisation is not None:
         episodes, families = results.generalisation
-        shipped = {
-            m: (
-                sum(r.success for c in results.cases for r in results.get(c, m)),
-                sum(len(results.get(c, m)) for c in results.cases),
-            )
+        kept = {
+            m: [r for c in results.cases for r in results.get(c, m) if not r.discarded]
             for m in results.methods
         }
+        shipped = {m: (sum(r.success for r in rs), len(rs)) for m, rs in kept.items()}
         lines += [
             "### Generalisation: procedural task families",
             "",
@@ -378,7 +376,7 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         lines += link(f"{c}_k_bic_sigma")
     label = source or results.dir.as_posix()
     board = leaderboard_markdown(
-        results.leaderboard, heading="##", label=label, base=str(results.dir)
+        results.leaderboard, heading="##", rename=(str(results.dir), label)
     )
     lines += ["", *board.splitlines()]
     if not results.leaderboard["datasets"]:

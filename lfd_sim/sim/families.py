@@ -465,7 +465,8 @@ def draw_table(name: str, seed: int, index: int) -> tuple[dict[str, Any], CaseSp
         case = parse_case(raw, f"family {name}, seed {seed}, draw {index}")
     except CaseFileError as exc:
         raise DrawRejected(str(exc).partition(": ")[2] or str(exc)) from None
-    for why in (on_fixture(case), approach_blocked(case)):
+    for rule in (on_fixture, approach_blocked):  # in order: the first broken rule says why
+        why = rule(case)
         if why:
             raise DrawRejected(why)
     return raw, case

@@ -40,7 +40,7 @@ from lfd_sim.sim.families import DrawRejected, draw_table, family, layout_id
 REFERENCE_METHOD = "mean-demo"
 #: Draws tried per requested file before giving up (a family whose draws are almost all
 #: infeasible is a defect of the family, to be reported, not looped on). The slalom keeps
-#: ~1 draw in 25: most fail its geometric rules, which cost no simulation.
+#: ~1 draw in 9: most fail its geometric rules, which cost no simulation.
 MAX_DRAWS_PER_FILE = 50
 
 
@@ -78,28 +78,18 @@ def demonstrated_start(case: CaseSpec) -> CaseSpec:
     return replace(case, test=replace(case.test, start_offset=(0.0, 0.0), start_jitter_m=0.0))
 
 
-def try_draw(name: str, seed: int, index: int) -> tuple[Draw, str]:
-    """Check draw ``index`` of family ``name``: its fate and, when kept, its file's text."""
-    cid = layout_id(name, seed, index)
-    try:
-        raw, case = draw_table(name, seed, index)
-    except DrawRejected as exc:
-        return Draw(index, cid, "geometry", exc.reason), ""
+def _reference_fate(
+    raw: dict[str, Any], case: CaseSpec, name: str, seed: int, index: int
+) -> tuple[Draw, str]:
+    """The fate of a draw that passed its geometry (stages ``demos`` and ``reference``,
+    simulated) and, when kept, its file's text."""
+    cid = case.id
     result = run_cell(demonstrated_start(case), 0, METHODS[REFERENCE_METHOD])
     if result.discarded:
         return Draw(index, cid, "demos", f"{result.reason}: {result.detail}"), ""
     if not result.success:
         return Draw(index, cid, "reference", f"{result.reason}: {result.detail}"), ""
     return Draw(index, cid, None, ""), case_text(raw, name, seed, index)
-
-
-def _geometry(name: str, seed: int, index: int) -> Draw | None:
-    """The draw's fate when its geometry already rejects it (no simulation), else None."""
-    try:
-        draw_table(name, seed, index)
-    except DrawRejected as exc:
-        return Draw(index, layout_id(name, seed, index), "geometry", exc.reason)
-    return None
 
 
 def case_text(raw: dict[str, Any], name: str, seed: int, index: int) -> str:
@@ -147,34 +137,38 @@ def generate(
     folder = out / name
     folder.mkdir(parents=True, exist_ok=True)
     draws: list[Draw] = []
-    texts: dict[str, str] = {}
+    texts: dict[str, str] = {}  # the kept draws' files, by case id
     limit = count * MAX_DRAWS_PER_FILE
     index = 0
-    while sum(d.kept for d in draws) < count:
+    while len(texts) < count:
         if index >= limit:
             raise InvalidInputError(
-                f"family {name}: only {sum(d.kept for d in draws)} of {limit} draws were "
-                f"feasible, fewer than --count {count}"
+                f"family {name}: only {len(texts)} of {limit} draws were feasible, fewer "
+                f"than --count {count}"
             )
         # The next draws up to ``workers`` that pass their geometry (checked here, at no
         # cost), simulated in parallel; the geometric rejections between them in order.
         found: dict[int, tuple[Draw, str]] = {}
-        tasks: list[tuple[str, int, int]] = []
+        tasks: list[tuple[dict[str, Any], CaseSpec, str, int, int]] = []
         while len(tasks) < max(1, workers) and index < limit:
-            rejected = _geometry(name, seed, index)
-            if rejected is None:
-                tasks.append((name, seed, index))
+            try:
+                raw, case = draw_table(name, seed, index)
+            except DrawRejected as exc:
+                found[index] = (
+                    Draw(index, layout_id(name, seed, index), "geometry", exc.reason),
+                    "",
+                )
             else:
-                found[index] = (rejected, "")
+                tasks.append((raw, case, name, seed, index))
             index += 1
         if workers <= 1:
-            simulated = [try_draw(*t) for t in tasks]
+            simulated = [_reference_fate(*t) for t in tasks]
         else:
-            simulated = [r for _, r in pooled(try_draw, tasks, workers)]
+            simulated = [r for _, r in pooled(_reference_fate, tasks, workers)]
         found.update({draw.index: (draw, text) for draw, text in simulated})
         for i in sorted(found):
             # Index order: the first ``count`` kept draws, whatever the batch size.
-            if sum(d.kept for d in draws) == count:
+            if len(texts) == count:
                 break
             draw, text = found[i]
             draws.append(draw)

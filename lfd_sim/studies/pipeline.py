@@ -227,11 +227,30 @@ def _generalisation(plan: ReproductionPlan, progress: Callable | None) -> None:
     records = {}
     for name in FAMILIES:
         mine = [p for p in generated_layouts(name) if p in layouts]
-        for seed in sorted({layout_seed(p.stem) for p in mine}):
-            record = json.loads((mine[0].parent / generation_file(seed)).read_text())
-            record.pop("fates")
-            records[name if seed == 0 else f"{name}-s{seed}"] = record
+        if mine:
+            records[name] = _family_record(mine)
     write_atomic(where / FAMILIES_FILE, json.dumps(records, indent=2) + "\n")
+
+
+def _family_record(layouts: list[Path]) -> dict[str, Any]:
+    """What the report says of one family's layouts: the generation records of the seeds
+    they were drawn under, summed (draws, kept, discards per stage, discard rate), and
+    the layouts' case ids."""
+    seeds = sorted({layout_seed(p.stem) for p in layouts})
+    records = [json.loads((layouts[0].parent / generation_file(s)).read_text()) for s in seeds]
+    draws = sum(r["draws"] for r in records)
+    kept = sum(r["kept"] for r in records)
+    return {
+        "seeds": seeds,
+        "draws": draws,
+        "kept": kept,
+        "discarded": {
+            stage: sum(r["discarded"][stage] for r in records) for stage in records[0]["discarded"]
+        },
+        "discard_rate": 1.0 - kept / draws,
+        "reference_method": records[0]["reference_method"],
+        "layouts": [p.stem for p in layouts],
+    }
 
 
 def _lasa(plan: ReproductionPlan, note: Callable[[str], None] | None) -> None:

@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from lfd_sim.bench import METHODS, run_cell, run_group
+from lfd_sim.bench import METHODS, run_cell, run_group, run_siblings
 from lfd_sim.learning.data.synthetic import smooth_path
 from lfd_sim.learning.mixture import _em
 from lfd_sim.sim import IKSolver, build_cell, load_case
@@ -68,6 +68,31 @@ def group_vs_cells(case_ids: list[str], seeds: list[int]) -> dict:
         "group_speedup_vs_cells": statistics.median(per_cells) / statistics.median(grouped),
         "group_cases": case_ids,
         "group_seeds": seeds,
+    }
+
+
+def siblings_vs_groups(case_id: str, levels: list[str], seeds: list[int]) -> dict:
+    """run_siblings of a case and its offset/takt levels (one recording, one fit per
+    index, the takt level's episodes judged again) against run_group per case; results
+    must be equal. CPU seconds per seed, medians."""
+    methods = list(METHODS.values())
+    cases = [load_case(c) for c in (case_id, *levels)]
+    run_group(cases[0], 0, [METHODS["bic"]])  # compile the cell outside the timing
+    separate, together = [], []
+    for seed in seeds:
+        t0 = time.process_time()
+        groups = [r for case in cases for r in run_group(case, seed, methods)]
+        separate.append(time.process_time() - t0)
+        t0 = time.process_time()
+        siblings = run_siblings([(case, methods) for case in cases], seed)
+        together.append(time.process_time() - t0)
+        assert [r.comparable() for r in groups] == [r.comparable() for r in siblings]
+    return {
+        "groups_cpu_s_per_seed_median": statistics.median(separate),
+        "siblings_cpu_s_per_seed_median": statistics.median(together),
+        "siblings_speedup_vs_groups": statistics.median(separate) / statistics.median(together),
+        "siblings_cases": [c.id for c in cases],
+        "siblings_seeds": seeds,
     }
 
 
@@ -345,6 +370,13 @@ def main(quick: bool = False) -> dict:
             ]
         )
         result.update(group_vs_cells(cases, [0] if quick else [0, 1]))
+        result.update(
+            siblings_vs_groups(
+                "case2_obstacles",
+                ["case2_obstacles@takt=12", "case2_obstacles@offset=0.15"],
+                [1] if quick else [1, 2, 3],
+            )
+        )
         result.update(search_hits(30 if quick else 100))
     result.update(table_threads(3 if quick else 5, 2 if quick else 5))
     result.update(startup(repeats))

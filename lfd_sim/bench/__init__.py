@@ -16,7 +16,7 @@ if TYPE_CHECKING:
     from lfd_sim.bench.gate import GateReport, check, make_baseline, write_baseline
     from lfd_sim.bench.methods import METHODS, Method, parse_method
     from lfd_sim.bench.results import EpisodeResult, load_results, summarise, wilson_interval
-    from lfd_sim.bench.runner import run_cell, run_group
+    from lfd_sim.bench.runner import run_cell, run_group, run_siblings
     from lfd_sim.bench.sweep import SweepSpec, run_sweep
     from lfd_sim.errors import SchedulerError
 
@@ -62,6 +62,7 @@ __all__ = [
     "parse_method",
     "run_cell",
     "run_group",
+    "run_siblings",
     "run_sweep",
     "summarise",
     "wilson_interval",

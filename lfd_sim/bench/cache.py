@@ -2,7 +2,9 @@
 is computed twice: not by the sweep, the studies and the figures of one reproduction,
 nor by a rerun.
 
-Keys are everything a value depends on: the case's content hash, the seed, for fits the
+Keys are everything a value depends on: the case's demonstration hash (the case without
+its test condition, :func:`~lfd_sim.sim.case.demonstration_hash`, so a case's ``offset``
+and ``takt`` levels share its entries), the seed, for fits the
 evaluator's whole configuration (index grid, noise strategy, EM settings, seed) and the
 demonstrations themselves, and always the versions of lfd-sim and of the numerical
 libraries. Entries are NPZ files (no pickle) that carry their own key; an entry whose
@@ -29,6 +31,7 @@ from lfd_sim.bench.versions import versions
 from lfd_sim.learning import DemonstrationSet, IndexEvaluation, IndexEvaluator
 from lfd_sim.learning.mixture.gmm import FIT_VERSION
 from lfd_sim.sim import CaseSpec, Demonstrations
+from lfd_sim.sim.case import demonstration_hash
 
 FORMAT = 1
 
@@ -107,7 +110,7 @@ class Cache:
     # -- demonstrations --------------------------------------------------------------
 
     def _demos_key(self, case: CaseSpec, seed: int, purpose: str) -> str:
-        parts: dict = {"case": case.content_hash or case.id, "seed": int(seed)}
+        parts: dict = {"demonstrations": demonstration_hash(case), "seed": int(seed)}
         if purpose != "demos":  # the training demos keep the keys they always had
             parts["purpose"] = purpose
         return self._key("demos", parts)
@@ -141,7 +144,7 @@ class Cache:
 
     def _fits_key(self, case: CaseSpec, evaluator: IndexEvaluator) -> str:
         return self._key(
-            "fits", {"case": case.content_hash or case.id, **evaluator_fingerprint(evaluator)}
+            "fits", {"demonstrations": demonstration_hash(case), **evaluator_fingerprint(evaluator)}
         )
 
     def load_fits(self, case: CaseSpec, evaluator: IndexEvaluator) -> int:

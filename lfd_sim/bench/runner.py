@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from lfd_sim.baselines import fit_dmp
-from lfd_sim.baselines.gmr_bic import fit_gmr_bic
+from lfd_sim.baselines.gmr_bic import GMRBICPolicy, fit_gmr_bic
 from lfd_sim.baselines.promp import fit_promp
 from lfd_sim.baselines.trivial import (
     TRIVIAL_LEARNERS,
@@ -67,8 +67,8 @@ from lfd_sim.sim import (
     generate_demonstrations,
     obstacle_primitives,
 )
-from lfd_sim.sim.case import CaseSpec
-from lfd_sim.sim.episode import TIMINGS
+from lfd_sim.sim.case import CaseSpec, demonstration_hash
+from lfd_sim.sim.episode import TIMINGS, with_takt
 from lfd_sim.sim.scene import Cell
 
 if TYPE_CHECKING:
@@ -255,14 +255,18 @@ def _learn_gmr(
     seeds: CellSeeds,
     plan: _Plan,
     evaluator: IndexEvaluator,
+    searched: Callable[[Method], tuple[SearchResult, float | None]] | None = None,
 ) -> tuple[Adapt, IndexEvaluation]:
     """Search (mu, sigma, K), reproduce the chosen path; the cut-in adapts it at the grasp.
+
+    ``searched``: the method's search, memoised across the cases of a sibling group
+    (:class:`_SharedFits`); None runs :func:`search` here.
 
     Returns:
         The adaptation (grasp point -> carry path) and the chosen index's evaluation.
     """
     trace = plan.trace
-    found, sf = search(case, method, evaluator, seeds)
+    found, sf = searched(method) if searched is not None else search(case, method, evaluator, seeds)
     chosen = evaluator.evaluate(found.best_index)
     plan.learning = replace(
         plan.learning,
@@ -352,12 +356,16 @@ def _learn_promp(recorded: Demonstrations, plan: _Plan) -> Adapt:
 
 
 def _learn_gmr_bic(
-    case: CaseSpec, recorded: Demonstrations, seeds: CellSeeds, plan: _Plan
+    case: CaseSpec, recorded: Demonstrations, seeds: CellSeeds, plan: _Plan, shared: _SharedFits
 ) -> Adapt:
     """Fit the gmr package's GMM for every K of the case's range, keep the least BIC;
     the cut-in adapts its GMR path at the grasp, as for the project's GMR methods."""
-    ks = range(case.search.k_min, case.search.k_max + 1)
-    policy = fit_gmr_bic(recorded.demos, ks, seed=int(seeds.evaluator.generate_state(1)[0]))
+    ks = (case.search.k_min, case.search.k_max)
+    policy = shared.gmr_bic.get(ks)
+    if policy is None:
+        seed = int(seeds.evaluator.generate_state(1)[0])
+        policy = fit_gmr_bic(recorded.demos, range(ks[0], ks[1] + 1), seed=seed)
+        shared.gmr_bic[ks] = policy
     path_m = policy.reproduce()
     _baseline_record(plan, "gmr-bic", path_m, recorded, n_components=policy.n_components)
 
@@ -465,7 +473,7 @@ def run_cell(
     timing: str = "topp",
 ) -> EpisodeResult:
     """Run one cell; never raises for what happens inside the cell."""
-    return _execute_group(case, seed, (method,), traced=False, cache=cache, timing=timing)[0][0]
+    return _execute_group([(case, (method,))], seed, traced=False, cache=cache, timing=timing)[0][0]
 
 
 def run_group(
@@ -490,7 +498,35 @@ def run_group(
     Returns:
         One result per method, in the order given.
     """
-    group = _execute_group(case, seed, tuple(methods), traced=False, cache=cache, timing=timing)
+    group = _execute_group([(case, tuple(methods))], seed, False, cache=cache, timing=timing)
+    return [result for result, _ in group]
+
+
+def run_siblings(
+    members: Sequence[tuple[CaseSpec, Sequence[Method]]],
+    seed: int,
+    cache: Cache | None = None,
+    timing: str = "topp",
+) -> list[EpisodeResult]:
+    """:func:`run_group` for several cases at one seed that share their demonstrations
+    (equal :func:`~lfd_sim.sim.case.demonstration_hash`: a case and its ``offset`` and
+    ``takt`` levels): demonstrations, held-out demonstrations, fits and searches are made
+    once; each case then simulates its own pick and carries. Each result equals
+    :func:`run_cell`'s, bit for bit (wall times aside).
+
+    Args:
+        members: (case, its methods) pairs.
+        seed: The seed of every member.
+
+    Returns:
+        One result per (member, method), member by member, methods in the order given.
+
+    Raises:
+        InvalidInputError: the cases' demonstrations differ, or ``timing`` is unknown.
+    """
+    group = _execute_group(
+        [(case, tuple(methods)) for case, methods in members], seed, False, cache, timing
+    )
     return [result for result, _ in group]
 
 
@@ -516,7 +552,7 @@ def trace_group(
 ) -> list[tuple[EpisodeResult, CellTrace]]:
     """:func:`trace_cell` for every method of one (case, seed), sharing work as
     :func:`run_group` does; one (result, trace) per method, in the order given."""
-    group = _execute_group(case, seed, tuple(methods), traced=True, cache=cache, timing=timing)
+    group = _execute_group([(case, tuple(methods))], seed, True, cache=cache, timing=timing)
     return [(result, trace) for result, trace in group if trace is not None]
 
 
@@ -547,9 +583,16 @@ def _failure(exc: BaseException) -> tuple[str, str]:
     return "error", tail
 
 
-class _Evaluators:
-    """One evaluator per distinct fit configuration of a group; the constrained and
-    unconstrained methods of one space share fits (:meth:`IndexEvaluator.with_clearance`)."""
+class _SharedFits:
+    """Every fit and search of a sibling group, made once.
+
+    One evaluator per distinct fit configuration; the constrained and unconstrained
+    methods of one space share fits (:meth:`IndexEvaluator.with_clearance`). The cases of
+    a sibling group (equal :func:`~lfd_sim.sim.case.demonstration_hash`) have the same
+    demonstrations, index spaces, obstacles and seeds, so each method's search and the
+    gmr package's fits are memoised here too: the first case computes them, the others
+    read them (a memoised value is the computed one, so results do not change).
+    """
 
     def __init__(
         self,
@@ -563,6 +606,17 @@ class _Evaluators:
         self._constrained: dict[Any, IndexEvaluator] = {}
         self._loaded: dict[Any, int] = {}
         self._noise_free: dict[int, FittedGMM] = {}  # shared by every evaluator here
+        self._searches: dict[Method, tuple[SearchResult, float | None]] = {}
+        #: gmr-bic's policy per (k_min, k_max).
+        self.gmr_bic: dict[tuple[int, int], GMRBICPolicy] = {}
+
+    def searched(self, method: Method) -> tuple[SearchResult, float | None]:
+        """The method's :func:`search` on its evaluator, run once per group."""
+        found = self._searches.get(method)
+        if found is None:
+            found = search(self.case, method, self.get(method), self.seeds)
+            self._searches[method] = found
+        return found
 
     def get(self, method: Method) -> IndexEvaluator:
         key = method.space(self.case)
@@ -595,60 +649,118 @@ class _Evaluators:
                 self.cache.save_fits(self.case, evaluator, self._loaded.get(key, -1))
 
 
+#: One case of a sibling group and the methods it runs.
+Member = tuple[CaseSpec, tuple[Method, ...]]
+
+
 def _execute_group(
-    case: CaseSpec,
+    members: Sequence[Member],
     seed: int,
-    methods: tuple[Method, ...],
     traced: bool,
     cache: Cache | None = None,
     timing: str = "topp",
 ) -> list[tuple[EpisodeResult, CellTrace | None]]:
+    """Run the methods of each member case at ``seed``; the members share their
+    demonstrations (equal :func:`~lfd_sim.sim.case.demonstration_hash`), so those, the
+    held-out ones and every fit and search are made once, for the first member.
+
+    A later member's ``demos_s`` is 0 and its ``heldout_s`` only its reproductions: the
+    recordings were not made again. Results come member by member, methods in order.
+    """
     if timing not in TIMINGS:
         raise InvalidInputError(f"timing must be one of {', '.join(TIMINGS)}, got {timing!r}")
-    t_group = time.perf_counter()
-    plans: list[_Plan] = []
-    shared: dict[str, float] = {}
+    if not members:
+        return []
+    first = members[0][0]
+    key = demonstration_hash(first)
+    strangers = [c.id for c, _ in members if demonstration_hash(c) != key]
+    if strangers:
+        raise InvalidInputError(
+            f"cases {strangers} do not share {first.id}'s demonstrations: "
+            "they cannot run as one sibling group"
+        )
+    out: list[tuple[EpisodeResult, CellTrace | None]] = []
     with single_threaded():  # one BLAS/OpenMP thread per worker: small fits are faster
-        seeds = cell_seeds(case.seed_id, seed)
-        recording = False
+        seeds = cell_seeds(first.seed_id, seed)
+        recorded: Demonstrations | None = None
+        failure: tuple[str, str] | None = None
+        discarded = False
+        t0 = time.perf_counter()
         try:
-            cell = cached_cell(case)
-            plans = [_Plan(m, CellTrace(cell) if traced else None) for m in methods]
-            t0 = time.perf_counter()
-            recording = True
-            recorded = record_demos(case, seed, cache)
-            shared["demos_s"] = time.perf_counter() - t0
+            cached_cell(first)
         except Exception as exc:
             failure = _failure(exc)
-            plans = plans or [_Plan(m, None) for m in methods]
-            for plan in plans:
-                plan.failure = failure
-                # The demonstrator failed, not a method: a discarded draw (the error of a
-                # bug stays an error).
-                plan.discarded = recording and isinstance(exc, SimulationError)
         else:
-            evaluators = _Evaluators(case, recorded.demos, seeds, cache)
-            for plan in plans:
-                _learn(case, seed, plan, recorded, seeds, evaluators)
-            evaluators.save()
             t0 = time.perf_counter()
             try:
-                heldout = record_heldout(case, seed, cache)
+                recorded = record_demos(first, seed, cache)
+            except Exception as exc:
+                failure = _failure(exc)
+                # The demonstrator failed, not a method: a discarded draw (the error of a
+                # bug stays an error).
+                discarded = isinstance(exc, SimulationError)
+        demos_s = time.perf_counter() - t0
+        fits = None if recorded is None else _SharedFits(first, recorded.demos, seeds, cache)
+        heldout: Demonstrations | None = None
+        heldout_s = 0.0
+        if recorded is not None:
+            t0 = time.perf_counter()
+            try:
+                heldout = record_heldout(first, seed, cache)
             except Exception:
                 # Held-out demos that cannot be recorded leave the cells' errors off the
                 # record; the cells themselves stand.
                 heldout = None
-            references = (
-                [] if heldout is None else list(zip(heldout.times, heldout.raw, strict=True))
+            heldout_s = time.perf_counter() - t0
+        # A member judged without a takt: its test start and its plans. A later member
+        # with the same start differs from it only by its takt, which only the last
+        # predicate reads, so its episodes are these, judged again (with_takt).
+        untimed: tuple[Any, dict[Method, _Plan]] | None = None
+        for position, (case, methods) in enumerate(members):
+            t_group = time.perf_counter()
+            shared = {} if recorded is None else {"demos_s": demos_s if position == 0 else 0.0}
+            plans: list[_Plan] = []
+            try:
+                cell = cached_cell(case)
+                plans = [_Plan(m, CellTrace(cell) if traced else None) for m in methods]
+            except Exception as exc:
+                plans = [_Plan(m, None) for m in methods]
+                for plan in plans:
+                    plan.failure = _failure(exc)
+            if recorded is None or fits is None:
+                for plan in plans:
+                    plan.failure = plan.failure or failure
+                    plan.discarded = discarded
+            elif all(plan.failure is None for plan in plans):
+                for plan in plans:
+                    _learn(case, seed, plan, recorded, seeds, fits)
+                t0 = time.perf_counter()
+                references = (
+                    [] if heldout is None else list(zip(heldout.times, heldout.raw, strict=True))
+                )
+                for plan in plans:
+                    _reproduce_heldout(plan, references)
+                shared["heldout_s"] = (heldout_s if position == 0 else 0.0) + (
+                    time.perf_counter() - t0
+                )
+                start = (case.test.start_offset, case.test.start_jitter_m)
+                if untimed is not None and untimed[0] == start and not traced:
+                    unjudged = _judged_episodes(case, plans, untimed[1])
+                    if unjudged:
+                        _episodes(case, cell, seeds, unjudged, traced, timing)
+                else:
+                    _episodes(case, cell, seeds, plans, traced, timing)
+                    if case.test.takt_s is None:
+                        untimed = (start, {plan.method: plan for plan in plans})
+                for plan in plans:
+                    _heldout_errors(plan, references)
+            shared["group_s"] = (
+                time.perf_counter() - t_group + (demos_s + heldout_s if position == 0 else 0.0)
             )
-            for plan in plans:
-                _reproduce_heldout(plan, references)
-            shared["heldout_s"] = time.perf_counter() - t0
-            _episodes(case, cell, seeds, plans, traced, timing)
-            for plan in plans:
-                _heldout_errors(plan, references)
-    shared["group_s"] = time.perf_counter() - t_group
-    return [_result(case, seed, plan, shared, traced, timing) for plan in plans]
+            out += [_result(case, seed, plan, shared, traced, timing) for plan in plans]
+        if fits is not None:
+            fits.save()
+    return out
 
 
 def _reproduce_heldout(plan: _Plan, references: list[tuple[np.ndarray, np.ndarray]]) -> None:
@@ -695,14 +807,16 @@ def _learn(
     plan: _Plan,
     recorded: Demonstrations,
     seeds: CellSeeds,
-    evaluators: _Evaluators,
+    shared: _SharedFits,
 ) -> None:
     t0 = time.perf_counter()
     method, trace = plan.method, plan.trace
     try:
         if method.searches:
+            # A traced search keeps its own trace: it is not shared.
+            searched = shared.searched if trace is None else None
             plan.adapt, chosen = _learn_gmr(
-                case, method, recorded, seeds, plan, evaluators.get(method)
+                case, method, recorded, seeds, plan, shared.get(method), searched
             )
             plan.path_key = chosen.path_mm.tobytes()
         elif method.learner == "plugin":
@@ -714,7 +828,7 @@ def _learn(
         elif method.learner == "promp":
             plan.adapt = _learn_promp(recorded, plan)
         elif method.learner == "gmr-bic":
-            plan.adapt = _learn_gmr_bic(case, recorded, seeds, plan)
+            plan.adapt = _learn_gmr_bic(case, recorded, seeds, plan, shared)
         else:
             plan.adapt = _learn_dmp(recorded, plan)
         # The floor of the Tables 4-7 variance: no path is closer to the demos than
@@ -772,6 +886,40 @@ def _episodes(
         plan.timings["place_s"] = time.perf_counter() - t0
         if plan.trace is not None:
             plan.trace.outcome = plan.outcome
+
+
+#: Learners whose carry path may depend on the case's id (a plug-in sees it in its
+#: context; a given path is read per case id): their episodes are never borrowed.
+_PER_CASE_LEARNERS = frozenset({"plugin", "path"})
+
+
+def _judged_episodes(
+    case: CaseSpec, plans: list[_Plan], untimed: dict[Method, _Plan]
+) -> list[_Plan]:
+    """Each plan's episode from a sibling's plan of the same method, simulated from the
+    same start without a takt, judged with this case's takt (no simulation).
+
+    Returns:
+        The plans left to simulate (their learner's path may depend on the case's id).
+    """
+    unjudged = []
+    for plan in plans:
+        earlier = untimed.get(plan.method)
+        if plan.failure is not None:
+            continue
+        if plan.method.learner in _PER_CASE_LEARNERS:
+            unjudged.append(plan)
+            continue
+        if earlier is None or earlier.outcome is None:
+            # Not simulated there (a failure before the episode): the same failure here.
+            plan.failure = earlier.failure if earlier is not None else ("error", "no episode")
+            continue
+        plan.outcome = with_takt(earlier.outcome, case.test.takt_s)
+        # What the method noted at the grasp (a trivial path's variance, a plug-in's
+        # curvature): the same grasp, the same notes.
+        plan.learning = earlier.learning
+        plan.timings["pick_s"] = plan.timings["place_s"] = 0.0
+    return unjudged
 
 
 def _result(

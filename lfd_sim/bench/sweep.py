@@ -1,12 +1,14 @@
 """Sweeps over (case x seed x method) on local processes or a Dask cluster.
 
-A task is one *group*: a (case, seed) with the methods it still needs, run by
-:func:`lfd_sim.bench.runner.run_group` so that demonstrations, fits and the pick are
-computed once per group. Each finished group's cells are appended to ``episodes.jsonl``
-at once, so killing a sweep loses at most the groups in flight, and ``resume`` skips
-every cell already on file (a group then runs only its missing methods). Results do not
-depend on the backend or the grouping: each cell's randomness comes from its
-(case, seed) alone.
+A task is one *sibling group*: the (case, seed) groups of one seed whose cases share their
+demonstrations (a case and its ``offset`` and ``takt`` levels,
+:func:`~lfd_sim.sim.case.demonstration_hash`), each with the methods it still needs, run
+by :func:`lfd_sim.bench.runner.run_siblings` so that demonstrations and fits are computed
+once per sibling group and the pick once per case. Each finished task's cells are
+appended to ``episodes.jsonl`` at once, so killing a sweep loses at most the tasks in
+flight, and ``resume`` skips every cell already on file (a group then runs only its
+missing methods). Results do not depend on the backend or the grouping: each cell's
+randomness comes from its (case, seed) alone.
 
 One writer per results directory: a sweep holds an advisory lock (``flock``) on
 ``DIR/.lock`` while it runs, released by the kernel even if the process is killed.
@@ -18,7 +20,6 @@ abandoned (their workers terminated), what finished is on file, and
 from __future__ import annotations
 
 import contextlib
-import functools
 import logging
 import os
 import signal
@@ -39,7 +40,7 @@ from lfd_sim.bench.results import (
     load_results,
     write_summaries,
 )
-from lfd_sim.bench.runner import run_group
+from lfd_sim.bench.runner import run_siblings
 from lfd_sim.errors import (
     InvalidInputError,
     SchedulerError,
@@ -47,7 +48,7 @@ from lfd_sim.errors import (
     SweepInterrupted,
     SweepLockedError,
 )
-from lfd_sim.sim.case import CaseSpec
+from lfd_sim.sim.case import CaseSpec, demonstration_hash
 
 try:  # POSIX; elsewhere sweeps run without the lock
     import fcntl
@@ -76,6 +77,8 @@ class SweepSpec:
 
 
 Group = tuple[CaseSpec, int, tuple[Method, ...]]
+#: Groups of one seed whose cases share their demonstrations, run as one unit of work.
+Task = tuple[Group, ...]
 
 
 def group_cells(cells: Sequence[tuple[CaseSpec, int, Method]]) -> list[Group]:
@@ -84,6 +87,16 @@ def group_cells(cells: Sequence[tuple[CaseSpec, int, Method]]) -> list[Group]:
     for case, seed, method in cells:
         groups.setdefault((id(case), seed), [case, seed, []])[2].append(method)
     return [(case, seed, tuple(methods)) for case, seed, methods in groups.values()]
+
+
+def sibling_tasks(groups: Sequence[Group]) -> list[Task]:
+    """The groups gathered by (demonstration hash, seed), in order of first appearance:
+    the groups of a task record one set of demonstrations and fit it once."""
+    tasks: dict[tuple[str, int], list[Group]] = {}
+    for group in groups:
+        case, seed, _ = group
+        tasks.setdefault((demonstration_hash(case), seed), []).append(group)
+    return [tuple(task) for task in tasks.values()]
 
 
 @dataclass
@@ -193,20 +206,32 @@ def prepare_output(
 
 #: Runs one cell; must be picklable to reach worker processes and Dask workers.
 CellFn = Callable[[CaseSpec, int, Method], EpisodeResult]
-#: Runs the methods of one (case, seed); picklable likewise.
-GroupFn = Callable[[CaseSpec, int, tuple[Method, ...]], list[EpisodeResult]]
+#: Runs one task (sibling groups of one seed, :func:`sibling_tasks`); picklable likewise.
+TaskFn = Callable[["Task"], list[EpisodeResult]]
 
 
 @dataclass(frozen=True)
 class PerCell:
-    """A group function that runs a cell function once per method (no sharing)."""
+    """A task function that runs a cell function once per cell (no sharing)."""
 
     cell_fn: CellFn
 
-    def __call__(
-        self, case: CaseSpec, seed: int, methods: tuple[Method, ...]
-    ) -> list[EpisodeResult]:
-        return [self.cell_fn(case, seed, method) for method in methods]
+    def __call__(self, task: Task) -> list[EpisodeResult]:
+        return [self.cell_fn(case, seed, m) for case, seed, methods in task for m in methods]
+
+
+@dataclass(frozen=True)
+class Siblings:
+    """A task function that runs a task's groups with
+    :func:`~lfd_sim.bench.runner.run_siblings` (shared demonstrations and fits)."""
+
+    cache: Cache | None = None
+    timing: str = "topp"
+
+    def __call__(self, task: Task) -> list[EpisodeResult]:
+        seed = task[0][1]
+        members = [(case, methods) for case, _, methods in task]
+        return run_siblings(members, seed, cache=self.cache, timing=self.timing)
 
 
 def _worker_signals() -> None:
@@ -266,13 +291,13 @@ def pooled(
 
 
 def _local(
-    groups: Sequence[Group], workers: int, group_fn: GroupFn
+    tasks: Sequence[Task], workers: int, task_fn: TaskFn
 ) -> Generator[EpisodeResult, None, None]:
     if workers <= 1:
-        for case, seed, methods in groups:
-            yield from group_fn(case, seed, methods)
+        for task in tasks:
+            yield from task_fn(task)
         return
-    for _, results in pooled(group_fn, groups, workers):
+    for _, results in pooled(task_fn, [(task,) for task in tasks], workers):
         yield from results
 
 
@@ -314,7 +339,7 @@ QUIET_LOGGERS = ("distributed", "tornado", "asyncio")
 
 
 def _dask(
-    groups: Sequence[Group], scheduler: str, workers: int, group_fn: GroupFn
+    tasks: Sequence[Task], scheduler: str, workers: int, task_fn: TaskFn
 ) -> Generator[EpisodeResult, None, None]:
     from distributed import as_completed as dask_completed
 
@@ -322,7 +347,7 @@ def _dask(
     futures = []
     finished = False
     try:
-        futures = [client.submit(group_fn, c, s, ms, pure=False) for c, s, ms in groups]
+        futures = [client.submit(task_fn, task, pure=False) for task in tasks]
         for future in dask_completed(futures):
             yield from future.result()
         finished = True
@@ -408,8 +433,8 @@ def run_sweep(
         progress: Called with the number of cells to run, returns an object with
             ``update(n)`` and ``close()`` (e.g. ``tqdm``); ``None`` for silence.
         cell_fn: Runs one cell, e.g. ``lfd_sim.viz.RecordingCell`` (which also writes
-            one recording per cell); ``None`` runs each (case, seed) as a group with
-            :func:`~lfd_sim.bench.runner.run_group` (same results, shared work).
+            one recording per cell); ``None`` runs each task (:func:`sibling_tasks`) with
+            :func:`~lfd_sim.bench.runner.run_siblings` (same results, shared work).
         cache: Where groups read and store demonstrations and fits (``None``: nowhere).
         fail_fast: Stop at the first cell that ends in ``error`` (its result and every
             earlier one are on file) instead of recording it and going on.
@@ -431,19 +456,15 @@ def run_sweep(
         todo = [c for c in spec.cells() if (c[0].id, c[2].label, c[1]) not in done]
         report = SweepReport(skipped=len(spec.cells()) - len(todo), problems=problems)
         path = out_dir / EPISODES
-        groups = group_cells(todo)
-        group_fn: GroupFn = (
-            functools.partial(run_group, cache=cache, timing=spec.timing)
-            if cell_fn is None
-            else PerCell(cell_fn)
-        )
+        tasks = sibling_tasks(group_cells(todo))
+        task_fn: TaskFn = Siblings(cache, spec.timing) if cell_fn is None else PerCell(cell_fn)
         bar: Any = progress(len(todo)) if progress else None  # has update() and close()
         try:
             with _interrupts():
                 if scheduler is None:
-                    stream = _local(groups, workers, group_fn)
+                    stream = _local(tasks, workers, task_fn)
                 else:
-                    stream = _dask(groups, scheduler, workers, group_fn)
+                    stream = _dask(tasks, scheduler, workers, task_fn)
                 try:
                     for result in stream:
                         append_result(path, result)

@@ -15,6 +15,7 @@ so that each key's type, range and cross-key rule is written once, next to its d
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import math
@@ -279,6 +280,31 @@ class CaseSpec:
         of an axis draws the same random numbers (common random numbers: a curve over
         levels compares like with like)."""
         return self.base_id or self.id
+
+
+def demonstration_hash(case: CaseSpec) -> str:
+    """SHA-256 of everything a case's demonstrations and fits depend on: the case without
+    its test condition (where the test object starts, its jitter, the takt), its
+    presentation and its names, plus the id its seeds derive from.
+
+    The demonstrator, the scene and every learner read none of ``[test]``; only the test
+    episode does. So the cells of ``CASE@offset=...`` and ``CASE@takt=...`` record the
+    same demonstrations and fit the same models as ``CASE``'s, and share them
+    (``tests/test_siblings.py`` checks it bit for bit).
+    """
+    kept = dataclasses.replace(
+        case,
+        id="",
+        description="",
+        test=TestSpec(),
+        camera=None,
+        source="",
+        content_hash="",
+        base_id="",
+        axes=(),
+    )
+    text = json.dumps({"seed_id": case.seed_id, "case": repr(kept)})
+    return hashlib.sha256(text.encode()).hexdigest()
 
 
 SHIPPED = (

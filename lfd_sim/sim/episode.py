@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -514,14 +514,9 @@ class PickAndPlace:
         if carry_mask.sum() >= 4:
             metrics["executed_squared_jerk_m2_s5"] = integrated_squared_jerk(executed, dt)
         metrics.update(self._dynamics(carry_mask, times))
-        takt = cell.case.test.takt_s
-        cycle = metrics.get("cycle_time_s")
-        if reason is None and takt is not None and (cycle is None or cycle > takt):
-            # Last, as a production cell judges a cycle: only a cycle that did everything
-            # else right can be too slow.
-            reason = "takt"
-            shown = "did not finish" if cycle is None else f"took {cycle:.2f} s"
-            detail = f"the cycle {shown}, over the takt time of {takt:g} s"
+        reason, detail = takt_verdict(
+            reason, detail, metrics.get("cycle_time_s"), cell.case.test.takt_s
+        )
         if carry_path is not None and carry_path.shape[0] >= 4:
             # Geometry of the commanded carry path (evenly spaced points: curvature is
             # ill-conditioned where a time-sampled trajectory stands still).
@@ -555,6 +550,32 @@ class PickAndPlace:
             body_quat,
             qpos,
         )
+
+
+def takt_verdict(
+    reason: str | None, detail: str, cycle_s: float | None, takt_s: float | None
+) -> tuple[str | None, str]:
+    """An episode's (reason, detail) once its takt is judged: ``"takt"`` when every other
+    predicate held but the cycle took longer than ``takt_s`` (or did not finish); the
+    given ones otherwise, and always without a takt (``takt_s`` None)."""
+    if reason is None and takt_s is not None and (cycle_s is None or cycle_s > takt_s):
+        # Last, as a production cell judges a cycle: only a cycle that did everything
+        # else right can be too slow.
+        shown = "did not finish" if cycle_s is None else f"took {cycle_s:.2f} s"
+        return "takt", f"the cycle {shown}, over the takt time of {takt_s:g} s"
+    return reason, detail
+
+
+def with_takt(outcome: EpisodeOutcome, takt_s: float | None) -> EpisodeOutcome:
+    """The outcome of an episode judged without a takt (the case's ``test.takt_s`` None),
+    judged with ``takt_s``: the same episode, as the case with that takt simulates it
+    (nothing but the last predicate reads the takt)."""
+    if outcome.reason == "takt":
+        raise ValueError("with_takt needs an episode judged without a takt")
+    reason, detail = takt_verdict(
+        outcome.reason, outcome.detail, outcome.metrics.get("cycle_time_s"), takt_s
+    )
+    return replace(outcome, success=reason is None, reason=reason, detail=detail)
 
 
 def check_carry_path(path: np.ndarray) -> np.ndarray:

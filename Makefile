@@ -36,8 +36,8 @@ gate: $(STAMP)
 
 test: lint unit gate
 
-# The main job: the quick suite (all cases and methods, 8 seeds, and two difficulty
-# levels) into results/quick.
+# The main job: the quick suite (all cases and methods, 8 seeds, two difficulty levels and
+# one generated layout) into results/quick.
 bench: $(STAMP)
 	$(LFD) bench --suite quick --out results/quick --resume
 

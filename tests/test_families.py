@@ -216,3 +216,12 @@ def test_a_smaller_regeneration_removes_its_own_stale_files_only(tmp_path):
     generate("open-carry", 1, 5, tmp_path)
     left = sorted(p.name for p in (tmp_path / "open-carry").glob("*.toml"))
     assert left == ["open-carry-s5-000.toml", "open-carry-s6-000.toml"]
+
+
+def test_a_generated_layout_is_found_by_its_id_and_an_unknown_id_is_one_line():
+    from lfd_sim.sim.families import generated_layout, generated_layouts
+
+    first = generated_layouts("slalom")[0]
+    assert generated_layout(first.stem) == first
+    with pytest.raises(CaseFileError, match="no generated layout 'slalom-s0-999'"):
+        generated_layout("slalom-s0-999")

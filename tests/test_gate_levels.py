@@ -1,6 +1,6 @@
-"""The quick suite's difficulty levels let the gate see a method getting a little worse:
-ibe-z with its K forced 3 below its search's choice, on the takt level, fails `check`
-against the committed baseline's cells of that level."""
+"""The quick suite's difficulty levels and generated layouts let the gate see a method
+getting a little worse: ibe-z with its K forced 3 below its search's choice, on the takt
+level, fails `check` against the committed baseline's cells of that level."""
 
 from __future__ import annotations
 
@@ -8,10 +8,22 @@ import json
 from dataclasses import replace
 from pathlib import Path
 
-from lfd_sim.bench import METHODS, SUITE_LEVELS, SUITES, SweepSpec, check, run_sweep, runner
+from lfd_sim.bench import (
+    METHODS,
+    SUITE_LAYOUTS,
+    SUITE_LEVELS,
+    SUITES,
+    SweepSpec,
+    check,
+    load_results,
+    run_sweep,
+    runner,
+)
 from lfd_sim.sim import load_case
 
-BASELINE = Path(__file__).resolve().parents[1] / "benchmarks" / "baseline.json"
+ROOT = Path(__file__).resolve().parents[1]
+BASELINE = ROOT / "benchmarks" / "baseline.json"
+GENERALISATION = ROOT / "benchmarks" / "reproduction" / "generalisation" / "episodes.jsonl"
 LEVEL = "case2_obstacles@takt=12"
 
 
@@ -23,6 +35,27 @@ def test_the_quick_suite_runs_its_levels_and_the_baseline_holds_them():
         assert len(cells) == len(METHODS) * SUITES["quick"], level
         # Chosen where no method reaches 100 %: the gate can see a method get worse.
         assert max(baseline["rates"][level].values()) < 1.0, level
+
+
+def test_the_quick_suites_layouts_are_the_ones_its_rule_picks():
+    # The rule (SUITE_LAYOUTS' docstring), applied to the committed generalisation suite.
+    results, _ = load_results(GENERALISATION)
+    cells: dict[str, dict[str, list[bool]]] = {}
+    for r in results:
+        if not r.discarded:
+            cells.setdefault(r.case, {}).setdefault(r.method, []).append(r.success)
+    some = {case: methods for case, methods in cells.items() if any(map(any, methods.values()))}
+    both = {case: sum(all(s) for s in methods.values()) for case, methods in some.items()}
+    picked = [min(sorted(both), key=both.__getitem__)]
+    assert tuple(picked) == SUITE_LAYOUTS["quick"]
+
+
+def test_the_quick_suites_layouts_leave_every_method_below_100_percent():
+    baseline = json.loads(BASELINE.read_text())
+    for layout in SUITE_LAYOUTS["quick"]:
+        cells = [k for k in baseline["outcomes"] if k.startswith(layout + "|")]
+        assert len(cells) == len(METHODS) * SUITES["quick"], layout
+        assert max(baseline["rates"][layout].values()) < 1.0, layout
 
 
 def test_a_slightly_worse_method_fails_the_gate_on_a_level(tmp_path, monkeypatch):

@@ -46,10 +46,26 @@ start 15 cm up the belt (the cut-in meets the machine: most methods at 5 of 10).
 method getting a little worse flips seeds, so the gate sees it where the shipped cases
 saturate. Picked for being in between, for every method alike, not for a winner."""
 
+SUITE_LAYOUTS: dict[str, tuple[str, ...]] = {
+    "quick": ("narrow-passage-s0-010",),
+    "full": (),
+    "generalisation": (),
+}
+"""Generated layouts (``lfd_sim/cases/generated/``, by id) a suite runs besides its cases
+and levels, every method at the suite's seeds. The quick suite's is chosen by one rule
+from the generalisation suite's committed results (2 seeds a layout): of the layouts
+where some cell succeeds (one where none does tells nothing apart), the one on which the
+fewest methods succeed at both seeds, the first by id on a tie (``tests/test_gate_levels.py``
+applies the rule to ``benchmarks/reproduction/generalisation``). It came out a narrow
+passage where 1 of 13 methods did: there a method getting a little worse flips seeds.
+One layout, because a layout's 8 seeds add ~40 s to the gate (5 min at most on 2 cores);
+the next by the rule, narrow-passage-s0-076 (3 of 13), would make it ~5.5 min."""
+
 __all__ = [
     "GENERATED_SUITES",
     "METHODS",
     "SUITES",
+    "SUITE_LAYOUTS",
     "SUITE_LEVELS",
     "EpisodeResult",
     "GateReport",

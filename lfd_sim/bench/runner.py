@@ -3,9 +3,11 @@
 Whatever goes wrong inside a cell (IK cannot reach, simulation diverges, a degenerate
 fit) becomes the cell's failure reason; :func:`run_cell` only raises for bad arguments.
 
-One concept (~600 lines): the grouped run of one (case, seed), whose stages (demos,
-shared evaluators, learning per method, the shared pick, the branched places) pass one
-plan per method along; the learning record and the trace are what those stages keep.
+One concept (~1000 lines): the grouped run of one (case, seed), or of a sibling group (a
+case and its ``offset``/``takt`` levels at one seed, which share their demonstrations),
+whose stages (demos, shared evaluators and searches, learning per method, the shared
+pick, the branched places, a takt level's borrowed episodes) pass one plan per method
+along; the learning record and the trace are what those stages keep.
 """
 
 from __future__ import annotations

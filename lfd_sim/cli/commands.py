@@ -239,18 +239,29 @@ def _given_paths(source: str, cases: list[CaseSpec], n_seeds: int) -> Method:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     options = render_options(args) if args.video else None
-    from lfd_sim.bench import GENERATED_SUITES, METHODS, SUITE_LEVELS, SUITES, SweepSpec, run_sweep
+    from lfd_sim.bench import (
+        GENERATED_SUITES,
+        METHODS,
+        SUITE_LAYOUTS,
+        SUITE_LEVELS,
+        SUITES,
+        SweepSpec,
+        run_sweep,
+    )
     from lfd_sim.bench.sweep import progress_bar
     from lfd_sim.sim import load_case, shipped_cases
-    from lfd_sim.sim.families import generated_layouts
+    from lfd_sim.sim.families import generated_layout, generated_layouts
 
-    # A suite is its shipped cases plus its difficulty levels, or the generated layouts
-    # (unless --case says which).
+    # A suite is its shipped cases plus its difficulty levels and layouts, or the
+    # generated layouts (unless --case says which).
     suite: list[str | Path]
     if args.suite in GENERATED_SUITES:
         suite = list(generated_layouts())
     else:
-        suite = [*shipped_cases(), *(SUITE_LEVELS[args.suite] if args.seeds is None else ())]
+        suite = list(shipped_cases())
+        if args.seeds is None:
+            suite += SUITE_LEVELS[args.suite]
+            suite += [generated_layout(c) for c in SUITE_LAYOUTS[args.suite]]
     cases = _case_list(args.case) if args.case else [load_case(c) for c in suite]
     cases = [with_demos(c, args.demos) for c in cases]
     n_seeds = args.seeds if args.seeds is not None else SUITES[args.suite]

@@ -33,7 +33,7 @@ class _Parser(argparse.ArgumentParser):
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``lfd-sim``."""
     from lfd_sim import __version__
-    from lfd_sim.bench import GENERATED_SUITES, SUITE_LEVELS, SUITES
+    from lfd_sim.bench import GENERATED_SUITES, SUITE_LAYOUTS, SUITE_LEVELS, SUITES
 
     parser = _Parser(
         prog="lfd-sim", description="MuJoCo benchmark for GMM/GMR learning from demonstration."
@@ -224,8 +224,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="; ".join(
             f"{name}: {n} seeds per case and method"
             + (
-                f", the shipped cases and {', '.join(SUITE_LEVELS[name])}"
-                if SUITE_LEVELS[name]
+                f", the shipped cases and {', '.join((*SUITE_LEVELS[name], *SUITE_LAYOUTS[name]))}"
+                if SUITE_LEVELS[name] or SUITE_LAYOUTS[name]
                 else ", every generated layout of the task families"
                 if name in GENERATED_SUITES
                 else ""

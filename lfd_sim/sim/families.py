@@ -546,6 +546,21 @@ def approach_blocked(case: CaseSpec) -> str:
     return ""
 
 
+def generated_layout(case_id: str) -> Path:
+    """The shipped case file of one generated layout, by its id (``FAMILY-sSEED-INDEX``).
+
+    Raises:
+        CaseFileError: no shipped layout has that id.
+    """
+    for path in generated_layouts():
+        if path.stem == case_id:
+            return path
+    raise CaseFileError(
+        f"no generated layout {case_id!r} ships with lfd-sim; `lfd-sim cases` lists the "
+        "families and `lfd-sim cases generate` writes layouts"
+    )
+
+
 def generated_layouts(name: str | None = None) -> tuple[Path, ...]:
     """The generated case files shipped with the package (the generalisation suite's
     layouts), of one family or of every family, sorted by path.

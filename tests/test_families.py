@@ -206,7 +206,7 @@ def test_the_cases_command_generates_and_lists_the_families(tmp_path, capsys):
     listing = capsys.readouterr().out
     for name in FAMILIES:
         assert f"  {name}" in listing
-    assert "(20 layouts shipped)" in listing
+    assert "(20 layouts shipped: cup-s0-000 .. cup-s0-019)" in listing
 
 
 def test_a_smaller_regeneration_removes_its_own_stale_files_only(tmp_path):
@@ -225,3 +225,8 @@ def test_a_generated_layout_is_found_by_its_id_and_an_unknown_id_is_one_line():
     assert generated_layout(first.stem) == first
     with pytest.raises(CaseFileError, match="no generated layout 'slalom-s0-999'"):
         generated_layout("slalom-s0-999")
+    # Wherever a case is accepted, a shipped layout's id is its file, axes included.
+    assert load_case(first.stem) == load_case(str(first))
+    assert load_case(f"{first.stem}@takt=20").base_id == first.stem
+    with pytest.raises(CaseFileError, match="the id of a generated layout"):
+        load_case("slalom-s0-999")

@@ -21,7 +21,8 @@ if TYPE_CHECKING:
 MAX_SEEDS = 1000
 MAX_WORKERS = 512
 CASE_HELP = (
-    "shipped case id (see `lfd-sim cases`) or path to a .toml case file, optionally with "
+    "shipped case id or generated layout id (see `lfd-sim cases`) or path to a .toml case "
+    "file, optionally with "
     "difficulty axes: CASE@axis=value[,axis=value] (axes: tremor, demos, offset, gap, takt)"
 )
 

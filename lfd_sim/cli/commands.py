@@ -67,8 +67,10 @@ def cmd_cases(args: argparse.Namespace) -> int:
 
     print("\nprocedural task families (lfd-sim cases generate --family NAME):")
     for fam in FAMILIES.values():
-        shipped = len(generated_layouts(fam.name))
-        print(f"  {fam.name:16s} {fam.description} ({shipped} layouts shipped)")
+        layouts = generated_layouts(fam.name)
+        ids = f": {layouts[0].stem} .. {layouts[-1].stem}" if layouts else ""
+        print(f"  {fam.name:16s} {fam.description} ({len(layouts)} layouts shipped{ids})")
+    print("a shipped layout's id is a case id: lfd-sim run --case narrow-passage-s0-010")
     return 0
 
 
@@ -250,7 +252,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     )
     from lfd_sim.bench.sweep import progress_bar
     from lfd_sim.sim import load_case, shipped_cases
-    from lfd_sim.sim.families import generated_layout, generated_layouts
+    from lfd_sim.sim.families import generated_layouts
 
     # A suite is its shipped cases plus its difficulty levels and layouts, or the
     # generated layouts (unless --case says which).
@@ -260,8 +262,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     else:
         suite = list(shipped_cases())
         if args.seeds is None:
-            suite += SUITE_LEVELS[args.suite]
-            suite += [generated_layout(c) for c in SUITE_LAYOUTS[args.suite]]
+            suite += [*SUITE_LEVELS[args.suite], *SUITE_LAYOUTS[args.suite]]
     cases = _case_list(args.case) if args.case else [load_case(c) for c in suite]
     cases = [with_demos(c, args.demos) for c in cases]
     n_seeds = args.seeds if args.seeds is not None else SUITES[args.suite]

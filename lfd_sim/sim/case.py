@@ -344,6 +344,21 @@ def load_case_file(case: str | Path) -> CaseSpec:
     return spec
 
 
+#: Package folder of the procedural families' shipped layouts, ``FAMILY/ID.toml``.
+GENERATED_DIR = "generated"
+_LAYOUT_ID = re.compile(r"^[a-z][a-z0-9-]*-s[0-9]+-[0-9]+$")
+
+
+def generated_case_path(case_id: str) -> Path | None:
+    """The shipped file of the generated layout ``case_id`` (``FAMILY-sSEED-INDEX``, under
+    ``lfd_sim/cases/generated/``), or None if no shipped layout has that id."""
+    if not _LAYOUT_ID.match(case_id):
+        return None
+    root = Path(str(resources.files("lfd_sim.cases").joinpath(GENERATED_DIR)))
+    hits = sorted(root.glob(f"*/{case_id}.toml")) if root.is_dir() else []
+    return hits[0] if hits else None
+
+
 def read_case_table(case: str | Path) -> tuple[dict[str, Any], str]:
     """The parsed TOML table of a shipped case (by id) or a case file, unchecked, and its
     source (``shipped:ID`` or the path).
@@ -352,6 +367,8 @@ def read_case_table(case: str | Path) -> tuple[dict[str, Any], str]:
         CaseFileError: unknown id, missing, unreadable or malformed file.
     """
     text: str
+    if isinstance(case, str) and case not in SHIPPED:
+        case = generated_case_path(case) or case  # a shipped generated layout, by id
     if isinstance(case, str) and case in SHIPPED:
         text = resources.files("lfd_sim.cases").joinpath(f"{case}.toml").read_text()
         source = f"shipped:{case}"
@@ -361,7 +378,8 @@ def read_case_table(case: str | Path) -> tuple[dict[str, Any], str]:
             raise CaseFileError(
                 f"unknown case {str(case)!r}; {did_you_mean(case, SHIPPED)}"
                 f"shipped cases: {', '.join(SHIPPED)} "
-                "(or give the path of a .toml case file)"
+                "(or give the path of a .toml case file, or the id of a generated layout "
+                "that ships with lfd-sim: `lfd-sim cases`)"
             )
         try:
             text = path.read_text(encoding="utf-8")

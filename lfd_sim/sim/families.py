@@ -45,7 +45,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from lfd_sim.errors import CaseFileError, did_you_mean
-from lfd_sim.sim.case import CaseSpec, parse_case
+from lfd_sim.sim.case import GENERATED_DIR, CaseSpec, generated_case_path, parse_case
 
 #: Decimals of every drawn length in a file (0.1 mm): files stay readable and their bytes
 #: depend on the draw alone.
@@ -69,8 +69,6 @@ CUBE_HALF_M = 0.02
 BLOCKER_MIN_RADIUS_M = 0.20
 #: Samples of the demonstrated hand path the slalom's geometry is checked on.
 PATH_SAMPLES = 600
-GENERATED_PACKAGE = "lfd_sim.cases"
-GENERATED_DIR = "generated"
 
 
 class DrawRejected(Exception):
@@ -552,9 +550,9 @@ def generated_layout(case_id: str) -> Path:
     Raises:
         CaseFileError: no shipped layout has that id.
     """
-    for path in generated_layouts():
-        if path.stem == case_id:
-            return path
+    path = generated_case_path(case_id)
+    if path is not None:
+        return path
     raise CaseFileError(
         f"no generated layout {case_id!r} ships with lfd-sim; `lfd-sim cases` lists the "
         "families and `lfd-sim cases generate` writes layouts"
@@ -569,7 +567,7 @@ def generated_layouts(name: str | None = None) -> tuple[Path, ...]:
         CaseFileError: unknown family.
     """
     names = list(FAMILIES) if name is None else [family(name).name]
-    root = resources.files(GENERATED_PACKAGE).joinpath(GENERATED_DIR)
+    root = resources.files("lfd_sim.cases").joinpath(GENERATED_DIR)
     out: list[Path] = []
     for fam in names:
         folder = Path(str(root.joinpath(fam)))

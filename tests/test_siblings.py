@@ -152,3 +152,18 @@ def test_a_plug_in_that_reads_the_case_id_flies_its_own_episode_on_a_takt_level(
     plugin_base, _, plugin_takt, trivial_takt = together
     assert plugin_takt.metrics["path_path_length_m"] != plugin_base.metrics["path_path_length_m"]
     assert plugin_takt.timings["place_s"] > 0 and trivial_takt.timings["place_s"] == 0
+
+
+def test_a_takt_level_simulates_a_method_its_sibling_did_not_run():
+    # A resumed sweep runs only each case's missing methods: here the case needs bic only,
+    # its takt level bic and dmp; dmp has no episode to borrow and flies its own.
+    base, level = load_case(BASE), load_case(SIBLINGS[0])
+    together = run_siblings(
+        [(base, [METHODS["bic"]]), (level, [METHODS["bic"], METHODS["dmp"]])], 2
+    )
+    alone = [
+        *run_group(base, 2, [METHODS["bic"]]),
+        *run_group(level, 2, [METHODS["bic"], METHODS["dmp"]]),
+    ]
+    assert [r.comparable() for r in together] == [r.comparable() for r in alone]
+    assert together[2].reason != "error" and together[2].timings["place_s"] > 0

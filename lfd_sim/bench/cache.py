@@ -110,9 +110,7 @@ class Cache:
     # -- demonstrations --------------------------------------------------------------
 
     def _demos_key(self, case: CaseSpec, seed: int, purpose: str) -> str:
-        parts: dict = {"demonstrations": demonstration_hash(case), "seed": int(seed)}
-        if purpose != "demos":  # the training demos keep the keys they always had
-            parts["purpose"] = purpose
+        parts = {"demonstrations": demonstration_hash(case), "seed": int(seed), "purpose": purpose}
         return self._key("demos", parts)
 
     def load_demos(

@@ -348,6 +348,11 @@ def case_ranking(methods: dict[str, Any]) -> tuple[str, list[str]]:
 SATURATED_RATE = 0.95
 
 
+def disjoint(a: tuple[float, float], b: tuple[float, float]) -> bool:
+    """Whether two intervals (low, high) do not overlap: the methods they bound differ."""
+    return a[1] < b[0] or b[1] < a[0]
+
+
 def discrimination(counts: dict[str, tuple[int, int]]) -> tuple[int, int, list[str]]:
     """How well one case's cells tell its methods apart.
 
@@ -361,11 +366,9 @@ def discrimination(counts: dict[str, tuple[int, int]]) -> tuple[int, int, list[s
     intervals = {m: wilson_interval(k, n) for m, (k, n) in counts.items()}
     names = sorted(intervals)
     pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
-    disjoint = sum(
-        intervals[a][1] < intervals[b][0] or intervals[b][1] < intervals[a][0] for a, b in pairs
-    )
+    apart = sum(disjoint(intervals[a], intervals[b]) for a, b in pairs)
     saturated = [m for m in names if counts[m][1] and counts[m][0] / counts[m][1] >= SATURATED_RATE]
-    return disjoint, len(pairs), saturated
+    return apart, len(pairs), saturated
 
 
 def _headline(summary: dict[str, Any]) -> list[str]:

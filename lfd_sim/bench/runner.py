@@ -902,19 +902,22 @@ def _judged_episodes(
     same start without a takt, judged with this case's takt (no simulation).
 
     Returns:
-        The plans left to simulate (their learner's path may depend on the case's id).
+        The plans left to simulate: the sibling did not run their method (a resumed sweep
+        runs only each case's missing methods), or their path may depend on the case's id.
     """
     unjudged = []
     for plan in plans:
-        earlier = untimed.get(plan.method)
         if plan.failure is not None:
             continue
-        if plan.method.learner in _PER_CASE_LEARNERS:
+        earlier = untimed.get(plan.method)
+        if earlier is None or plan.method.learner in _PER_CASE_LEARNERS:
             unjudged.append(plan)
             continue
-        if earlier is None or earlier.outcome is None:
-            # Not simulated there (a failure before the episode): the same failure here.
-            plan.failure = earlier.failure if earlier is not None else ("error", "no episode")
+        if earlier.outcome is None:
+            if earlier.failure is None:
+                unjudged.append(plan)
+            else:
+                plan.failure = earlier.failure  # its episode failed there (pick or place)
             continue
         plan.outcome = with_takt(earlier.outcome, case.test.takt_s)
         # What the method noted at the grasp (a trivial path's variance, a plug-in's

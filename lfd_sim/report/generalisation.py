@@ -8,7 +8,7 @@ from collections import defaultdict
 from collections.abc import Sequence
 from typing import Any
 
-from lfd_sim.bench.results import EpisodeResult, discrimination, wilson_interval
+from lfd_sim.bench.results import EpisodeResult, discrimination, disjoint, wilson_interval
 from lfd_sim.report.markdown import md_table
 
 
@@ -104,10 +104,8 @@ def generalisation_markdown(
     differ = []
     for method in methods:
         (k1, n1), (k2, n2) = counts.get("all", {}).get(method, (0, 0)), shipped.get(method, (0, 0))
-        if n1 and n2:
-            a, b = wilson_interval(k1, n1), wilson_interval(k2, n2)
-            if a[1] < b[0] or b[1] < a[0]:
-                differ.append(f"{method} ({k1 / n1:.2f} against {k2 / n2:.2f})")
+        if n1 and n2 and disjoint(wilson_interval(k1, n1), wilson_interval(k2, n2)):
+            differ.append(f"{method} ({k1 / n1:.2f} against {k2 / n2:.2f})")
     lines += [
         "Methods whose success over the families differs from the shipped cases' (disjoint "
         "Wilson 95 % intervals): " + (", ".join(differ) if differ else "none") + "; for "

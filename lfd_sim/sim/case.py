@@ -349,12 +349,17 @@ GENERATED_DIR = "generated"
 _LAYOUT_ID = re.compile(r"^[a-z][a-z0-9-]*-s[0-9]+-[0-9]+$")
 
 
+def generated_root() -> Path:
+    """The package folder of the shipped generated layouts, ``FAMILY/ID.toml`` under it."""
+    return Path(str(resources.files("lfd_sim.cases").joinpath(GENERATED_DIR)))
+
+
 def generated_case_path(case_id: str) -> Path | None:
     """The shipped file of the generated layout ``case_id`` (``FAMILY-sSEED-INDEX``, under
-    ``lfd_sim/cases/generated/``), or None if no shipped layout has that id."""
+    :func:`generated_root`), or None if no shipped layout has that id."""
     if not _LAYOUT_ID.match(case_id):
         return None
-    root = Path(str(resources.files("lfd_sim.cases").joinpath(GENERATED_DIR)))
+    root = generated_root()
     hits = sorted(root.glob(f"*/{case_id}.toml")) if root.is_dir() else []
     return hits[0] if hits else None
 

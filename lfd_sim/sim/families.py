@@ -38,14 +38,13 @@ import math
 import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from lfd_sim.errors import CaseFileError, did_you_mean
-from lfd_sim.sim.case import GENERATED_DIR, CaseSpec, generated_case_path, parse_case
+from lfd_sim.sim.case import CaseSpec, generated_case_path, generated_root, parse_case
 
 #: Decimals of every drawn length in a file (0.1 mm): files stay readable and their bytes
 #: depend on the draw alone.
@@ -567,10 +566,10 @@ def generated_layouts(name: str | None = None) -> tuple[Path, ...]:
         CaseFileError: unknown family.
     """
     names = list(FAMILIES) if name is None else [family(name).name]
-    root = resources.files("lfd_sim.cases").joinpath(GENERATED_DIR)
+    root = generated_root()
     out: list[Path] = []
     for fam in names:
-        folder = Path(str(root.joinpath(fam)))
+        folder = root / fam
         if folder.is_dir():
             out += sorted(folder.glob("*.toml"))
     return tuple(out)

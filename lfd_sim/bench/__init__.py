@@ -25,7 +25,8 @@ __getattr__, __dir__ = attach(__name__, __file__)
 SUITES: dict[str, int] = {"quick": 8, "full": 50, "generalisation": 2}
 """Seeds per (case, method) of each named suite. ``quick`` and ``full`` cover every
 shipped case; ``generalisation`` covers the generated layouts instead
-(:data:`GENERATED_SUITES`); all of them run every method."""
+(:data:`GENERATED_SUITES`). ``full`` runs every method, the others every method but
+:data:`~lfd_sim.bench.methods.FULL_SUITE_ONLY`'s (gmr-bic: 22 s of CPU a cell)."""
 
 GENERATED_SUITES: tuple[str, ...] = ("generalisation",)
 """Suites whose cases are the procedural families' layouts shipped with the package

@@ -140,6 +140,22 @@ METHODS: dict[str, Method] = {
 }
 
 
+#: Methods only the full suite runs (``bench --suite full``, the reproduction's sweep):
+#: the quick and generalisation suites and the difficulty study leave them out, for
+#: their cost alone. gmr-bic fits every K of the case's range with the gmr package's EM,
+#: which runs its 100 iterations at every K >= 5 (its stopping rule on the
+#: responsibilities is not met) at ~12.5 ms x K a fit: over K 2 to 60, 22 s of CPU a
+#: cell, against 9 s for the other 12 methods of the group together (case 2, seed 1).
+#: In the gate it alone would add ~9 min to a 5 min budget.
+FULL_SUITE_ONLY: tuple[str, ...] = ("gmr-bic",)
+
+
+def suite_methods(full: bool = False) -> tuple[Method, ...]:
+    """Every method (``full``), or every method but :data:`FULL_SUITE_ONLY`'s: what a
+    suite or study runs unless told which."""
+    return tuple(m for name, m in METHODS.items() if full or name not in FULL_SUITE_ONLY)
+
+
 def criterion_method(label: str) -> Method | None:
     """The method of a user's criterion named ``module:attr``, or None if the label
     names no criterion: searched like ``ibe`` (noise grid, SA-RL, the sf sample)."""

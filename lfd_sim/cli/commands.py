@@ -243,13 +243,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
     options = render_options(args) if args.video else None
     from lfd_sim.bench import (
         GENERATED_SUITES,
-        METHODS,
         SUITE_LAYOUTS,
         SUITE_LEVELS,
         SUITES,
         SweepSpec,
         run_sweep,
     )
+    from lfd_sim.bench.methods import suite_methods
     from lfd_sim.bench.sweep import progress_bar
     from lfd_sim.sim import load_case, shipped_cases
     from lfd_sim.sim.families import generated_layouts
@@ -271,7 +271,10 @@ def cmd_bench(args: argparse.Namespace) -> int:
         methods = methods_of(args.methods) if args.methods is not None else []
         methods.append(_given_paths(args.paths, cases, n_seeds))
     else:
-        methods = methods_of(args.methods) if args.methods is not None else list(METHODS.values())
+        # The full suite runs every method; the others leave out the costliest
+        # (methods.FULL_SUITE_ONLY, a time budget: --methods names any).
+        default = suite_methods(full=args.suite == "full")
+        methods = methods_of(args.methods) if args.methods is not None else list(default)
     spec = SweepSpec(tuple(cases), tuple(range(n_seeds)), tuple(methods), timing=args.timing)
     video_dir = _output_dir(args.video, "--video") if args.video else None
     video_seeds = tuple(s for s in args.video_seeds if s < n_seeds)

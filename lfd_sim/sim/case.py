@@ -200,12 +200,18 @@ class TestSpec:
 @dataclass(frozen=True)
 class SearchSpec:
     """Search ranges: mu_noise and sigma_noise values [mm], K from k_min to k_max,
-    noise axes (x, y, z), and the clearance threshold theta [m] of the constrained IBE."""
+    noise axes (x, y, z), and the clearance threshold theta [m] of the constrained IBE.
+
+    The default K range, 2 to 60, reaches past every method's choice on the shipped
+    cases: at an upper bound of 21, BIC chose K = 21 in 35 % of its cells and Eudis in
+    16 % (the bound, not the criterion, decided), while with 60 a probe on cases 1 and 2
+    saw BIC choose 23-51 and Eudis 19-56. The ln K criteria sit at K = 2 by construction.
+    """
 
     mu_noise: tuple[float, ...] = (-1.0, -0.5, 0.0, 0.5, 1.0)
     sigma_noise: tuple[float, ...] = (0.0, 1.0, 2.0, 3.0, 4.0)
     k_min: int = 2
-    k_max: int = 21
+    k_max: int = 60
     noise_axes: tuple[bool, bool, bool] = (True, True, True)
     theta_m: float = 0.02
 

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.bench.cache import Cache
-from lfd_sim.bench.methods import METHODS, Method
+from lfd_sim.bench.methods import Method, suite_methods
 from lfd_sim.bench.results import EpisodeResult, load_results, wilson_interval, write_atomic
 from lfd_sim.bench.sweep import SweepSpec, run_sweep
 from lfd_sim.report.data import DIFFICULTY_DIR, DIFFICULTY_FILE
@@ -227,7 +227,7 @@ def difficulty_study(
     offset levels shared their case's demonstrations and fits; one seed now 185 s against
     220 s).
     """
-    methods = tuple(METHODS.values()) if methods is None else methods
+    methods = suite_methods() if methods is None else methods
     cases = tuple(load_case_file(c) for c in DIFFICULTY_CASES) if cases is None else cases
     # Derived once: a gap level moves obstacles by a scan and a bisection.
     levels = {case.id: level_cases(case) for case in cases}

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from lfd_sim.bench.cache import Cache
-from lfd_sim.bench.methods import METHODS
+from lfd_sim.bench.methods import METHODS, suite_methods
 from lfd_sim.bench.results import write_atomic
 from lfd_sim.bench.sweep import SweepSpec, run_sweep
 from lfd_sim.errors import InvalidInputError
@@ -132,7 +132,7 @@ def stages(
     def sweep(spec: SweepSpec, where: Path) -> Callable[[], None]:
         return lambda: _resume_sweep(plan, spec, where, progress)
 
-    full = SweepSpec(plan.cases, tuple(range(plan.seeds)), tuple(METHODS.values()))
+    full = SweepSpec(plan.cases, tuple(range(plan.seeds)), suite_methods(full=True))
     comparison = SweepSpec(
         plan.cases,
         tuple(range(min(plan.timing_seeds, plan.seeds))),
@@ -221,7 +221,7 @@ def _generalisation(plan: ReproductionPlan, progress: Callable | None) -> None:
     spec = SweepSpec(
         tuple(load_case(p) for p in layouts),
         tuple(range(plan.generalisation_seeds)),
-        tuple(METHODS.values()),
+        suite_methods(),
     )
     _resume_sweep(plan, spec, where, progress)
     records = {}

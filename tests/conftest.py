@@ -38,3 +38,12 @@ def trembling_demos():
 
     demos, _ = synthetic_demonstrations(PICK_PLACE_VIA, 5, 7)
     return demos
+
+
+def narrow_k(case, k_max: int = 21):
+    """``case`` with K only up to ``k_max``: for tests of how work is shared or recorded,
+    not of which K wins. gmr-bic fits every K of the range at ~12.5 ms x K, ~3 s up to 21
+    against ~22 s up to the default 60."""
+    import dataclasses
+
+    return dataclasses.replace(case, search=dataclasses.replace(case.search, k_max=k_max))

@@ -19,6 +19,7 @@ from lfd_sim.bench import (
     run_sweep,
     runner,
 )
+from lfd_sim.bench.methods import suite_methods
 from lfd_sim.sim import load_case
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -32,7 +33,7 @@ def test_the_quick_suite_runs_its_levels_and_the_baseline_holds_them():
     assert LEVEL in SUITE_LEVELS["quick"]
     for level in SUITE_LEVELS["quick"]:
         cells = [k for k in baseline["outcomes"] if k.startswith(level + "|")]
-        assert len(cells) == len(METHODS) * SUITES["quick"], level
+        assert len(cells) == len(suite_methods()) * SUITES["quick"], level
         # Chosen where no method reaches 100 %: the gate can see a method get worse.
         assert max(baseline["rates"][level].values()) < 1.0, level
 
@@ -54,7 +55,7 @@ def test_the_quick_suites_layouts_leave_every_method_below_100_percent():
     baseline = json.loads(BASELINE.read_text())
     for layout in SUITE_LAYOUTS["quick"]:
         cells = [k for k in baseline["outcomes"] if k.startswith(layout + "|")]
-        assert len(cells) == len(METHODS) * SUITES["quick"], layout
+        assert len(cells) == len(suite_methods()) * SUITES["quick"], layout
         assert max(baseline["rates"][layout].values()) < 1.0, layout
 
 

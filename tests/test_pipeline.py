@@ -6,6 +6,7 @@ import json
 
 from lfd_sim.bench import METHODS
 from lfd_sim.bench.cache import Cache
+from lfd_sim.bench.methods import suite_methods
 from lfd_sim.bench.results import load_results
 from lfd_sim.report.generalisation import generalisation_markdown
 from lfd_sim.sim import load_case
@@ -109,7 +110,7 @@ def test_the_generalisation_stage_records_its_families_and_the_report_reads_them
     assert families["slalom"]["kept"] == len(generated_layouts("slalom"))
     assert families["slalom"]["layouts"] == [layout.stem] and families["slalom"]["seeds"] == [0]
     results, _ = load_results(out / "generalisation" / "episodes.jsonl")
-    assert {r.case for r in results} == {layout.stem} and len(results) == len(METHODS)
+    assert {r.case for r in results} == {layout.stem} and len(results) == len(suite_methods())
     lines = generalisation_markdown(
         results, families, sorted(METHODS), {m: (1, 1) for m in METHODS}
     )

@@ -10,8 +10,10 @@ import pytest
 
 from lfd_sim.baselines.trivial import TRIVIAL_LEARNERS
 from lfd_sim.bench import METHODS
+from lfd_sim.bench.methods import suite_methods
 from lfd_sim.bench.records import AxisValues, LearningRecord, PathCurvature, SearchRecord
 from lfd_sim.errors import ResultsFileError
+from lfd_sim.sim.case import SearchSpec
 
 RESULTS = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduction"
 
@@ -42,16 +44,18 @@ def test_every_committed_learning_record_round_trips_exactly():
             assert record.criterion is None and record.variance is not None
             if row["method"] == "promp":
                 assert record.n_weights_per_dim == 20
-            # gmr-bic's own K, from the case's range (2 to 21).
+            # gmr-bic's own K, from the case's range (2 to 60).
             assert (record.n_components is not None) == (row["method"] == "gmr-bic")
             if record.n_components is not None:
-                assert 2 <= record.n_components <= 21
+                assert SearchSpec.k_min <= record.n_components <= SearchSpec.k_max
         else:
             assert record.search is not None and record.criterion is not None
         n += 1
-    # The full sweep, the min-jerk sweep, the difficulty study (400 (case, level, seed)
-    # groups of every method) and the generalisation suite (100 layouts x 2 seeds).
-    assert n == 50 * 5 * len(METHODS) + 10 * 5 * 5 + 400 * len(METHODS) + 200 * len(METHODS)
+    # The full sweep (every method), the min-jerk sweep, the difficulty study (400 (case,
+    # level, seed) groups) and the generalisation suite (100 layouts x 2 seeds), these two
+    # of every method but the full suite's own (methods.FULL_SUITE_ONLY).
+    others = len(suite_methods())
+    assert n == 50 * 5 * len(METHODS) + 10 * 5 * 5 + 400 * others + 200 * others
 
 
 def test_a_record_of_a_failure_before_learning_writes_nothing():

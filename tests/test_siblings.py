@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import narrow_k
 
 from lfd_sim.bench import METHODS, SweepSpec, run_group, run_siblings
 from lfd_sim.bench.cache import Cache
@@ -41,7 +42,7 @@ def test_a_sibling_records_the_base_cases_demonstrations_bit_for_bit(level):
 
 
 def test_siblings_run_together_as_each_alone():
-    cases = [load_case(c) for c in (BASE, *SIBLINGS)]
+    cases = [narrow_k(load_case(c)) for c in (BASE, *SIBLINGS)]
     methods = [METHODS[m] for m in SHARED_METHODS]
     together = run_siblings([(c, methods) for c in cases], 1)
     assert [(r.case, r.method) for r in together] == [

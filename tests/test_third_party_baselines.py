@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 import pytest
+from conftest import narrow_k
 
 from lfd_sim.baselines.gmr_bic import fit_gmr_bic, gmm_parameters
 from lfd_sim.baselines.promp import fit_promp
@@ -81,12 +82,12 @@ def test_gmr_bic_chooses_the_least_bic_and_does_not_depend_on_the_unit(trembling
 
 @pytest.fixture(scope="module")
 def case1_traced():
-    case = load_case("case1_conveyor")
+    case = narrow_k(load_case("case1_conveyor"))
     return trace_group(case, 0, [METHODS[m] for m in ("promp", "gmr-bic", "mean-demo")])
 
 
 def test_promp_and_gmr_bic_run_through_the_physics_with_held_out_errors(case1_traced):
-    case = load_case("case1_conveyor")
+    case = narrow_k(load_case("case1_conveyor"))
     for (result, trace), name in zip(case1_traced, ("promp", "gmr-bic", "mean-demo"), strict=True):
         assert result.method == name and result.learning["learner"] == name
         assert result.reason != "error", result.detail
@@ -104,7 +105,7 @@ def test_promp_and_gmr_bic_run_through_the_physics_with_held_out_errors(case1_tr
 def test_held_out_demos_change_no_other_number():
     # The same group with and without the held-out errors' keys: identical otherwise,
     # and the held-out errors do not depend on the group either.
-    case = load_case("case4_moving_conveyor")
+    case = narrow_k(load_case("case4_moving_conveyor"))
     together = run_group(case, 2, [METHODS[m] for m in ("bic", "promp", "gmr-bic")])
     for result in together[1:]:
         (alone,) = run_group(case, 2, [METHODS[result.method]])

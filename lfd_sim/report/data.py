@@ -18,7 +18,8 @@ import numpy as np
 
 from lfd_sim.bench.gate import read_results
 from lfd_sim.bench.results import EpisodeResult
-from lfd_sim.errors import InvalidInputError
+from lfd_sim.errors import InvalidInputError, ResultsFileError
+from lfd_sim.report.figure_data import figure_data_path, load_figure_data
 from lfd_sim.report.leaderboard import leaderboard
 
 GMR_METHODS = ("bic", "eudis", "lnk-bic", "ibe", "ibe-z", "ibe-z-nonoise", "ibe-constrained")
@@ -107,6 +108,7 @@ class Results:
         methods = {m for rows in cells.values() for m in rows}
         order = [*GMR_METHODS, "dmp", "promp", "gmr-bic", "mean-demo", "nearest-demo", "straight"]
         self.methods = [m for m in order if m in methods] + sorted(methods - set(order))
+        self.k_max = _k_bounds(results_dir, self.cases)
 
     def get(self, case: str, method: str) -> list[EpisodeResult]:
         """The cell results of a case and method, by seed (empty if absent)."""
@@ -129,3 +131,17 @@ class Results:
             if isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v):
                 out.append(float(v))
         return np.asarray(out)
+
+
+def _k_bounds(results_dir: Path, cases: list[str]) -> dict[str, int]:
+    """Each case's upper bound of K, from its figure data's index grid (cases without
+    readable figure data are left out)."""
+    out = {}
+    for case in cases:
+        path = figure_data_path(results_dir, case)
+        if path.exists():
+            try:
+                out[case] = int(load_figure_data(path).n_components.max())
+            except ResultsFileError:
+                continue
+    return out

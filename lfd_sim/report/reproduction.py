@@ -24,6 +24,7 @@ from lfd_sim.report.data import GMR_METHODS, Results
 from lfd_sim.report.difficulty import demos_claim, difficulty_markdown
 from lfd_sim.report.execution_claims import dynamics_table, sharp_turn_claim
 from lfd_sim.report.generalisation import generalisation_markdown
+from lfd_sim.report.k_range import at_upper_bound, k_bound_markdown
 from lfd_sim.report.leaderboard import leaderboard_markdown
 from lfd_sim.report.markdown import md_table, median_of, rate, spread, verdict_cell
 from lfd_sim.report.paper import (
@@ -255,6 +256,7 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         "K chosen by each method's SA-RL search within the budget (sweep):",
         "",
         *k_lines,
+        *_k_bound_lines(results),
         "K at each criterion's global minimum of the exhaustive noise-grid table (sf study seeds):",
         "",
         *exhaustive_k_table(results),
@@ -382,6 +384,15 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
     if not results.leaderboard["datasets"]:
         lines += ["", "The LASA protocol has not been run (`lfd-sim evaluate --dataset lasa`)."]
     return "\n".join(lines).rstrip() + "\n"
+
+
+def _k_bound_lines(results: Results) -> list[str]:
+    """The share of each method's cells at the K range's upper bound (shipped cases with
+    figure data), or nothing when no case has figure data."""
+    if not results.k_max:
+        return []
+    counts = at_upper_bound(results.episodes, results.k_max)
+    return k_bound_markdown(counts, results.k_max.values())
 
 
 def _discrimination_section(results: Results) -> list[str]:

@@ -1,0 +1,65 @@
+"""The K range reaches past every method's choice: the count of cells at its upper bound,
+and the rule held on the committed reproduction."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from lfd_sim.bench.methods import FULL_SUITE_ONLY, METHODS, suite_methods
+from lfd_sim.bench.results import EpisodeResult
+from lfd_sim.report.data import Results
+from lfd_sim.report.k_range import MAX_AT_BOUND, at_upper_bound, k_bound_markdown
+from lfd_sim.sim import load_case, shipped_cases
+from lfd_sim.sim.case import SearchSpec
+
+RESULTS = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduction"
+
+
+def _cell(case: str, method: str, seed: int, k: int | None, discarded: bool = False):
+    learning = {} if k is None else {"n_components": k}
+    return EpisodeResult(case, seed, method, True, None, "", learning=learning, discarded=discarded)
+
+
+def test_cells_at_the_upper_bound_are_counted_per_method():
+    cells = [
+        _cell("a", "bic", 0, 60),
+        _cell("a", "bic", 1, 59),
+        _cell("b", "bic", 0, 21),  # b's bound is 21
+        _cell("a", "eudis", 0, 60),
+        _cell("a", "eudis", 1, 60, discarded=True),  # a discarded draw chose nothing
+        _cell("a", "dmp", 0, None),  # chooses no K
+        _cell("c", "bic", 0, 60),  # a case without a known bound
+    ]
+    counts = at_upper_bound(cells, {"a": 60, "b": 21})
+    assert counts == {"bic": (2, 3), "eudis": (1, 1)}
+    table = "\n".join(k_bound_markdown(counts, [60, 21]))
+    assert "K = 21, 60" in table
+    assert "| bic | 2/3 = 66.7% | **no** (> 10%) |" in table
+
+
+def test_the_rule_allows_exactly_its_share():
+    cells = [_cell("a", "bic", s, 60 if s < 1 else 30) for s in range(10)]
+    table = "\n".join(k_bound_markdown(at_upper_bound(cells, {"a": 60}), [60]))
+    assert "| bic | 1/10 = 10.0% | yes |" in table
+
+
+def test_every_shipped_case_has_the_default_range():
+    for case_id in shipped_cases():
+        search = load_case(case_id).search
+        assert (search.k_min, search.k_max) == (SearchSpec.k_min, SearchSpec.k_max), case_id
+
+
+def test_only_the_full_suite_runs_the_costliest_methods():
+    assert set(FULL_SUITE_ONLY) <= set(METHODS)
+    assert suite_methods(full=True) == tuple(METHODS.values())
+    assert [m.name for m in suite_methods()] == [m for m in METHODS if m not in FULL_SUITE_ONLY]
+
+
+def test_on_the_committed_shipped_cases_no_method_sits_at_the_bound():
+    results = Results(RESULTS)
+    assert set(results.k_max) == set(shipped_cases())
+    assert set(results.k_max.values()) == {SearchSpec.k_max}
+    counts = at_upper_bound(results.episodes, results.k_max)
+    assert {"bic", "eudis", "ibe", "gmr-bic"} <= set(counts)
+    for method, (at, n) in counts.items():
+        assert at <= MAX_AT_BOUND * n, (method, at, n)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+from conftest import narrow_k
+
 from lfd_sim.bench import METHODS
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import suite_methods
@@ -18,7 +20,7 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
     out = tmp_path / "repro"
     plan = ReproductionPlan(
         out=out,
-        cases=(load_case("case4_moving_conveyor"),),
+        cases=(narrow_k(load_case("case4_moving_conveyor")),),
         seeds=1,
         runs=2,
         sf_seeds=1,
@@ -116,6 +118,8 @@ def test_the_generalisation_stage_records_its_families_and_the_report_reads_them
     )
     text = "\n".join(lines)
     assert "| slalom |" in text and "shipped cases" in text
+    # The full suite's own methods are named as not run, not tabled as empty cells.
+    assert "(gmr-bic: not run in this suite)" in text and "| gmr-bic |" not in text
     straight = next(line for line in lines if line.startswith("| straight |"))
     k = sum(r.success for r in results if r.method == "straight")
     assert f"| {k}/1 = " in straight

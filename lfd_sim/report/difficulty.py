@@ -136,7 +136,8 @@ def _span_reasons(study: dict[str, Any], case: str) -> list[str]:
 def difficulty_markdown(study: dict[str, Any]) -> list[str]:
     """The study's section: breaking points, then success per level, per case."""
     lines = [
-        f"Every method along each axis, {study['seeds']} seeds per level; a method's "
+        f"{len(study['methods'])} methods along each axis, {study['seeds']} seeds per level; "
+        "a method's "
         f"breaking point is the last level, from easy to hard, before its success falls "
         f"below {study['breaking_rate']:.0%} (`none`: it is below already at the easiest "
         "level; `held to`: it never fell below, the axis's range did not break it). `disc.` "

@@ -55,11 +55,16 @@ def generalisation_markdown(
     """
     names = list(families)
     counts = _counts(results, families)
+    # A method the suite does not run (methods.FULL_SUITE_ONLY) is named, not tabled: its
+    # empty cells would count as pairs that never differ.
+    ran = {m for rows in counts.values() for m in rows}
+    left_out = [m for m in methods if m not in ran]
+    methods = [m for m in methods if m in ran]
     layouts = {r.case for r in results}
     seeds = sorted({r.seed for r in results})
     discarded = len({(r.case, r.seed) for r in results if r.discarded})
     lines = [
-        f"Every method on {len(layouts)} generated layouts of {len(names)} procedural "
+        f"{len(methods)} methods on {len(layouts)} generated layouts of {len(names)} procedural "
         f"task families (`lfd-sim cases generate`, shipped under `lfd_sim/cases/generated`), "
         f"{len(seeds)} seeds each (`lfd-sim bench --suite generalisation`). A draw is kept "
         "when it passes every case-file check and its family's geometric rule, the "
@@ -88,7 +93,9 @@ def generalisation_markdown(
     lines += [
         f"Success per method and family (Wilson 95 %); {discarded} (layout, seed) draws of "
         "the suite whose demonstrations could not be recorded are left out. The last "
-        "column is the same method over the shipped cases' cells, for comparison:",
+        "column is the same method over the shipped cases' cells, for comparison"
+        + (f" ({', '.join(left_out)}: not run in this suite)" if left_out else "")
+        + ":",
         "",
     ]
     table = []

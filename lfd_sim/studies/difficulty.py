@@ -1,7 +1,8 @@
 """The difficulty study: every method along each difficulty axis, to its breaking point.
 
 On the paper's two cases (§5.1 conveyor, §5.2 obstacles), each axis of
-:mod:`lfd_sim.sim.axes` at :data:`DIFFICULTY_LEVELS`, every method, ``seeds`` seeds per
+:mod:`lfd_sim.sim.axes` at :data:`DIFFICULTY_LEVELS`, every method but the full suite's
+own (:data:`~lfd_sim.bench.methods.FULL_SUITE_ONLY`, for its cost), ``seeds`` seeds per
 level. The cells are one resumable sweep into ``DIFFICULTY_DIR/`` of the results
 directory; :data:`DIFFICULTY_FILE` then holds, per case, axis, level and method, the
 success rate with its Wilson 95 % interval, the median cycle time, the failures of the

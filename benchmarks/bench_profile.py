@@ -31,6 +31,11 @@ BUCKETS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("TOPP-RA", ("/toppra/", "sim/timing.py")),
     ("episode bookkeeping", ("sim/episode.py", "sim/physics.py")),
     ("demonstrator", ("sim/demonstrator.py", "data/synthetic.py")),
+    ("gmr package (gmr-bic)", ("/gmr/", "baselines/gmr_bic.py")),
+    (
+        "movement_primitives (dmp, promp)",
+        ("/movement_primitives/", "baselines/dmp.py", "baselines/promp.py"),
+    ),
 )
 
 

@@ -56,7 +56,9 @@ def test_a_cell_is_deterministic_and_round_trips_through_json():
     assert a.comparable() == b.comparable()
     back = EpisodeResult.from_dict(json.loads(json.dumps(a.to_dict())))
     assert back == a
-    assert a.learning["n_components"] >= 2 and a.learning["space_size"] == 20
+    # BIC searches K alone (no noise): the case's K range is its whole space.
+    k_range = CASE1.search.k_max - CASE1.search.k_min + 1
+    assert a.learning["n_components"] >= 2 and a.learning["space_size"] == k_range
     assert a.versions["mujoco"] == "4.0.1"
 
 

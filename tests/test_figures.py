@@ -103,7 +103,11 @@ def test_figure_data_round_trips_and_a_corrupt_file_is_a_clear_error(results, tm
     data = load_figure_data(figure_data_path(results, USER_CASE))
     assert data.case_id == USER_CASE and data.demos_m.shape[2] == 3
     assert set(data.paths_m) >= {"bic", "ibe", "dmp"}
-    assert data.bic.shape == (len(data.mu_noise_mm), len(data.sigma_noise_mm), 20)
+    assert data.bic.shape == (
+        len(data.mu_noise_mm),
+        len(data.sigma_noise_mm),
+        len(data.n_components),
+    )
     again = load_figure_data(save_figure_data(data, tmp_path))
     for name in ("demos_m", "bic", "sf_k", "sf_eudis_mm", "start_m", "goal_m"):
         np.testing.assert_array_equal(getattr(again, name), getattr(data, name))

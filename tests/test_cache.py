@@ -4,6 +4,7 @@ stale entries are ignored and rewritten, never trusted."""
 from __future__ import annotations
 
 import numpy as np
+from conftest import narrow_k
 
 from lfd_sim.bench import METHODS, run_group
 from lfd_sim.bench.cache import Cache
@@ -12,7 +13,8 @@ from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.sim import load_case
 from lfd_sim.studies.tables import ibe_table
 
-CASE = load_case("case1_conveyor")
+# K up to 21: the cache's keys and round trips, on a table of 500 indices, not 1475.
+CASE = narrow_k(load_case("case1_conveyor"))
 METHODS_USED = [METHODS["bic"], METHODS["ibe"], METHODS["dmp"]]
 
 

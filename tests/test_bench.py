@@ -28,7 +28,7 @@ from lfd_sim.errors import InvalidInputError
 from lfd_sim.sim import load_case
 
 CASE1 = load_case("case1_conveyor")
-BIC = METHODS["bic"]  # the cheapest method: 20 indices, no noise
+BIC = METHODS["bic"]  # the cheapest search: the K range alone, no noise
 
 
 def cli(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
@@ -248,3 +248,22 @@ def test_run_prints_a_readable_summary_and_json():
     assert out.returncode == 0 and "outcome:" in out.stdout
     js = cli("run", "--case", "case1_conveyor", "--seed", "0", "--method", "bic", "--json")
     assert json.loads(js.stdout)["method"] == "bic"
+
+
+def test_a_resume_runs_again_the_cells_of_another_install_or_case_file(tmp_path):
+    spec = SweepSpec((CASE1,), (0,), (METHODS["mean-demo"], METHODS["straight"]))
+    out = tmp_path / "sweep"
+    assert run_sweep(spec, out).ran == 2
+    path = out / "episodes.jsonl"
+    first = [json.loads(line) for line in path.read_text().splitlines()]
+    edited = [dict(row) for row in first]
+    edited[0]["versions"] = {**edited[0]["versions"], "numpy": "0.0.1"}  # another install
+    edited[1]["case_hash"] = "0" * 64  # made from another content of the case file
+    path.write_text("".join(json.dumps(row) + "\n" for row in edited))
+    again = run_sweep(spec, out, resume=True)
+    assert (again.ran, again.stale, again.skipped) == (2, 2, 0)
+    results, _ = load_results(path)  # the later lines supersede the stale ones
+    expected = {r.key: r.comparable() for r in map(EpisodeResult.from_dict, first)}
+    assert {r.key: r.comparable() for r in results} == expected
+    third = run_sweep(spec, out, resume=True)
+    assert (third.ran, third.stale, third.skipped) == (0, 0, 2)

@@ -7,8 +7,10 @@ by :func:`lfd_sim.bench.runner.run_siblings` so that demonstrations and fits are
 once per sibling group and the pick once per case. Each finished task's cells are
 appended to ``episodes.jsonl`` at once, so killing a sweep loses at most the tasks in
 flight, and ``resume`` skips every cell already on file (a group then runs only its
-missing methods). Results do not depend on the backend or the grouping: each cell's
-randomness comes from its (case, seed) alone.
+missing methods), unless that cell was made by other package versions or from another
+content of its case file: then it runs again (:func:`is_current`). Results do not
+depend on the backend or the grouping: each cell's randomness comes from its (case,
+seed) alone.
 
 One writer per results directory: a sweep holds an advisory lock (``flock``) on
 ``DIR/.lock`` while it runs, released by the kernel even if the process is killed.
@@ -41,6 +43,7 @@ from lfd_sim.bench.results import (
     write_summaries,
 )
 from lfd_sim.bench.runner import run_siblings
+from lfd_sim.bench.versions import versions
 from lfd_sim.errors import (
     InvalidInputError,
     SchedulerError,
@@ -106,6 +109,8 @@ class SweepReport:
     Attributes:
         ran: Cells run by this call.
         skipped: Cells already on file (resume).
+        stale: Cells on file that were run again: made by other package versions or
+            from another content of their case file (:func:`is_current`).
         problems: One line per skipped result line or other problem.
         summary: The summary of every cell of the sweep on file.
         errors: Cells of this call that ended in ``error`` (a learner or the runner
@@ -114,6 +119,7 @@ class SweepReport:
 
     ran: int = 0
     skipped: int = 0
+    stale: int = 0
     problems: list[str] = field(default_factory=list)
     summary: dict = field(default_factory=dict)
     errors: int = 0
@@ -169,8 +175,8 @@ def ensure_directory(out_dir: Path) -> None:
 
 def prepare_output(
     out_dir: Path, resume: bool, timing: str = "topp"
-) -> tuple[set[tuple[str, str, int]], list[str]]:
-    """Create ``out_dir``; return the keys already done and the unreadable-line messages.
+) -> tuple[list[EpisodeResult], list[str]]:
+    """Create ``out_dir``; return the results on file and the unreadable-line messages.
 
     Raises:
         InvalidInputError: the path is a file or cannot be written, it holds results and
@@ -180,7 +186,7 @@ def prepare_output(
     ensure_directory(out_dir)
     path = out_dir / EPISODES
     if not path.exists():
-        return set(), []
+        return [], []
     if not resume:
         raise InvalidInputError(
             f"{path} already holds results; pass --resume to continue that sweep, "
@@ -201,7 +207,15 @@ def prepare_output(
             f"{path} holds results timed {', '.join(other)}, not {timing}; resume with "
             f"--timing {other[0]}, or choose another --out"
         )
-    return {r.key for r in results}, problems
+    return results, problems
+
+
+def is_current(result: EpisodeResult, case: CaseSpec, installed: dict[str, str]) -> bool:
+    """Whether a result on file stands for ``case`` as it is now: made by these package
+    versions (:func:`~lfd_sim.bench.versions.versions`) from this case file's content. A
+    result from before the case hash was recorded (empty) is taken on its versions."""
+    same_case = not result.case_hash or result.case_hash == case.content_hash
+    return same_case and result.versions == installed
 
 
 #: Runs one cell; must be picklable to reach worker processes and Dask workers.
@@ -452,9 +466,22 @@ def run_sweep(
     out_dir = Path(out_dir)
     ensure_directory(out_dir)  # where the lock lives
     with results_lock(out_dir):
-        done, problems = prepare_output(out_dir, resume, spec.timing)
-        todo = [c for c in spec.cells() if (c[0].id, c[2].label, c[1]) not in done]
-        report = SweepReport(skipped=len(spec.cells()) - len(todo), problems=problems)
+        on_file, problems = prepare_output(out_dir, resume, spec.timing)
+        # A cell on file from other package versions or an edited case file is run
+        # again (the new line supersedes it): a resumed sweep never mixes installs.
+        cases = {c.id: c for c in spec.cases}
+        installed = versions()
+        done = {
+            r.key for r in on_file if r.case in cases and is_current(r, cases[r.case], installed)
+        }
+        cells = spec.cells()
+        todo = [c for c in cells if (c[0].id, c[2].label, c[1]) not in done]
+        wanted_on_file = {r.key for r in on_file} & {(c.id, m.label, s) for c, s, m in cells}
+        report = SweepReport(
+            skipped=len(cells) - len(todo),
+            problems=problems,
+            stale=len(wanted_on_file - done),
+        )
         path = out_dir / EPISODES
         tasks = sibling_tasks(group_cells(todo))
         task_fn: TaskFn = Siblings(cache, spec.timing) if cell_fn is None else PerCell(cell_fn)

@@ -326,6 +326,12 @@ def cmd_bench(args: argparse.Namespace) -> int:
             f"{report.first_error}",
             file=sys.stderr,
         )
+    if report.stale:
+        print(
+            f"lfd-sim: {report.stale} cell(s) on file were run again: made by other package "
+            "versions or from another content of their case file",
+            file=sys.stderr,
+        )
     print(f"{report.ran} cells run, {report.skipped} already done -> {args.out}/summary.md")
     for case, rows in report.summary["cases"].items():
         for method, s in rows.items():

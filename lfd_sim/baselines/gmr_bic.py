@@ -6,7 +6,9 @@ package's EM (k-means++ start) for every K of the case's range, the K of least B
 (eq. 20), Gaussian mixture regression of (x, y, z) on t (the package's ``predict``), and
 the same B-spline cut-in at the grasp as the GMR methods. No noise, no IBE, no search
 budget: every K is fitted. Where this and the project's ``bic`` method differ, the
-difference is the EM implementation (start, stopping rule, no covariance floor).
+difference is the EM implementation (start, stopping rule, no covariance floor) and the
+search: ``bic`` runs SA-RL within the 15 % budget, which over the default K range (59
+values) evaluates 25 of them (all of them when the range had 20).
 
 Hyper-parameters, stated once: the package's EM defaults (100 iterations at most,
 tolerance 1e-4 on the responsibilities), k-means++ start, one seed per cell.

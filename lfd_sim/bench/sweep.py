@@ -476,11 +476,11 @@ def run_sweep(
         }
         cells = spec.cells()
         todo = [c for c in cells if (c[0].id, c[2].label, c[1]) not in done]
-        wanted_on_file = {r.key for r in on_file} & {(c.id, m.label, s) for c, s, m in cells}
+        wanted = {(c.id, m.label, s) for c, s, m in cells}
         report = SweepReport(
             skipped=len(cells) - len(todo),
             problems=problems,
-            stale=len(wanted_on_file - done),
+            stale=len(({r.key for r in on_file} & wanted) - done),
         )
         path = out_dir / EPISODES
         tasks = sibling_tasks(group_cells(todo))
@@ -520,7 +520,6 @@ def run_sweep(
                 bar.close()
         results, more = load_results(path) if path.exists() else ([], [])
         report.problems += [p for p in more if p not in report.problems]
-        wanted = {(c.id, m.label, s) for c, s, m in spec.cells()}
         report.summary = write_summaries(out_dir, [r for r in results if r.key in wanted])
     return report
 

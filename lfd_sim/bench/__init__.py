@@ -42,7 +42,7 @@ SUITE_LEVELS: dict[str, tuple[str, ...]] = {
 """Difficulty levels (``CASE@axis=value``) a suite runs besides the shipped cases, every
 method at the suite's seeds. The quick suite's are the two levels of the difficulty
 study (``benchmarks/REPORT.md``) where no method reaches 100 % and most are in between:
-a takt of 12 s on case 2 (cycle time decides: bic 0, eudis 3, ibe-z 3, dmp 5 of 10) and a
+a takt of 12 s on case 2 (cycle time decides: bic 0, eudis 1, ibe-z 5, dmp 5 of 10) and a
 start 15 cm up the belt (the cut-in meets the machine: most methods at 5 of 10). There a
 method getting a little worse flips seeds, so the gate sees it where the shipped cases
 saturate. Picked for being in between, for every method alike, not for a winner."""
@@ -58,9 +58,10 @@ from the generalisation suite's committed results (2 seeds a layout): of the lay
 where some cell succeeds (one where none does tells nothing apart), the one on which the
 fewest methods succeed at both seeds, the first by id on a tie (``tests/test_gate_levels.py``
 applies the rule to ``benchmarks/reproduction/generalisation``). It came out a narrow
-passage where 1 of 13 methods did: there a method getting a little worse flips seeds.
-One layout, because a layout's 8 seeds add ~40 s to the gate (5 min at most on 2 cores);
-the next by the rule, narrow-passage-s0-076 (3 of 13), would make it ~5.5 min."""
+passage where 1 of 12 methods did: there a method getting a little worse flips seeds.
+One layout, because a layout's 8 seeds add ~40 s to a gate meant to take 5 min at most on
+2 cores; with K 2 to 60 it takes ~6.3 min already (README), so the next by the rule,
+narrow-passage-s0-076 (2 of 12), stays out."""
 
 __all__ = [
     "GENERATED_SUITES",

@@ -224,9 +224,8 @@ def difficulty_study(
     """Run (or resume) the study's sweep into ``out/DIFFICULTY_DIR`` and write
     ``out/DIFFICULTY_FILE``; return its content.
 
-    5200 cells with 13 methods and 10 seeds (~40 min on 2 cores from scratch before the
-    offset levels shared their case's demonstrations and fits; one seed now 185 s against
-    220 s).
+    4800 cells with the 12 methods of ``suite_methods()`` and 10 seeds: ~32 min on 2
+    cores from scratch (K 2 to 60; gmr-bic, which would add ~22 s a cell, is left out).
     """
     methods = suite_methods() if methods is None else methods
     cases = tuple(load_case_file(c) for c in DIFFICULTY_CASES) if cases is None else cases

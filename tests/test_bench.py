@@ -11,6 +11,7 @@ import time
 from dataclasses import replace
 
 import pytest
+from conftest import narrow_case_file
 
 from lfd_sim.bench import (
     METHODS,
@@ -113,10 +114,11 @@ def test_an_unreachable_scheduler_fails_within_seconds(tmp_path):
 
 def test_a_killed_sweep_resumes_without_lost_or_duplicated_cells(tmp_path):
     out = tmp_path / "r"
+    case = narrow_case_file(tmp_path)  # K up to 21: a test of the sweep, not the search
     sweep = [
         "bench",
         "--case",
-        "case1_conveyor",
+        str(case),
         "--methods",
         "bic",
         "--seeds",
@@ -146,7 +148,7 @@ def test_a_killed_sweep_resumes_without_lost_or_duplicated_cells(tmp_path):
     results, problems = load_results(episodes)
     assert sorted(r.seed for r in results) == [0, 1, 2, 3] and len(problems) == 1
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["cases"]["case1_conveyor"]["bic"]["episodes"] == 4
+    assert summary["cases"][case.stem]["bic"]["episodes"] == 4
 
 
 def test_summary_schema():

@@ -9,6 +9,7 @@ import textwrap
 
 import numpy as np
 import pytest
+from conftest import narrow_case_file
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -169,8 +170,9 @@ CRITERION_MODULE = textwrap.dedent(
 def test_user_criterion_by_module_path_runs_through_run_and_bench(tmp_path):
     (tmp_path / "mycrit.py").write_text(CRITERION_MODULE)
     cli = [sys.executable, "-m", "lfd_sim.cli"]
+    case = str(narrow_case_file(tmp_path))  # K up to 21: the plug-in's path, not the search
     run = subprocess.run(
-        [*cli, "run", "--case", "case1_conveyor", "--method", "mycrit:fewest", "--json"],
+        [*cli, "run", "--case", case, "--method", "mycrit:fewest", "--json"],
         cwd=tmp_path,
         capture_output=True,
         text=True,
@@ -185,7 +187,7 @@ def test_user_criterion_by_module_path_runs_through_run_and_bench(tmp_path):
             *cli,
             "bench",
             "--case",
-            "case1_conveyor",
+            case,
             "--seeds",
             "1",
             "--methods",

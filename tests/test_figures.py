@@ -33,7 +33,10 @@ def results(tmp_path_factory):
     # A user's case (not shipped): the report must not need a case file to draw it.
     case_file = tmp_path_factory.mktemp("cases") / "mine.toml"
     raw = resources.files("lfd_sim.cases").joinpath("case1_conveyor.toml").read_text()
-    case_file.write_text(raw.replace('id = "case1_conveyor"', f'id = "{USER_CASE}"'))
+    # K up to 21: the figures' shapes follow the case's range, and 20 Ks keep the
+    # exhaustive tables a third of the default 59's.
+    raw = raw.replace('id = "case1_conveyor"', f'id = "{USER_CASE}"')
+    case_file.write_text(f"{raw.rstrip()}\n\n[search]\nk_max = 21\n")
     case = load_case(case_file)
     out = tmp_path_factory.mktemp("results")
     spec = SweepSpec((case,), (0, 1), (METHODS["bic"], METHODS["ibe"]))

@@ -46,8 +46,11 @@ def committed(keys: set[tuple[str, str, int]]) -> dict[tuple[str, str, int], Epi
     ],
 )
 def test_a_group_reproduces_the_committed_cells_bit_for_bit(case_id, seed):
-    results = run_group(load_case(case_id), seed, list(METHODS.values()))
-    assert [r.method for r in results] == list(METHODS)
+    # gmr-bic fits every K with its own EM and shares nothing with the group, at ~25 s a
+    # group over K 2-60: one group checks its bits.
+    labels = [m for m in METHODS if m != "gmr-bic" or case_id == "case2_obstacles"]
+    results = run_group(load_case(case_id), seed, [METHODS[m] for m in labels])
+    assert [r.method for r in results] == labels
     golden = committed({r.key for r in results})
     if golden[results[0].key].versions != results[0].versions:
         pytest.skip("other package versions than the committed results': not bit-comparable")

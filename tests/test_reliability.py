@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import narrow_case_file
 
 from lfd_sim.bench import METHODS, SweepSpec, load_results, run_sweep
 from lfd_sim.bench.gate import read_baseline
@@ -363,7 +364,9 @@ def test_a_second_writer_on_the_same_output_is_refused(tmp_path):
 # -- interrupts ------------------------------------------------------------------------
 
 
-SWEEP = ["--case", "case1_conveyor", "--methods", "bic,dmp", "--seeds", "4"]
+def sweep(tmp_path) -> list[str]:
+    """8 cells on case 1, K up to 21: the interrupts test the sweep, not the search."""
+    return ["--case", str(narrow_case_file(tmp_path)), "--methods", "bic,dmp", "--seeds", "4"]
 
 
 def _interrupt(argv: list[str], out, wait_s: float, comm_timeout_s: float):
@@ -384,7 +387,7 @@ def _interrupt(argv: list[str], out, wait_s: float, comm_timeout_s: float):
 
 def test_sigint_stops_a_two_worker_sweep_within_2_s_and_resume_finishes_it(tmp_path):
     out = tmp_path / "r"
-    argv = [sys.executable, "-m", "lfd_sim.cli", "bench", *SWEEP, "--workers", "2"]
+    argv = [sys.executable, "-m", "lfd_sim.cli", "bench", *sweep(tmp_path), "--workers", "2"]
     code, err, stopped = _interrupt(argv, out, 120, 30)
     episodes = out / "episodes.jsonl"
     assert code == 130, err
@@ -454,7 +457,7 @@ def test_sigint_stops_a_dask_sweep_within_3_s_and_resume_finishes_it(tmp_path):
     # A LocalCluster of two workers, each busy in a group when the interrupt comes: the
     # sweep kills its own workers instead of waiting for them (exit 130, resumable).
     out = tmp_path / "r"
-    argv = [sys.executable, "-m", "lfd_sim.cli", "bench", *SWEEP, "--workers", "2"]
+    argv = [sys.executable, "-m", "lfd_sim.cli", "bench", *sweep(tmp_path), "--workers", "2"]
     argv += ["--scheduler", "local"]
     code, err, stopped = _interrupt(argv, out, 180, 60)
     episodes = out / "episodes.jsonl"

@@ -60,8 +60,8 @@ fewest methods succeed at both seeds, the first by id on a tie (``tests/test_gat
 applies the rule to ``benchmarks/reproduction/generalisation``). It came out a narrow
 passage where 1 of 12 methods did: there a method getting a little worse flips seeds.
 One layout, because a layout's 8 seeds add ~40 s to a gate meant to take 5 min at most on
-2 cores; with K 2 to 60 it takes ~6.3 min already (README), so the next by the rule,
-narrow-passage-s0-076 (2 of 12), stays out."""
+2 cores; with K 2 to 60 it takes ~4.4 min (README), so the next by the rule,
+narrow-passage-s0-076 (2 of 12), would bring it to ~5.1 min."""
 
 __all__ = [
     "GENERATED_SUITES",

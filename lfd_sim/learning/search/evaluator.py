@@ -20,6 +20,7 @@ per mu_noise. Evaluators of one demonstration set and configuration can share th
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -337,9 +338,13 @@ class Objective:
         self.max_evaluations = max_evaluations
         self.mode = mode
         self._charged: dict[int, float] = {}
+        # The same values by index tuple: a search looks again at indices it has charged
+        # ~25 times as often as at new ones, and this lookup skips the grid check.
+        self._by_index: dict[Index, float] = {}
+        self._least_finite: float | None = None
         self.reference = tuple(reference)
         for idx in self.reference:
-            self._charged[self.space.flat(idx)] = self.value_of(evaluator.evaluate(idx))
+            self._charge(idx, self.value_of(evaluator.evaluate(idx)))
         finite = [v for v in self._charged.values() if np.isfinite(v)]
         spread = float(np.std(finite)) if len(finite) >= 2 else 0.0
         #: Spread of the criterion over the reference sample: the unit of SA temperatures.
@@ -358,20 +363,38 @@ class Objective:
             return None
         return self.stats.sf
 
+    def _charge(self, index: Index, value: float) -> None:
+        """Record a charged index's value (``index`` already checked against the grid)."""
+        self._charged[self.space.flat(index)] = value
+        self._by_index[(int(index[0]), int(index[1]), int(index[2]))] = value
+        if math.isfinite(value) and (self._least_finite is None or value < self._least_finite):
+            self._least_finite = value
+
     def __call__(self, index: Index) -> float:
+        try:
+            value = self._by_index.get(index)
+        except TypeError:  # an unhashable index (a list): the checked path below
+            value = None
+        if value is not None:
+            return value
         flat = self.space.flat(index)
         value = self._charged.get(flat)
         if value is None:
             if self.max_evaluations is not None and len(self._charged) >= self.max_evaluations:
                 raise BudgetExhausted(f"budget of {self.max_evaluations} distinct evaluations used")
             value = self.value_of(self.evaluator.evaluate(index))
-            self._charged[flat] = value
+            self._charge(index, value)
         return value
 
     @property
     def n_evaluations(self) -> int:
         """Distinct indices charged so far (the reference sample included)."""
         return len(self._charged)
+
+    @property
+    def least_finite_value(self) -> float | None:
+        """The least finite value charged so far, ``None`` if there is none."""
+        return self._least_finite
 
     def known_values(self) -> np.ndarray:
         """Values of every charged index, shape (n_evaluations,)."""

@@ -62,6 +62,11 @@ class SearchSpace:
         return (len(self.mu_noise), len(self.sigma_noise), len(self.n_components))
 
     @cached_property
+    def varying_axes(self) -> tuple[int, ...]:
+        """The axes (0, 1, 2) with more than one value: those a search can move along."""
+        return tuple(a for a, n in enumerate(self.shape) if n > 1)
+
+    @cached_property
     def size(self) -> int:
         """Number of indices."""
         n_mu, n_sigma, n_k = self.shape

@@ -24,7 +24,7 @@ def random_neighbour(space: SearchSpace, index: Index, rng: np.random.Generator)
     The step reflects at the grid's border so that border indices have as many
     neighbours as inner ones.
     """
-    axes = [a for a, n in enumerate(space.shape) if n > 1]
+    axes = space.varying_axes
     if not axes:
         return index
     axis = axes[int(rng.integers(len(axes)))]

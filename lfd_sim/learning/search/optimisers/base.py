@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import cached_property
 from typing import ClassVar
 
 import numpy as np
@@ -58,7 +59,8 @@ class SearchResult:
         best_index: The best index found.
         best_value: Its criterion value.
         n_evaluations: Distinct indices charged (the objective's sample included).
-        trace: Every step of the search.
+        steps: Every step of the search as a plain tuple, the fields of
+            :class:`TraceStep` after ``step``; :attr:`trace` reads them.
         budget_exhausted: Whether the search stopped on its budget.
         notes: Remarks the search wants on record (e.g. a reward shift).
     """
@@ -67,9 +69,15 @@ class SearchResult:
     best_index: Index
     best_value: float
     n_evaluations: int
-    trace: tuple[TraceStep, ...]
+    steps: tuple[tuple[Index, float, str, float, bool, float], ...] = field(repr=False)
     budget_exhausted: bool = False
     notes: tuple[str, ...] = ()
+
+    @cached_property
+    def trace(self) -> tuple[TraceStep, ...]:
+        """Every step of the search, in order. Built on first reading: a search takes
+        thousands of steps (most over indices already charged), and sweeps read none."""
+        return tuple(TraceStep(i, *step) for i, step in enumerate(self.steps))
 
     def to_dict(self) -> dict[str, object]:
         """JSON-friendly form."""
@@ -89,7 +97,9 @@ class _Recorder:
 
     def __init__(self, objective: Objective) -> None:
         self.objective = objective
-        self.trace: list[TraceStep] = []
+        # The steps as plain tuples (index, value, phase, temperature, accepted,
+        # best_value): SearchResult.steps.
+        self.steps: list[tuple[Index, float, str, float, bool, float]] = []
         self.best_index: Index | None = None
         self.best_value = float("inf")
         # The objective's reference sample already holds a best guess.
@@ -104,17 +114,14 @@ class _Recorder:
         self, index: Index, phase: str, temperature: float = 0.0, accepted: bool = True
     ) -> float:
         value = self.objective(index)  # may raise BudgetExhausted
-        self._offer(index, value)
-        self.trace.append(
-            TraceStep(len(self.trace), index, value, phase, temperature, accepted, self.best_value)
-        )
+        if self.best_index is None or value < self.best_value:  # _offer, inlined
+            self.best_index, self.best_value = index, value
+        self.steps.append((index, value, phase, temperature, accepted, self.best_value))
         return value
 
     def mark_rejected(self) -> None:
-        last = self.trace[-1]
-        self.trace[-1] = TraceStep(
-            last.step, last.index, last.value, last.phase, last.temperature, False, last.best_value
-        )
+        index, value, phase, temperature, _, best = self.steps[-1]
+        self.steps[-1] = (index, value, phase, temperature, False, best)
 
 
 class Optimiser(ABC):
@@ -154,7 +161,7 @@ class Optimiser(ABC):
             rec.best_index,
             rec.best_value,
             objective.n_evaluations,
-            tuple(rec.trace),
+            tuple(rec.steps),
             exhausted,
             tuple(notes),
         )

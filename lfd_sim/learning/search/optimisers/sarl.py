@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -34,6 +35,23 @@ from lfd_sim.learning.search.space import AXES, Index
 
 #: Actions of Table 1: left, right, up, down, as (row, column) steps.
 ACTIONS: tuple[tuple[int, int], ...] = ((0, -1), (0, 1), (-1, 0), (1, 0))
+
+
+@lru_cache(maxsize=64)
+def board_moves(n_rows: int, n_cols: int) -> tuple[tuple[tuple[int, ...], ...], ...]:
+    """The actions that stay on an n_rows x n_cols board, per cell: ``[r][c]`` is a tuple
+    of indices into :data:`ACTIONS`, in their order."""
+    return tuple(
+        tuple(
+            tuple(
+                a
+                for a, (dr, dc) in enumerate(ACTIONS)
+                if 0 <= r + dr < n_rows and 0 <= c + dc < n_cols
+            )
+            for c in range(n_cols)
+        )
+        for r in range(n_rows)
+    )
 
 
 def board_window(center: int, n: int, size: int) -> range:
@@ -113,15 +131,16 @@ class SARL(SimulatedAnnealing):
         if n_r * n_c < 2:
             return
 
+        base = list(center)
+
         def cell_index(r: int, c: int) -> Index:
-            idx = list(center)
+            idx = base.copy()
             idx[a_row], idx[a_col] = rows[r], cols[c]
             return (idx[0], idx[1], idx[2])
 
         # Reward: 1/IBE of Table 1 made unit-free (module docstring).
-        known = objective.known_values()
-        finite = known[np.isfinite(known)]
-        v_min = float(finite.min()) if finite.size else 0.0
+        least = objective.least_finite_value
+        v_min = 0.0 if least is None else least
         spread = objective.scale
 
         def reward(value: float) -> float:
@@ -130,24 +149,28 @@ class SARL(SimulatedAnnealing):
             # Capped exponent: an index far better than v_min must not overflow.
             return math.exp(min(-(value - v_min) / spread, 50.0))
 
-        def moves(r: int, c: int) -> list[int]:
-            return [
-                a for a, (dr, dc) in enumerate(ACTIONS) if 0 <= r + dr < n_r and 0 <= c + dc < n_c
-            ]
-
-        # Q-table as nested lists: 100 entries, read a few at a time (numpy costs more here).
-        q = [[[0.0] * len(ACTIONS) for _ in range(n_c)] for _ in range(n_r)]
-        r, c = int(rng.integers(n_r)), int(rng.integers(n_c))  # random start (Fig. 7)
-        rec.look(cell_index(r, c), "rl", t_abs)
+        # This loop runs ~500 times a search (once per temperature), mostly over indices
+        # already charged: it is the search's own cost, so it reads precomputed moves and
+        # bound methods. Its draws and arithmetic are those of Table 2, in that order.
+        allowed_at = board_moves(n_r, n_c)
+        look, draw, pick = rec.look, rng.random, rng.integers
+        epsilon, alpha, gamma = self.epsilon, self.alpha, self.gamma
+        # Q-table as lists, one of 4 actions per board cell r * n_c + c: 100 entries read a
+        # few at a time (numpy costs more here).
+        q = [[0.0] * len(ACTIONS) for _ in range(n_r * n_c)]
+        r, c = int(pick(n_r)), int(pick(n_c))  # random start (Fig. 7)
+        look(cell_index(r, c), "rl", t_abs)
         for _ in range(self.limit_steps):
-            allowed = moves(r, c)
-            q_here = q[r][c]
-            if rng.random() > self.epsilon or all(q_here[a] == 0 for a in allowed):
-                action = allowed[int(rng.integers(len(allowed)))]
+            allowed = allowed_at[r][c]
+            q_here = q[r * n_c + c]
+            if draw() > epsilon or all(q_here[a] == 0 for a in allowed):
+                action = allowed[int(pick(len(allowed)))]
             else:
-                action = max(allowed, key=lambda a: q_here[a])
-            nr, nc = r + ACTIONS[action][0], c + ACTIONS[action][1]
-            value = rec.look(cell_index(nr, nc), "rl", t_abs)
-            target = reward(value) + self.gamma * max(q[nr][nc][a] for a in moves(nr, nc))
-            q_here[action] += self.alpha * (target - q_here[action])  # eq. 24
+                action = max(allowed, key=q_here.__getitem__)  # the first of equal Qs
+            dr, dc = ACTIONS[action]
+            nr, nc = r + dr, c + dc
+            value = look(cell_index(nr, nc), "rl", t_abs)
+            q_next = q[nr * n_c + nc]
+            target = reward(value) + gamma * max([q_next[a] for a in allowed_at[nr][nc]])
+            q_here[action] += alpha * (target - q_here[action])  # eq. 24
             r, c = nr, nc  # eq. 25

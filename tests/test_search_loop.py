@@ -1,4 +1,5 @@
-"""The search's own loop: golden traces and the pieces it precomputes.
+"""The search's own loop: golden traces, the pieces it precomputes, and the optimiser
+study's independence of its worker count.
 
 The SA / SA-RL / polish loops run thousands of steps a search, most of them over indices
 already charged, so they read precomputed board moves, a charged-value lookup by index and
@@ -24,6 +25,7 @@ from hypothesis import strategies as st
 from lfd_sim.errors import BudgetExhausted, SearchSpaceError
 from lfd_sim.learning import (
     OPTIMISERS,
+    IndexEvaluator,
     SearchSpace,
     TraceStep,
     make_objective,
@@ -146,3 +148,17 @@ def test_the_lookup_keeps_the_grid_check_and_the_budget():
     other = next(i for i in SPACE.indices() if i not in objective.reference and i != fresh)
     with pytest.raises(BudgetExhausted):
         objective(other)
+
+
+def test_the_optimiser_study_does_not_depend_on_its_workers(trembling_demos, monkeypatch):
+    from lfd_sim.studies import optimisers as study
+
+    space = SearchSpace(mu_noise=[-1.0, 0.0, 1.0], sigma_noise=[0.0, 2.0], n_components=range(2, 9))
+    evaluator = IndexEvaluator(trembling_demos, space, seed=3)
+    table = evaluator.evaluate_all()
+    monkeypatch.setattr(study, "ibe_table", lambda case, seed, n_jobs, cache: (evaluator, table))
+    one = study.study_case(None, runs=5, n_jobs=1)  # type: ignore[arg-type]
+    two = study.study_case(None, runs=5, n_jobs=2)  # type: ignore[arg-type]
+    assert one == two
+    assert set(one) == set(OPTIMISERS)
+    assert one["exhaustive"]["hits"] == 1 and one["sa-rl"]["runs"] == 5

@@ -16,7 +16,14 @@ import numpy as np
 
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.results import write_atomic
-from lfd_sim.learning import OPTIMISERS, make_objective, make_optimiser
+from lfd_sim.bench.sweep import pooled
+from lfd_sim.learning import (
+    OPTIMISERS,
+    IndexEvaluation,
+    IndexEvaluator,
+    make_objective,
+    make_optimiser,
+)
 from lfd_sim.learning.search.budget import SF_SAMPLE, budget
 from lfd_sim.sim.case import CaseSpec
 from lfd_sim.studies.tables import ibe_table
@@ -29,37 +36,71 @@ def study_case(
     optimisers: tuple[str, ...] = OPTIMISERS,
     cache: Cache | None = None,
 ) -> dict[str, Any]:
-    """Success rates of each optimiser on one case's IBE landscape."""
+    """Success rates of each optimiser on one case's IBE landscape.
+
+    The runs of each optimiser are split into ``n_jobs`` contiguous blocks run in worker
+    processes, each given the table; a run depends only on its number, so the result does
+    not depend on ``n_jobs``.
+    """
     evaluator, table = ibe_table(case, 0, n_jobs, cache)
     space = evaluator.space
     limit = budget(space.size)
-    out: dict[str, Any] = {}
+    tasks: list[tuple[Any, ...]] = []
     for name in optimisers:
-        hits, evaluations = 0, []
         n_runs = 1 if name == "exhaustive" else runs
-        for r in range(n_runs):
-            objective = make_objective(
-                evaluator,
-                "ibe",
-                mode="lazy",
-                rng=10_000 + r,
-                sf_sample=SF_SAMPLE,
-                max_evaluations=None if name == "exhaustive" else limit,
-            )
-            truth = min(objective.value_of(e) for e in table)
-            result = make_optimiser(name).minimise(objective, rng=r)
-            hits += result.best_value <= truth + 1e-9 * abs(truth)
-            evaluations.append(result.n_evaluations)
+        blocks = np.array_split(np.arange(n_runs), max(1, min(n_jobs, n_runs)))
+        tasks += [(evaluator, table, name, tuple(int(r) for r in b), limit) for b in blocks]
+    if n_jobs <= 1 or len(tasks) <= 1:
+        outcomes = [optimiser_runs(*task) for task in tasks]
+    else:
+        done = dict(pooled(optimiser_runs, tasks, n_jobs))
+        outcomes = [done[i] for i in range(len(tasks))]
+    per_name: dict[str, list[tuple[bool, int]]] = {name: [] for name in optimisers}
+    for task, rows in zip(tasks, outcomes, strict=True):
+        per_name[task[2]] += rows  # blocks in run order
+    out: dict[str, Any] = {}
+    for name, rows in per_name.items():
+        hits = sum(hit for hit, _ in rows)
         out[name] = {
             "version": make_optimiser(name).version,
-            "runs": n_runs,
+            "runs": len(rows),
             "hits": hits,
-            "success_rate": hits / n_runs,
-            "mean_evaluations": float(np.mean(evaluations)),
+            "success_rate": hits / len(rows),
+            "mean_evaluations": float(np.mean([n for _, n in rows])),
             "table_size": space.size,
             "budget": space.size if name == "exhaustive" else limit,
         }
     return out
+
+
+def optimiser_runs(
+    evaluator: IndexEvaluator,
+    table: list[IndexEvaluation],
+    name: str,
+    runs: tuple[int, ...],
+    limit: int,
+) -> list[tuple[bool, int]]:
+    """(hit, distinct evaluations) of optimiser ``name``'s runs ``runs`` on a table.
+
+    Run r draws the lazy sf sample from seed 10000 + r and searches with seed r, within
+    ``limit`` evaluations (the exhaustive optimiser: none). It hits when its value is the
+    table's minimum under the same sf (ties within 1e-9 relative).
+    """
+    evaluator.preload(table)  # a worker's copy comes without its fits
+    rows = []
+    for r in runs:
+        objective = make_objective(
+            evaluator,
+            "ibe",
+            mode="lazy",
+            rng=10_000 + r,
+            sf_sample=SF_SAMPLE,
+            max_evaluations=None if name == "exhaustive" else limit,
+        )
+        truth = min(objective.value_of(e) for e in table)
+        result = make_optimiser(name).minimise(objective, rng=r)
+        rows.append((bool(result.best_value <= truth + 1e-9 * abs(truth)), result.n_evaluations))
+    return rows
 
 
 def study_markdown(study: dict[str, Any]) -> str:

@@ -1,4 +1,5 @@
-"""single_threaded() limits scikit-learn's OpenMP runtime even before scikit-learn is loaded.
+"""single_threaded() limits scikit-learn's OpenMP runtime even when scikit-learn is loaded
+inside it, and costs no scikit-learn import where nothing calls it.
 
 threadpoolctl only limits libraries loaded when the limit is entered. The fits import
 scikit-learn lazily, so a plain ``threadpool_limits(1)`` entered first left K-means on one
@@ -72,3 +73,22 @@ def test_the_public_fits_limit_threads_themselves() -> None:
     seen = json.loads(out.strip().splitlines()[-1])
     assert seen, "no K-means was observed: the probe does not see the fits"
     assert set(seen) == {1}, (seen, os.cpu_count())
+
+
+LEAN = """
+import sys
+import numpy as np
+from lfd_sim.learning import learn_path
+t = np.linspace(0, 2 * np.pi, 130)
+demos = np.stack([np.c_[t, np.sin(t) + 0.02 * k] for k in range(4)])
+learn_path(demos, seed=0)
+print("sklearn" in sys.modules)
+"""
+
+
+def test_the_default_fit_path_does_not_import_scikit_learn() -> None:
+    # ~0.5 s of a fresh learn_path's ~1 s: its fits are numpy's, and need no OpenMP limit.
+    out = subprocess.run(
+        [sys.executable, "-c", LEAN], check=True, capture_output=True, text=True
+    ).stdout
+    assert out.strip().splitlines()[-1] == "False"

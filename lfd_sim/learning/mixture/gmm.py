@@ -21,6 +21,7 @@ import numpy as np
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning.checks import as_finite_array
 from lfd_sim.learning.mixture._em import fit_em, standardise
+from lfd_sim.learning.threads import limit_late_pools
 
 #: Default ``reg_covar``, relative: column j's covariance diagonal gets
 #: ``reg_covar * var_j``, var_j being that column's variance over the fitted points (a
@@ -171,6 +172,9 @@ def fit_gmm(
         tol=tol,
         random_state=random_state,
     )
+    # scikit-learn's K-means runs on its OpenMP runtime, loaded by the import above:
+    # perhaps after the caller's single_threaded() was entered (threads.py).
+    limit_late_pools()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ConvergenceWarning)
         gm.fit(z)

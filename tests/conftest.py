@@ -49,15 +49,18 @@ def narrow_k(case, k_max: int = 21):
     return dataclasses.replace(case, search=dataclasses.replace(case.search, k_max=k_max))
 
 
-def narrow_case_file(directory, case_id: str = "case1_conveyor", k_max: int = 21):
+def narrow_case_file(
+    directory, case_id: str = "case1_conveyor", k_max: int = 21, new_id: str | None = None
+):
     """A copy of shipped case ``case_id`` with K only up to ``k_max``, written into
-    ``directory``: :func:`narrow_k` for tests that pass a case to the CLI. Its id is the
-    file's stem, ``{case_id}-k{k_max}`` (a shipped id with other content is refused)."""
+    ``directory``: :func:`narrow_k` for tests that pass a case to the CLI. Its id, and the
+    file's stem, is ``new_id``, by default ``{case_id}-k{k_max}`` (a shipped id with other
+    content is refused)."""
     from importlib import resources
     from pathlib import Path
 
     raw = resources.files("lfd_sim.cases").joinpath(f"{case_id}.toml").read_text()
-    path = Path(directory) / f"{case_id}-k{k_max}.toml"
+    path = Path(directory) / f"{new_id or f'{case_id}-k{k_max}'}.toml"
     raw = raw.replace(f'id = "{case_id}"', f'id = "{path.stem}"', 1)
     path.write_text(f"{raw.rstrip()}\n\n[search]\nk_max = {k_max}\n")
     return path

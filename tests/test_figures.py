@@ -6,11 +6,11 @@ import itertools
 import json
 import subprocess
 import sys
-from importlib import resources
 
 import matplotlib.image as mpimg
 import numpy as np
 import pytest
+from conftest import narrow_case_file
 
 from lfd_sim.bench import METHODS, SweepSpec, run_sweep
 from lfd_sim.errors import InvalidInputError, ResultsFileError
@@ -31,12 +31,9 @@ USER_CASE = "my_conveyor"
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     # A user's case (not shipped): the report must not need a case file to draw it.
-    case_file = tmp_path_factory.mktemp("cases") / "mine.toml"
-    raw = resources.files("lfd_sim.cases").joinpath("case1_conveyor.toml").read_text()
     # K up to 21: the figures' shapes follow the case's range, and 20 Ks keep the
     # exhaustive tables a third of the default 59's.
-    raw = raw.replace('id = "case1_conveyor"', f'id = "{USER_CASE}"')
-    case_file.write_text(f"{raw.rstrip()}\n\n[search]\nk_max = 21\n")
+    case_file = narrow_case_file(tmp_path_factory.mktemp("cases"), new_id=USER_CASE)
     case = load_case(case_file)
     out = tmp_path_factory.mktemp("results")
     spec = SweepSpec((case,), (0, 1), (METHODS["bic"], METHODS["ibe"]))

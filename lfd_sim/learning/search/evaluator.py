@@ -303,6 +303,11 @@ def _evaluate_chunk(evaluator: IndexEvaluator, chunk: Sequence[Index]) -> list[I
         return [evaluator.evaluate(idx) for idx in chunk]
 
 
+def _key(index: Index) -> Index:
+    """An index as a tuple of three ints (it may come as a list or with numpy integers)."""
+    return (int(index[0]), int(index[1]), int(index[2]))
+
+
 class Objective:
     """A criterion over the index space, as an optimiser sees it.
 
@@ -337,14 +342,14 @@ class Objective:
         self.theta = theta
         self.max_evaluations = max_evaluations
         self.mode = mode
-        self._charged: dict[int, float] = {}
-        # The same values by index tuple: a search looks again at indices it has charged
-        # ~25 times as often as at new ones, and this lookup skips the grid check.
-        self._by_index: dict[Index, float] = {}
+        # Values by index tuple, in charging order: a search looks again at indices it has
+        # charged ~25 times as often as at new ones, and a hit here skips the grid check.
+        self._charged: dict[Index, float] = {}
         self._least_finite: float | None = None
         self.reference = tuple(reference)
         for idx in self.reference:
-            self._charge(idx, self.value_of(evaluator.evaluate(idx)))
+            self.space.check(idx)
+            self._charge(_key(idx), self.value_of(evaluator.evaluate(idx)))
         finite = [v for v in self._charged.values() if np.isfinite(v)]
         spread = float(np.std(finite)) if len(finite) >= 2 else 0.0
         #: Spread of the criterion over the reference sample: the unit of SA temperatures.
@@ -363,27 +368,27 @@ class Objective:
             return None
         return self.stats.sf
 
-    def _charge(self, index: Index, value: float) -> None:
-        """Record a charged index's value (``index`` already checked against the grid)."""
-        self._charged[self.space.flat(index)] = value
-        self._by_index[(int(index[0]), int(index[1]), int(index[2]))] = value
+    def _charge(self, key: Index, value: float) -> None:
+        """Record the value of a checked index, ``key`` its tuple of ints."""
+        self._charged[key] = value
         if math.isfinite(value) and (self._least_finite is None or value < self._least_finite):
             self._least_finite = value
 
     def __call__(self, index: Index) -> float:
         try:
-            value = self._by_index.get(index)
+            value = self._charged.get(index)
         except TypeError:  # an unhashable index (a list): the checked path below
             value = None
         if value is not None:
             return value
-        flat = self.space.flat(index)
-        value = self._charged.get(flat)
+        self.space.check(index)
+        key = _key(index)
+        value = self._charged.get(key)
         if value is None:
             if self.max_evaluations is not None and len(self._charged) >= self.max_evaluations:
                 raise BudgetExhausted(f"budget of {self.max_evaluations} distinct evaluations used")
             value = self.value_of(self.evaluator.evaluate(index))
-            self._charge(index, value)
+            self._charge(key, value)
         return value
 
     @property

@@ -114,8 +114,7 @@ class _Recorder:
         self, index: Index, phase: str, temperature: float = 0.0, accepted: bool = True
     ) -> float:
         value = self.objective(index)  # may raise BudgetExhausted
-        if self.best_index is None or value < self.best_value:  # _offer, inlined
-            self.best_index, self.best_value = index, value
+        self._offer(index, value)
         self.steps.append((index, value, phase, temperature, accepted, self.best_value))
         return value
 

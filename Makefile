@@ -7,7 +7,7 @@ STAMP := $(VENV)/.installed
 LFD := $(PY) -m lfd_sim.cli
 GATE_DIR ?= build/gate
 
-.PHONY: setup test lint unit gate bench perf baseline reproduce media clean test-py312
+.PHONY: setup test lint unit gate bench perf baseline reproduce media clean test-py312 test-platform
 
 LOCK := requirements/lock.txt
 
@@ -35,6 +35,13 @@ gate: $(STAMP)
 	$(LFD) check --results $(GATE_DIR) --baseline benchmarks/baseline.json
 
 test: lint unit gate
+
+# The same tests and gate on a second numerical platform made on this machine: unpinned,
+# with OpenBLAS's Sandybridge kernel (and numpy's native dispatch). The golden tests then
+# compare within their tolerances and the gate by statistics (both say so).
+OTHER_PLATFORM ?= LFD_SIM_NUMERICS=native OPENBLAS_CORETYPE=Sandybridge
+test-platform: $(STAMP)
+	env $(OTHER_PLATFORM) $(MAKE) test GATE_DIR=build/gate-platform
 
 # The main job: the quick suite (all cases and methods, 8 seeds, two difficulty levels and
 # one generated layout) into results/quick.

@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from lfd_sim.bench import METHODS, run_cell, run_group, run_siblings
+from lfd_sim.bench import METHODS, SUITE_LEVELS, run_cell, run_group, run_siblings
 from lfd_sim.learning.data.synthetic import smooth_path
 from lfd_sim.learning.mixture import _em
 from lfd_sim.sim import IKSolver, build_cell, load_case
@@ -373,7 +373,7 @@ def main(quick: bool = False) -> dict:
         result.update(
             siblings_vs_groups(
                 "case2_obstacles",
-                ["case2_obstacles@takt=12", "case2_obstacles@offset=0.15"],
+                list(SUITE_LEVELS["quick"]),
                 [1] if quick else [1, 2, 3],
             )
         )

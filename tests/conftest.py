@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import os
 
+# First: lfd_sim pins the numerical platform before numpy loads (lfd_sim.numerics), so the
+# suite's own cells run on the platform the CLI and the sweep workers run on.
+import lfd_sim  # noqa: F401  isort: skip
+
 import numpy as np
 import pytest
 from hypothesis import settings

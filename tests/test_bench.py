@@ -24,8 +24,9 @@ from lfd_sim.bench import (
     run_sweep,
     wilson_interval,
 )
-from lfd_sim.bench.results import EpisodeResult, summarise
+from lfd_sim.bench.results import EpisodeResult, read_platforms, summarise
 from lfd_sim.errors import InvalidInputError
+from lfd_sim.numerics import fingerprint, same_numerics
 from lfd_sim.sim import load_case
 
 CASE1 = load_case("case1_conveyor")
@@ -90,6 +91,10 @@ def test_dask_local_cluster_gives_the_local_backend_results_bit_for_bit(tmp_path
     dask, _ = load_results(tmp_path / "dask" / "episodes.jsonl")
     assert {r.key: r.comparable() for r in local} == {r.key: r.comparable() for r in dask}
     assert len(local) == 2
+    # Dask's local workers inherit the pinned platform and say so: one platform each.
+    (here,) = read_platforms(tmp_path / "local")
+    (there,) = read_platforms(tmp_path / "dask")
+    assert same_numerics(here, there) and same_numerics(here, fingerprint())
 
 
 def test_an_unreachable_scheduler_fails_within_seconds(tmp_path):
@@ -164,11 +169,12 @@ def test_a_degraded_method_fails_the_gate(tmp_path):
     good, _ = load_results(tmp_path / "good" / "episodes.jsonl")
     assert all(r.success for r in good)
     baseline = tmp_path / "baseline.json"
-    baseline.write_text(json.dumps(make_baseline(good, "test")))
+    (platform,) = read_platforms(tmp_path / "good")
+    baseline.write_text(json.dumps(make_baseline(good, "test", platform)))
     assert check(tmp_path / "good", baseline).passed
     # Cells the baseline does not know are reported, not silently ignored.
     partial = tmp_path / "partial.json"
-    partial.write_text(json.dumps(make_baseline([r for r in good if r.seed < 2], "test")))
+    partial.write_text(json.dumps(make_baseline([r for r in good if r.seed < 2], "test", platform)))
     notes = check(tmp_path / "good", partial).notes
     assert any("1 cells are not in the baseline" in n and "bic" in n for n in notes), notes
     # The same method name, but noise with a 15 cm mean shift is forced on the data:
@@ -179,7 +185,8 @@ def test_a_degraded_method_fails_the_gate(tmp_path):
     degraded = replace(BIC, noise=True)
     run_sweep(SweepSpec((degraded_case,), (0, 1, 2), (degraded,)), tmp_path / "bad", workers=2)
     report = check(tmp_path / "bad", baseline)
-    assert not report.passed
+    assert not report.passed and report.mode == "per cell"
+    assert any("outcome success -> missed_box" in line for line in report.regressions)
     assert any("fell below the baseline" in line for line in report.regressions)
     out = cli("check", "--results", str(tmp_path / "bad"), "--baseline", str(baseline))
     assert out.returncode == 1 and "REGRESSION" in out.stdout

@@ -2,7 +2,8 @@
 
 Every shortcut must leave results bit-identical to running each cell alone, so these
 tests compare with :func:`run_cell` and with the committed reproduction results
-(made cell by cell before grouping existed).
+(made cell by cell before grouping existed): bit for bit on the platform that made them,
+within stated tolerances on another (``tests/golden.py``).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from golden import assert_like_golden, golden_platform, say_mode
 
 from lfd_sim.bench import METHODS, SweepSpec, load_results, run_cell, run_group, run_sweep
 from lfd_sim.bench.results import EpisodeResult
@@ -22,7 +24,8 @@ from lfd_sim.learning import ClearanceFunction
 from lfd_sim.sim import PickAndPlace, build_cell, load_case, obstacle_primitives, run_episode
 from lfd_sim.sim.demonstrator import generate_demonstrations
 
-COMMITTED = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduction" / "episodes.jsonl"
+REPRODUCTION = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduction"
+COMMITTED = REPRODUCTION / "episodes.jsonl"
 
 
 def committed(keys: set[tuple[str, str, int]]) -> dict[tuple[str, str, int], EpisodeResult]:
@@ -53,10 +56,11 @@ def test_a_group_reproduces_the_committed_cells_bit_for_bit(case_id, seed):
     assert [r.method for r in results] == labels
     golden = committed({r.key for r in results})
     if golden[results[0].key].versions != results[0].versions:
-        pytest.skip("other package versions than the committed results': not bit-comparable")
-    for r in results:
-        assert len(r.case_hash) == 64
-        assert r.comparable() == golden[r.key].comparable(), r.key
+        pytest.skip("other package versions than the committed results': not comparable")
+    made_on = golden_platform(REPRODUCTION)
+    modes = {assert_like_golden(r, golden[r.key], made_on) for r in results}
+    assert all(len(r.case_hash) == 64 for r in results)
+    say_mode(modes.pop(), made_on)
 
 
 def test_a_group_equals_its_cells_run_alone():

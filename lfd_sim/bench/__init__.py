@@ -15,8 +15,9 @@ from lfd_sim._lazy import attach
 if TYPE_CHECKING:
     from lfd_sim.bench.gate import GateReport, check, make_baseline, write_baseline
     from lfd_sim.bench.methods import METHODS, Method, parse_method
-    from lfd_sim.bench.results import EpisodeResult, load_results, summarise, wilson_interval
+    from lfd_sim.bench.results import EpisodeResult, load_results, summarise
     from lfd_sim.bench.runner import run_cell, run_group, run_siblings
+    from lfd_sim.bench.statistics import wilson_interval
     from lfd_sim.bench.sweep import SweepSpec, run_sweep
     from lfd_sim.errors import SchedulerError
 
@@ -35,17 +36,24 @@ draws of seed 0 per family), not the shipped cases. Their verdicts say whether a
 results on five hand-written layouts generalise."""
 
 SUITE_LEVELS: dict[str, tuple[str, ...]] = {
-    "quick": ("case2_obstacles@takt=12", "case2_obstacles@offset=0.15"),
+    "quick": ("case2_obstacles@takt=11.85", "case2_obstacles@offset=0.15"),
     "full": (),
     "generalisation": (),
 }
 """Difficulty levels (``CASE@axis=value``) a suite runs besides the shipped cases, every
-method at the suite's seeds. The quick suite's are the two levels of the difficulty
-study (``benchmarks/REPORT.md``) where no method reaches 100 % and most are in between:
-a takt of 12 s on case 2 (cycle time decides: bic 0, eudis 1, ibe-z 5, dmp 5 of 10) and a
-start 15 cm up the belt (the cut-in meets the machine: most methods at 5 of 10). There a
-method getting a little worse flips seeds, so the gate sees it where the shipped cases
-saturate. Picked for being in between, for every method alike, not for a winner."""
+method at the suite's seeds. The quick suite's are two levels on case 2 where no method
+reaches 100 %: a start 15 cm up the belt (the cut-in meets the machine: most methods at 4-5
+of 8) and a takt time, where cycle time decides. A method getting a little worse flips
+seeds there, so the gate sees it where the shipped cases saturate.
+
+The takt level is placed by one rule, for every method alike and not for a winner: of the
+takts from 11.50 to 13.00 s in 0.05 s steps, those at which no method's median cycle time on
+case 2 (the quick suite's 8 seeds, successes) and no single cell's cycle time lies within one
+10 ms control step, and no method reaches 100 %; of those, the one nearest 12 s. A takt on
+the crowd of cycle times (12 s: cells end at 11.99 and 12.00 s) flips outcomes when a platform
+shifts a cycle by one step. On the pinned platform's cells that is 11.85 s (the nearest cell
+30 ms away; dmp 3, ibe-z 2, every other method 0 of 8); ``tests/test_gate_levels.py`` checks
+the rule on the committed baseline."""
 
 SUITE_LAYOUTS: dict[str, tuple[str, ...]] = {
     "quick": ("narrow-passage-s0-010",),

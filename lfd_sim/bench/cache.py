@@ -30,6 +30,7 @@ import numpy as np
 from lfd_sim.bench.versions import versions
 from lfd_sim.learning import DemonstrationSet, IndexEvaluation, IndexEvaluator
 from lfd_sim.learning.mixture.gmm import FIT_VERSION
+from lfd_sim.numerics import fingerprint, numeric_part
 from lfd_sim.sim import CaseSpec, Demonstrations
 from lfd_sim.sim.case import demonstration_hash
 
@@ -69,7 +70,9 @@ class Cache:
 
     Args:
         root: Directory of the entries (created on first write).
-        versions: Package versions entering every key.
+        versions: Package versions and the numerical platform (its fingerprint's numeric
+            part, :mod:`lfd_sim.numerics`) entering every key: a fit made on another
+            platform differs in its last bits, so it is never mixed into a sweep.
     """
 
     root: Path
@@ -77,7 +80,8 @@ class Cache:
 
     @classmethod
     def at(cls, root: str | Path) -> Cache:
-        return cls(Path(root), tuple(sorted(versions().items())))
+        platform = json.dumps(numeric_part(fingerprint()), sort_keys=True)
+        return cls(Path(root), (*sorted(versions().items()), ("numerics", platform)))
 
     def _path(self, kind: str, key: str) -> Path:
         return self.root / kind / f"{key}.npz"

@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.bench.records import LearningRecord
-from lfd_sim.errors import InvalidInputError, ResultsFileError
+from lfd_sim.bench.statistics import SATURATED_RATE, discrimination, wilson_interval
+from lfd_sim.errors import ResultsFileError
 from lfd_sim.sim.reasons import RESULT_REASONS
 
 #: 2 added ``timing``; version-1 records (all timed by the minimum-jerk profile) still read.
@@ -218,22 +219,6 @@ def load_results(path: Path) -> tuple[list[EpisodeResult], list[str]]:
     return list(results.values()), problems
 
 
-def wilson_interval(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
-    """Wilson score interval of a binomial proportion (95 % by default)."""
-    if n == 0:
-        return (0.0, 1.0)
-    if not 0 <= successes <= n:
-        raise InvalidInputError(f"successes must be in [0, {n}], got {successes}")
-    p = successes / n
-    denom = 1 + z * z / n
-    centre = (p + z * z / (2 * n)) / denom
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
-    # At k = 0 (k = n) the bound is exactly 0 (1); rounding would leave ~1e-17 off it.
-    lo = 0.0 if successes == 0 else max(0.0, centre - half)
-    hi = 1.0 if successes == n else min(1.0, centre + half)
-    return (lo, hi)
-
-
 def _median_numbers(dicts: Iterable[dict[str, Any]]) -> dict[str, float]:
     values: dict[str, list[float]] = defaultdict(list)
     for d in dicts:
@@ -344,33 +329,6 @@ def case_ranking(methods: dict[str, Any]) -> tuple[str, list[str]]:
     return best, ties
 
 
-#: The share of successes at which a method counts as saturated in the discrimination line.
-SATURATED_RATE = 0.95
-
-
-def disjoint(a: tuple[float, float], b: tuple[float, float]) -> bool:
-    """Whether two intervals (low, high) do not overlap: the methods they bound differ."""
-    return a[1] < b[0] or b[1] < a[0]
-
-
-def discrimination(counts: dict[str, tuple[int, int]]) -> tuple[int, int, list[str]]:
-    """How well one case's cells tell its methods apart.
-
-    Args:
-        counts: Per method, (successes, cells).
-
-    Returns:
-        (method pairs whose Wilson 95 % intervals are disjoint, method pairs, methods at
-        a success rate >= :data:`SATURATED_RATE`).
-    """
-    intervals = {m: wilson_interval(k, n) for m, (k, n) in counts.items()}
-    names = sorted(intervals)
-    pairs = [(a, b) for i, a in enumerate(names) for b in names[i + 1 :]]
-    apart = sum(disjoint(intervals[a], intervals[b]) for a, b in pairs)
-    saturated = [m for m in names if counts[m][1] and counts[m][0] / counts[m][1] >= SATURATED_RATE]
-    return apart, len(pairs), saturated
-
-
 def _headline(summary: dict[str, Any]) -> list[str]:
     lines = ["## Headline", "", f"Best method per case: {RANKING_RULE}.", ""]
     for case, methods in summary["cases"].items():
@@ -460,3 +418,54 @@ def write_summaries(out_dir: Path, results: list[EpisodeResult]) -> dict[str, An
     write_atomic(out_dir / "summary.json", json.dumps(summary, indent=2, sort_keys=True))
     write_atomic(out_dir / "summary.md", summary_markdown(summary))
     return summary
+
+
+#: The numerical platforms that made a results directory's cells (:mod:`lfd_sim.numerics`).
+PLATFORM = "platform.json"
+
+
+def read_platforms(out_dir: Path) -> list[dict[str, Any] | None]:
+    """The fingerprints of the platforms that made ``out_dir``'s cells, one per distinct
+    platform; ``[None]`` (unknown) for a directory made before fingerprints were recorded.
+
+    Raises:
+        ResultsFileError: the file is there but is not a list of fingerprints.
+    """
+    path = Path(out_dir) / PLATFORM
+    if not path.exists():
+        return [None]
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise ResultsFileError(f"cannot read {path}: {str(exc)[:80]}") from None
+    platforms = data.get("platforms") if isinstance(data, dict) else None
+    if not isinstance(platforms, list) or not platforms:
+        raise ResultsFileError(f"{path} must hold a non-empty list 'platforms'")
+    if not all(p is None or isinstance(p, dict) for p in platforms):
+        raise ResultsFileError(f"{path}: each platform is a fingerprint object or null")
+    return platforms
+
+
+def record_platforms(out_dir: Path, made: list[dict[str, Any]], had_cells: bool) -> None:
+    """Add the fingerprints of the processes that just made cells to ``out_dir``'s
+    platform file (atomically), keeping one entry per distinct numerical platform.
+
+    Args:
+        out_dir: The results directory.
+        made: Fingerprints of the processes that ran this sweep's cells.
+        had_cells: The directory held cells before this sweep: without a platform file,
+            those came from an unknown platform (recorded as null).
+    """
+    from lfd_sim.numerics import numeric_part
+
+    path = Path(out_dir) / PLATFORM
+    before = read_platforms(out_dir) if path.exists() or had_cells else []
+    platforms: list[dict[str, Any] | None] = []
+    seen: list[Any] = []
+    for fp in [*before, *made]:
+        part = None if fp is None else numeric_part(fp)
+        if part not in seen:
+            seen.append(part)
+            platforms.append(fp)
+    body = {"version": 1, "platforms": platforms}
+    write_atomic(path, json.dumps(body, indent=2, sort_keys=True) + "\n")

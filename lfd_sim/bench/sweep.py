@@ -28,6 +28,7 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from collections.abc import Callable, Generator, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
@@ -40,6 +41,7 @@ from lfd_sim.bench.results import (
     EpisodeResult,
     append_result,
     load_results,
+    record_platforms,
     write_summaries,
 )
 from lfd_sim.bench.runner import run_siblings
@@ -51,6 +53,7 @@ from lfd_sim.errors import (
     SweepInterrupted,
     SweepLockedError,
 )
+from lfd_sim.numerics import describe, fingerprint, same_numerics
 from lfd_sim.sim.case import CaseSpec, demonstration_hash
 
 try:  # POSIX; elsewhere sweeps run without the lock
@@ -353,7 +356,11 @@ QUIET_LOGGERS = ("distributed", "tornado", "asyncio")
 
 
 def _dask(
-    tasks: Sequence[Task], scheduler: str, workers: int, task_fn: TaskFn
+    tasks: Sequence[Task],
+    scheduler: str,
+    workers: int,
+    task_fn: TaskFn,
+    platforms: list[dict[str, Any]],
 ) -> Generator[EpisodeResult, None, None]:
     from distributed import as_completed as dask_completed
 
@@ -361,6 +368,19 @@ def _dask(
     futures = []
     finished = False
     try:
+        # Each worker's numerical platform, as the results directory records it: a
+        # remote worker need not be this machine.
+        if tasks:
+            reported = list(client.run(fingerprint).values())
+            platforms += reported
+            if not all(same_numerics(fp, fingerprint()) for fp in reported):
+                warnings.warn(
+                    "some Dask workers run another numerical platform than this process "
+                    f"({'; '.join(sorted({describe(fp) for fp in reported}))}): their cells "
+                    "differ in the last bits, and `check` compares them by statistics; start "
+                    'workers after `eval "$(lfd-sim platform --env)"` to pin them',
+                    stacklevel=2,
+                )
         futures = [client.submit(task_fn, task, pure=False) for task in tasks]
         for future in dask_completed(futures):
             yield from future.result()
@@ -486,12 +506,15 @@ def run_sweep(
         tasks = sibling_tasks(group_cells(todo))
         task_fn: TaskFn = Siblings(cache, spec.timing) if cell_fn is None else PerCell(cell_fn)
         bar: Any = progress(len(todo)) if progress else None  # has update() and close()
+        # Local workers are this process's children: its platform is theirs. Dask's
+        # workers report their own.
+        platforms = [fingerprint()] if scheduler is None and tasks else []
         try:
             with _interrupts():
                 if scheduler is None:
                     stream = _local(tasks, workers, task_fn)
                 else:
-                    stream = _dask(tasks, scheduler, workers, task_fn)
+                    stream = _dask(tasks, scheduler, workers, task_fn, platforms)
                 try:
                     for result in stream:
                         append_result(path, result)
@@ -518,6 +541,8 @@ def run_sweep(
         finally:
             if bar is not None:
                 bar.close()
+            if report.ran:
+                record_platforms(out_dir, platforms, had_cells=bool(on_file or problems))
         results, more = load_results(path) if path.exists() else ([], [])
         report.problems += [p for p in more if p not in report.problems]
         report.summary = write_summaries(out_dir, [r for r in results if r.key in wanted])

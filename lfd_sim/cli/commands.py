@@ -586,7 +586,8 @@ def cmd_paper_report(args: argparse.Namespace) -> int:
 def cmd_check(args: argparse.Namespace) -> int:
     from lfd_sim.bench import check
 
-    report = check(Path(args.results), Path(args.baseline))
+    report = check(Path(args.results), Path(args.baseline), partial=args.partial)
+    print(f"comparison: {report.mode}")
     for note in report.notes:
         print(f"note: {note}")
     if report.passed:
@@ -595,6 +596,22 @@ def cmd_check(args: argparse.Namespace) -> int:
     for line in report.regressions:
         print(f"REGRESSION {line}")
     return 1
+
+
+def cmd_platform(args: argparse.Namespace) -> int:
+    from lfd_sim.numerics import describe, fingerprint, pinned_environment
+
+    if args.env:
+        for name, value in pinned_environment().items():
+            print(f"export {name}='{value}'")
+        return 0
+    fp = fingerprint()
+    print(describe(fp))
+    print(f"pin: {fp['pin']}")
+    for blas in fp["blas"]:
+        print(f"blas: {blas['library']} {blas['version']} kernel {blas['architecture']}")
+    print(f"numpy SIMD: {' '.join(fp['numpy_simd'])}")
+    return 0
 
 
 def cmd_baseline(args: argparse.Namespace) -> int:

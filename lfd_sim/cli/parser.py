@@ -390,6 +390,24 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--results", required=True)
     p.add_argument("--baseline", required=True)
+    p.add_argument(
+        "--partial",
+        action="store_true",
+        help="check only the baseline's (case, method) pairs whose every cell is in the "
+        "results (a part of the suite)",
+    )
+    p = command(
+        "platform",
+        "print this process's numerical platform (what decides a cell's last bits), or with "
+        "--env the variables that pin it for a process that loads numpy first",
+        "lfd-sim platform --env",
+        commands.cmd_platform,
+    )
+    p.add_argument(
+        "--env",
+        action="store_true",
+        help="print `export` lines of the pinned platform's variables (none where it does not pin)",
+    )
     p = command(
         "baseline",
         "write a baseline file from a results directory",

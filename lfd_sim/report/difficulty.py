@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from lfd_sim.bench.results import discrimination
+from lfd_sim.bench.statistics import discrimination
 from lfd_sim.report.markdown import md_table
 from lfd_sim.report.paper import claim
 

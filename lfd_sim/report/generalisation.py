@@ -8,7 +8,8 @@ from collections import defaultdict
 from collections.abc import Sequence
 from typing import Any
 
-from lfd_sim.bench.results import EpisodeResult, discrimination, disjoint, wilson_interval
+from lfd_sim.bench.results import EpisodeResult
+from lfd_sim.bench.statistics import discrimination, disjoint, wilson_interval
 from lfd_sim.report.markdown import md_table
 
 

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lfd_sim.bench.results import discrimination, write_atomic
+from lfd_sim.bench.results import write_atomic
+from lfd_sim.bench.statistics import discrimination
 from lfd_sim.learning.search.budget import SF_SAMPLE
 from lfd_sim.report.captions import caption
 from lfd_sim.report.data import GMR_METHODS, Results

@@ -8,7 +8,7 @@ from collections import Counter
 
 import numpy as np
 
-from lfd_sim.bench.results import wilson_interval
+from lfd_sim.bench.statistics import wilson_interval
 from lfd_sim.report.data import GMR_METHODS, Results
 from lfd_sim.report.markdown import md_table, median_of, rate, spread
 from lfd_sim.report.paper import (

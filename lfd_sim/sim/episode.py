@@ -27,6 +27,7 @@ cup. Otherwise the earliest failure is the reason (see ``docs/DEFINITIONS.md``).
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
@@ -73,6 +74,8 @@ MAX_SIM_TIME_S = 120.0
 HOLDING_PHASES = ("lift", "carry")
 #: Ways to time the carry (module docstring).
 TIMINGS = ("topp", "min-jerk")
+#: The control period of an episode, [s]: cycle times are whole multiples of it.
+CONTROL_DT_S = 0.01
 #: The UR5e's joint limits used by the time-optimal timing (assets/ur5e/README.md).
 UR5E_LIMITS = JointLimits(np.full(6, MAX_JOINT_SPEED), np.full(6, MAX_JOINT_ACCELERATION))
 #: Per-step quantities logged besides the targets (see _drive).
@@ -203,7 +206,7 @@ class PickAndPlace:
         cell: Cell,
         object_xy: np.ndarray,
         *,
-        control_dt: float = 0.01,
+        control_dt: float = CONTROL_DT_S,
         max_sim_time: float = MAX_SIM_TIME_S,
         record_bodies: bool = False,
         timing: str = "topp",
@@ -515,7 +518,7 @@ class PickAndPlace:
             metrics["executed_squared_jerk_m2_s5"] = integrated_squared_jerk(executed, dt)
         metrics.update(self._dynamics(carry_mask, times))
         reason, detail = takt_verdict(
-            reason, detail, metrics.get("cycle_time_s"), cell.case.test.takt_s
+            reason, detail, metrics.get("cycle_time_s"), cell.case.test.takt_s, self.dt
         )
         if carry_path is not None and carry_path.shape[0] >= 4:
             # Geometry of the commanded carry path (evenly spaced points: curvature is
@@ -552,13 +555,32 @@ class PickAndPlace:
         )
 
 
+def meets_takt(cycle_s: float | None, takt_s: float, control_dt: float = CONTROL_DT_S) -> bool:
+    """Whether a cycle of ``cycle_s`` meets a takt of ``takt_s`` [s], in whole control steps.
+
+    A cycle time is a sum of control periods, so it is off a whole number of steps by
+    ~1e-12 s, and on another platform by a step or so: a comparison of the floats would
+    decide on that rounding where a cycle ends on the takt. So the cycle's steps (its
+    time over the period, rounded) must be at most the takt's (its time over the period,
+    rounded down: a takt between two steps admits the step before it). A cycle that did
+    not finish (None) never meets a takt.
+    """
+    if cycle_s is None:
+        return False
+    return round(cycle_s / control_dt) <= math.floor(takt_s / control_dt + 1e-9)
+
+
 def takt_verdict(
-    reason: str | None, detail: str, cycle_s: float | None, takt_s: float | None
+    reason: str | None,
+    detail: str,
+    cycle_s: float | None,
+    takt_s: float | None,
+    control_dt: float = CONTROL_DT_S,
 ) -> tuple[str | None, str]:
     """An episode's (reason, detail) once its takt is judged: ``"takt"`` when every other
-    predicate held but the cycle took longer than ``takt_s`` (or did not finish); the
-    given ones otherwise, and always without a takt (``takt_s`` None)."""
-    if reason is None and takt_s is not None and (cycle_s is None or cycle_s > takt_s):
+    predicate held but the cycle did not meet ``takt_s`` (:func:`meets_takt`, or did not
+    finish); the given ones otherwise, and always without a takt (``takt_s`` None)."""
+    if reason is None and takt_s is not None and not meets_takt(cycle_s, takt_s, control_dt):
         # Last, as a production cell judges a cycle: only a cycle that did everything
         # else right can be too slow.
         shown = "did not finish" if cycle_s is None else f"took {cycle_s:.2f} s"
@@ -602,7 +624,7 @@ def run_episode(
     adapt: Callable[[np.ndarray], np.ndarray] | np.ndarray,
     object_xy: np.ndarray,
     *,
-    control_dt: float = 0.01,
+    control_dt: float = CONTROL_DT_S,
     max_sim_time: float = MAX_SIM_TIME_S,
     record_bodies: bool = False,
 ) -> EpisodeOutcome:

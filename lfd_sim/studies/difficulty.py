@@ -32,11 +32,13 @@ import numpy as np
 
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import Method, suite_methods
-from lfd_sim.bench.results import EpisodeResult, load_results, wilson_interval, write_atomic
+from lfd_sim.bench.results import EpisodeResult, load_results, write_atomic
+from lfd_sim.bench.statistics import wilson_interval
 from lfd_sim.bench.sweep import SweepSpec, run_sweep
 from lfd_sim.report.data import DIFFICULTY_DIR, DIFFICULTY_FILE
 from lfd_sim.sim.axes import derive
 from lfd_sim.sim.case import CaseSpec, load_case_file
+from lfd_sim.sim.episode import meets_takt
 
 #: The paper's two cases.
 DIFFICULTY_CASES = ("case1_conveyor", "case2_obstacles")
@@ -126,7 +128,7 @@ def _cell_rows(results: list[EpisodeResult], takt: float | None = None) -> dict[
 
     def passed(r: EpisodeResult) -> bool:
         cycle = r.metrics.get("cycle_time_s")
-        return r.success and (takt is None or (cycle is not None and cycle <= takt))
+        return r.success and (takt is None or meets_takt(cycle, takt))
 
     k = sum(passed(r) for r in kept)
     cycles = [r.metrics["cycle_time_s"] for r in kept if passed(r)]

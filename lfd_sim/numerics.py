@@ -211,4 +211,3 @@ def pinned_environment() -> dict[str, str]:
     finally:
         globals()["_state"] = saved
     return {k: v for k, v in env.items() if k != SWITCH}
-

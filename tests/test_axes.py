@@ -18,8 +18,8 @@ from lfd_sim.errors import CaseFileError
 from lfd_sim.learning.data.synthetic import smooth_path
 from lfd_sim.learning.path.geometry import min_clearance
 from lfd_sim.sim import load_case
-from lfd_sim.sim.axes import GAP_PATH_SAMPLES, GAP_TOLERANCE_M, parse_axes
-from lfd_sim.sim.scene import obstacle_primitives
+from lfd_sim.task.axes import GAP_PATH_SAMPLES, GAP_TOLERANCE_M, parse_axes
+from lfd_sim.task.obstacles import obstacle_primitives
 
 
 def test_a_derived_case_has_a_canonical_id_and_its_own_hash():

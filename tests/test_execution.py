@@ -151,14 +151,17 @@ def _run(cell, amplitude: float, timing: str):
 
 
 def test_a_violent_zigzag_spills_the_ball_and_a_smooth_carry_does_not(cup_cell):
-    # The earlier arc-length profile takes a 4 mm zig-zag at full speed: ~37 m/s^2.
-    violent = _run(cup_cell, 0.004, "min-jerk")
+    # The earlier arc-length profile takes an 8 mm zig-zag at full speed: ~39 m/s^2. At
+    # 4 mm (~37 m/s^2) the ball's fate sits on an edge: it spilled on OpenBLAS's Haswell,
+    # SkylakeX and Sandybridge kernels with numpy's AVX-512 loops and stayed in the cup on
+    # the pinned platform (numpy's AVX2 loops). From 5 mm on it spills on all four.
+    violent = _run(cup_cell, 0.008, "min-jerk")
     assert violent.reason == "spilled", (violent.reason, violent.detail)
     assert violent.metrics["tcp_acceleration_peak_m_s2"] > 17.0
     smooth = _run(cup_cell, 0.0, "min-jerk")
     assert smooth.success, (smooth.reason, smooth.detail)
     # Under the joint limits the same zig-zag is slowed down: no spill, a long carry.
-    timed = _run(cup_cell, 0.004, "topp")
+    timed = _run(cup_cell, 0.008, "topp")
     assert timed.success, (timed.reason, timed.detail)
     assert timed.metrics["carry_duration_s"] > 3 * smooth.metrics["carry_duration_s"] / 1.5
     assert timed.metrics["tcp_acceleration_peak_m_s2"] < 2.0
@@ -168,7 +171,7 @@ def _heavy_case(mass: float):
     """Case 1 with another object mass (a test case, not shipped)."""
     import tomllib
 
-    from lfd_sim.sim.case import parse_case
+    from lfd_sim.task.case import parse_case
 
     path = Path(lfd_sim.cases.__file__).parent / "case1_conveyor.toml"
     raw = tomllib.loads(path.read_text())
@@ -250,7 +253,7 @@ def test_bad_payloads_are_refused_naming_the_key(payload, key):
     import tomllib
 
     from lfd_sim.errors import CaseFileError
-    from lfd_sim.sim.case import parse_case
+    from lfd_sim.task.case import parse_case
 
     path = Path(lfd_sim.cases.__file__).parent / "case5_open_cup.toml"
     raw = tomllib.loads(path.read_text())

@@ -15,7 +15,8 @@ from lfd_sim.errors import CaseFileError
 from lfd_sim.learning.data.synthetic import smooth_path
 from lfd_sim.learning.path.geometry import min_clearance
 from lfd_sim.sim import load_case
-from lfd_sim.sim.families import (
+from lfd_sim.studies.generate import case_text, generate, generation_file
+from lfd_sim.task.families import (
     FAMILIES,
     SLALOM_MIN_GAP_M,
     DrawRejected,
@@ -27,8 +28,7 @@ from lfd_sim.sim.families import (
     layout_seed,
     on_fixture,
 )
-from lfd_sim.sim.scene import obstacle_primitives
-from lfd_sim.studies.generate import case_text, generate, generation_file
+from lfd_sim.task.obstacles import obstacle_primitives
 
 
 def kept_draws(name: str, n: int, seed: int = 3):
@@ -219,7 +219,7 @@ def test_a_smaller_regeneration_removes_its_own_stale_files_only(tmp_path):
 
 
 def test_a_generated_layout_is_found_by_its_id_and_an_unknown_id_is_one_line():
-    from lfd_sim.sim.families import generated_layout, generated_layouts
+    from lfd_sim.task.families import generated_layout, generated_layouts
 
     first = generated_layouts("slalom")[0]
     assert generated_layout(first.stem) == first
@@ -230,3 +230,20 @@ def test_a_generated_layout_is_found_by_its_id_and_an_unknown_id_is_one_line():
     assert load_case(f"{first.stem}@takt=20").base_id == first.stem
     with pytest.raises(CaseFileError, match="the id of a generated layout"):
         load_case("slalom-s0-999")
+
+
+def test_the_home_tcp_families_draw_with_is_the_models_forward_kinematics():
+    # Drawing needs no simulator: the home pose's tcp is written down in the task layer,
+    # and must stay what the cell's model gives, to the bit.
+    import mujoco
+
+    from lfd_sim.sim.scene import HOME_Q, build_cell
+    from lfd_sim.sim.tracker import TCP_SITE
+    from lfd_sim.task.case import load_case_file
+    from lfd_sim.task.families import HOME_TCP_M
+
+    cell = build_cell(load_case_file("case1_conveyor"))
+    data = mujoco.MjData(cell.model)
+    data.qpos[cell.joint_qpos()] = HOME_Q
+    mujoco.mj_kinematics(cell.model, data)
+    assert np.array(data.site(TCP_SITE).xpos).tobytes() == np.array(HOME_TCP_M).tobytes()

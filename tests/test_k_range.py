@@ -10,7 +10,7 @@ from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.report.data import Results
 from lfd_sim.report.k_range import MAX_AT_BOUND, at_upper_bound, k_bound_markdown
 from lfd_sim.sim import load_case, shipped_cases
-from lfd_sim.sim.case import SearchSpec
+from lfd_sim.task.spec import SearchSpec
 
 RESULTS = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduction"
 

@@ -24,9 +24,12 @@ NO_SIMULATOR = (
 ABOVE_BENCH = ("lfd_sim.studies", "lfd_sim.report", "lfd_sim.cli", "lfd_sim.viz", "lfd_sim.envs")
 # The report reads result files: it loads neither the simulator, the fits nor the studies.
 NO_FITS = ("mujoco", "mink", "dm_control", "rerun", "sklearn", "distributed")
+# What a task is (case files, axes, families): data and geometry, no simulator.
+NO_TASK = ("lfd_sim.task",)
 FORBIDDEN = {
-    "lfd_sim.learning": (*NO_SIMULATOR, "movement_primitives"),
-    "lfd_sim.baselines": NO_SIMULATOR,
+    "lfd_sim.learning": (*NO_SIMULATOR, *NO_TASK, "movement_primitives"),
+    "lfd_sim.task": (*NO_SIMULATOR, "movement_primitives", "lfd_sim.render", "lfd_sim.baselines"),
+    "lfd_sim.baselines": (*NO_SIMULATOR, *NO_TASK),
     "lfd_sim.sim": ("rerun", "lfd_sim.bench", "lfd_sim.cli", "distributed", "lfd_sim.render"),
     "lfd_sim.render": ("rerun", "lfd_sim.bench", "lfd_sim.cli", "distributed", "lfd_sim.viz"),
     "lfd_sim.bench": ("rerun", *ABOVE_BENCH),
@@ -52,6 +55,7 @@ def test_layers_import_one_way(package):
         "lfd_sim.learning",
         "lfd_sim.learning.search.optimisers",
         "lfd_sim.baselines",
+        "lfd_sim.task",
         "lfd_sim.sim",
         "lfd_sim.bench",
         "lfd_sim.studies",
@@ -68,8 +72,17 @@ def test_all_names_exist(package):
 # Every import anywhere in a layer's files, function-level ones included (the lazy
 # imports above hide those from the run-time test): what each layer may not name.
 STATIC_FORBIDDEN = {
-    "learning": (*NO_SIMULATOR, "lfd_sim.viz", "lfd_sim.envs", "lfd_sim.baselines"),
-    "baselines": (*NO_SIMULATOR, "lfd_sim.viz", "lfd_sim.envs"),
+    "learning": (*NO_SIMULATOR, *NO_TASK, "lfd_sim.viz", "lfd_sim.envs", "lfd_sim.baselines"),
+    "baselines": (*NO_SIMULATOR, *NO_TASK, "lfd_sim.viz", "lfd_sim.envs"),
+    # What a task is: the learning layer's geometry and numpy; no simulator, no runner.
+    "task": (
+        *NO_SIMULATOR,
+        "lfd_sim.viz",
+        "lfd_sim.envs",
+        "lfd_sim.render",
+        "lfd_sim.baselines",
+        "movement_primitives",
+    ),
     "sim": (
         "rerun",
         "distributed",

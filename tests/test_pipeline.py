@@ -12,8 +12,8 @@ from lfd_sim.bench.methods import suite_methods
 from lfd_sim.bench.results import load_results
 from lfd_sim.report.generalisation import generalisation_markdown
 from lfd_sim.sim import load_case
-from lfd_sim.sim.families import generated_layouts
 from lfd_sim.studies.pipeline import ReproductionPlan, reproduce, stages
+from lfd_sim.task.families import generated_layouts
 
 
 def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):

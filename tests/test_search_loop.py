@@ -8,6 +8,11 @@ a single draw or decision: the golden digest below was computed with the loops a
 before (commit a7624b5), on an analytic landscape with infeasible indices, and every
 optimiser's whole result (best index and value, evaluations, every trace step) must still
 hash to it.
+
+Platform: the digest holds on any numerical platform that draws numpy's Generator streams
+and Python's ``math.exp`` alike (the landscape uses neither BLAS nor numpy's SIMD loops; the
+annealing's acceptance reads ``math.exp``, glibc's on Linux, the same bits on every x86-64
+CPU tried, pinned or not). A libm that rounds ``exp`` otherwise would fail it.
 """
 
 from __future__ import annotations

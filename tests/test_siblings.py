@@ -14,7 +14,7 @@ from lfd_sim.bench.runner import record_demos, record_heldout
 from lfd_sim.bench.sweep import group_cells, sibling_tasks
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.sim import load_case
-from lfd_sim.sim.case import demonstration_hash
+from lfd_sim.task.spec import demonstration_hash
 
 BASE = "case2_obstacles"
 SIBLINGS = (f"{BASE}@takt=12", f"{BASE}@offset=0.15")

@@ -5,7 +5,7 @@ from __future__ import annotations
 from markdown_it import MarkdownIt
 
 from lfd_sim.bench.results import LEGEND, case_ranking, summary_markdown
-from lfd_sim.bench.statistics import wilson_interval
+from lfd_sim.statistics import wilson_interval
 
 
 def _method(k: int, n: int, cycle: float) -> dict:

@@ -24,9 +24,9 @@ from lfd_sim.render.frames import (
     frame_steps,
 )
 from lfd_sim.sim import load_case, shipped_cases
-from lfd_sim.sim.case import parse_case
 from lfd_sim.sim.physics import CellSim
 from lfd_sim.sim.scene import HOME_Q, ROBOT_PREFIX, build_cell
+from lfd_sim.task.case import parse_case
 
 LFD = [sys.executable, "-m", "lfd_sim.cli"]
 # The commands' subprocesses choose the GL platform themselves, as on a user's machine

@@ -17,9 +17,9 @@ if TYPE_CHECKING:
     from lfd_sim.bench.methods import METHODS, Method, parse_method
     from lfd_sim.bench.results import EpisodeResult, load_results, summarise
     from lfd_sim.bench.runner import run_cell, run_group, run_siblings
-    from lfd_sim.bench.statistics import wilson_interval
     from lfd_sim.bench.sweep import SweepSpec, run_sweep
     from lfd_sim.errors import SchedulerError
+    from lfd_sim.statistics import wilson_interval
 
 __getattr__, __dir__ = attach(__name__, __file__)
 

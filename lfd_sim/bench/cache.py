@@ -3,7 +3,7 @@ is computed twice: not by the sweep, the studies and the figures of one reproduc
 nor by a rerun.
 
 Keys are everything a value depends on: the case's demonstration hash (the case without
-its test condition, :func:`~lfd_sim.sim.case.demonstration_hash`, so a case's ``offset``
+its test condition, :func:`~lfd_sim.task.case.demonstration_hash`, so a case's ``offset``
 and ``takt`` levels share its entries), the seed, for fits the
 evaluator's whole configuration (index grid, noise strategy, EM settings, seed) and the
 demonstrations themselves, and always the versions of lfd-sim and of the numerical
@@ -32,7 +32,7 @@ from lfd_sim.learning import DemonstrationSet, IndexEvaluation, IndexEvaluator
 from lfd_sim.learning.mixture.gmm import FIT_VERSION
 from lfd_sim.numerics import fingerprint, numeric_part
 from lfd_sim.sim import CaseSpec, Demonstrations
-from lfd_sim.sim.case import demonstration_hash
+from lfd_sim.task.spec import demonstration_hash
 
 FORMAT = 1
 

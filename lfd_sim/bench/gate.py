@@ -38,10 +38,10 @@ from lfd_sim.bench.results import (
     summarise,
     write_atomic,
 )
-from lfd_sim.bench.statistics import mcnemar_exact, paired_shift, wilson_interval
 from lfd_sim.errors import InvalidInputError, ResultsFileError
 from lfd_sim.numerics import describe, same_numerics
 from lfd_sim.sim.reasons import RESULT_REASONS
+from lfd_sim.statistics import mcnemar_exact, paired_shift, wilson_interval
 
 #: The cell values a baseline keeps next to each outcome, and what a cell's value is.
 CELL_METRICS = ("cycle_time_s", "heldout_dtw_mm")
@@ -356,8 +356,7 @@ def _by_statistics(
                     largest[name] = (shift.median, f"{method} on {where}: {shift.text()}")
                 if shift.exceeds(tolerance):
                     report.regressions.append(
-                        f"{method} on {where}: {name} grew {shift.text()}, beyond "
-                        f"{tolerance:.0%}"
+                        f"{method} on {where}: {name} grew {shift.text()}, beyond {tolerance:.0%}"
                     )
     for name, (_, text) in sorted(largest.items()):
         report.notes.append(f"largest paired median shift of {name}: {text}")

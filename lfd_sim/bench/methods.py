@@ -23,7 +23,7 @@ from lfd_sim.bench.learners import PLUGIN_PATH, entry_point, resolve
 from lfd_sim.errors import InvalidInputError, did_you_mean
 from lfd_sim.learning import OPTIMISERS, SearchSpace
 from lfd_sim.learning.search.criteria import is_criterion_path
-from lfd_sim.sim.case import CaseSpec
+from lfd_sim.task.spec import CaseSpec
 
 
 @dataclass(frozen=True)

@@ -20,9 +20,9 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.bench.records import LearningRecord
-from lfd_sim.bench.statistics import SATURATED_RATE, discrimination, wilson_interval
 from lfd_sim.errors import ResultsFileError
 from lfd_sim.sim.reasons import RESULT_REASONS
+from lfd_sim.statistics import SATURATED_RATE, discrimination, wilson_interval
 
 #: 2 added ``timing``; version-1 records (all timed by the minimum-jerk profile) still read.
 SCHEMA_VERSION = 2
@@ -49,7 +49,7 @@ class EpisodeResult:
         timing: How the carry was timed: ``"topp"`` (time-optimal under the joint limits)
             or ``"min-jerk"`` (the earlier arc-length profile).
         axes: A derived case's difficulty axes and their values (``CASE@axis=value``,
-            :mod:`lfd_sim.sim.axes`); empty, and not written, for any other case.
+            :mod:`lfd_sim.task.axes`); empty, and not written, for any other case.
         discarded: The draw's demonstrations could not be recorded (the demonstrator
             failed: ``reason`` says how), so no method was tried: a discarded draw,
             counted in the summaries but left out of every rate. Written only when true.

@@ -69,9 +69,9 @@ from lfd_sim.sim import (
     generate_demonstrations,
     obstacle_primitives,
 )
-from lfd_sim.sim.case import CaseSpec, demonstration_hash
 from lfd_sim.sim.episode import TIMINGS, with_takt
 from lfd_sim.sim.scene import Cell
+from lfd_sim.task.spec import CaseSpec, demonstration_hash
 
 if TYPE_CHECKING:
     from lfd_sim.bench.cache import Cache
@@ -511,7 +511,7 @@ def run_siblings(
     timing: str = "topp",
 ) -> list[EpisodeResult]:
     """:func:`run_group` for several cases at one seed that share their demonstrations
-    (equal :func:`~lfd_sim.sim.case.demonstration_hash`: a case and its ``offset`` and
+    (equal :func:`~lfd_sim.task.case.demonstration_hash`: a case and its ``offset`` and
     ``takt`` levels): demonstrations, held-out demonstrations, fits and searches are made
     once; each case then simulates its own pick and carries. Each result equals
     :func:`run_cell`'s, bit for bit (wall times aside).
@@ -590,7 +590,7 @@ class _SharedFits:
 
     One evaluator per distinct fit configuration; the constrained and unconstrained
     methods of one space share fits (:meth:`IndexEvaluator.with_clearance`). The cases of
-    a sibling group (equal :func:`~lfd_sim.sim.case.demonstration_hash`) have the same
+    a sibling group (equal :func:`~lfd_sim.task.case.demonstration_hash`) have the same
     demonstrations, index spaces, obstacles and seeds, so each method's search and the
     gmr package's fits are memoised here too: the first case computes them, the others
     read them (a memoised value is the computed one, so results do not change).
@@ -663,7 +663,7 @@ def _execute_group(
     timing: str = "topp",
 ) -> list[tuple[EpisodeResult, CellTrace | None]]:
     """Run the methods of each member case at ``seed``; the members share their
-    demonstrations (equal :func:`~lfd_sim.sim.case.demonstration_hash`), so those, the
+    demonstrations (equal :func:`~lfd_sim.task.case.demonstration_hash`), so those, the
     held-out ones and every fit and search are made once, for the first member.
 
     A later member's ``demos_s`` is 0 and its ``heldout_s`` only its reproductions: the

@@ -2,7 +2,7 @@
 
 A task is one *sibling group*: the (case, seed) groups of one seed whose cases share their
 demonstrations (a case and its ``offset`` and ``takt`` levels,
-:func:`~lfd_sim.sim.case.demonstration_hash`), each with the methods it still needs, run
+:func:`~lfd_sim.task.case.demonstration_hash`), each with the methods it still needs, run
 by :func:`lfd_sim.bench.runner.run_siblings` so that demonstrations and fits are computed
 once per sibling group and the pick once per case. Each finished task's cells are
 appended to ``episodes.jsonl`` at once, so killing a sweep loses at most the tasks in
@@ -54,7 +54,7 @@ from lfd_sim.errors import (
     SweepLockedError,
 )
 from lfd_sim.numerics import describe, fingerprint, same_numerics
-from lfd_sim.sim.case import CaseSpec, demonstration_hash
+from lfd_sim.task.spec import CaseSpec, demonstration_hash
 
 try:  # POSIX; elsewhere sweeps run without the lock
     import fcntl

@@ -28,8 +28,8 @@ from lfd_sim import __version__
 from lfd_sim.errors import DemonstrationError, InvalidInputError
 from lfd_sim.learning.data.demo_files import read_demo_file
 from lfd_sim.learning.data.demos import DemonstrationSet
-from lfd_sim.sim.case import CaseSpec
 from lfd_sim.sim.demonstrator import Demonstrations
+from lfd_sim.task.spec import CaseSpec
 
 #: The UR5e's reach from its base axis, [m] (datasheet: 850 mm).
 REACH_M = 0.85

@@ -14,7 +14,7 @@ from lfd_sim.errors import InvalidInputError
 if TYPE_CHECKING:
     from lfd_sim.bench.cache import Cache
     from lfd_sim.bench.methods import Method
-    from lfd_sim.sim.case import CaseSpec
+    from lfd_sim.task.spec import CaseSpec
 
 #: Seeds per case and method at most: 1000 seeds of the full suite are ~24,000 cells,
 #: about four days on 2 cores. A larger sweep is almost always a typo.

@@ -19,7 +19,7 @@ from lfd_sim.errors import InvalidInputError, LfdSimError
 
 if TYPE_CHECKING:
     from lfd_sim.bench.methods import Method
-    from lfd_sim.sim.case import CaseSpec
+    from lfd_sim.task.spec import CaseSpec
     from lfd_sim.viz.video import VideoInfo
 
 BENCHMARKS = Path(__file__).resolve().parents[2] / "benchmarks"
@@ -55,7 +55,7 @@ def _output_dir(path: str, flag: str) -> Path:
 
 def cmd_cases(args: argparse.Namespace) -> int:
     from lfd_sim.sim import load_case, shipped_cases
-    from lfd_sim.sim.axes import AXES
+    from lfd_sim.task.axes import AXES
 
     for cid in shipped_cases():
         print(f"{cid:24s} {load_case(cid).description}")
@@ -63,7 +63,7 @@ def cmd_cases(args: argparse.Namespace) -> int:
     for axis in AXES.values():
         unit = f" [{axis.unit}]" if axis.unit else ""
         print(f"  {axis.name:8s} {axis.description}{unit}, {axis.minimum:g}..{axis.maximum:g}")
-    from lfd_sim.sim.families import FAMILIES, generated_layouts
+    from lfd_sim.task.families import FAMILIES, generated_layouts
 
     print("\nprocedural task families (lfd-sim cases generate --family NAME):")
     for fam in FAMILIES.values():
@@ -75,8 +75,8 @@ def cmd_cases(args: argparse.Namespace) -> int:
 
 
 def cmd_cases_generate(args: argparse.Namespace) -> int:
-    from lfd_sim.sim.families import family
     from lfd_sim.studies.generate import Draw, generate
+    from lfd_sim.task.families import family
 
     family(args.family)  # an unknown family fails before any directory is made
     out = Path(args.out)
@@ -252,7 +252,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from lfd_sim.bench.methods import suite_methods
     from lfd_sim.bench.sweep import progress_bar
     from lfd_sim.sim import load_case, shipped_cases
-    from lfd_sim.sim.families import generated_layouts
+    from lfd_sim.task.families import generated_layouts
 
     # A suite is its shipped cases plus its difficulty levels and layouts, or the
     # generated layouts (unless --case says which).

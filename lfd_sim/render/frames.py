@@ -28,10 +28,10 @@ from PIL import Image, ImageDraw, ImageFont
 
 from lfd_sim.errors import InvalidInputError, RenderError
 from lfd_sim.render.gl import INSTALL_HINT
-from lfd_sim.sim.case import CameraSpec, CaseSpec
 from lfd_sim.sim.episode import EpisodeOutcome
 from lfd_sim.sim.scene import Cell
 from lfd_sim.sim.tracker import TCP_SITE
+from lfd_sim.task.spec import CameraSpec, CaseSpec
 
 #: Colours (RGBA, 0-1) of the overlays: the learned path, the demonstrations (faint),
 #: the cut-in point.

@@ -6,9 +6,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from lfd_sim.bench.statistics import discrimination
 from lfd_sim.report.markdown import md_table
 from lfd_sim.report.paper import claim
+from lfd_sim.statistics import discrimination
 
 #: Claim 10's methods (the paper's literal IBE and its unit-free form) and counts.
 DEMOS_CLAIM_METHODS = ("ibe", "ibe-z")

@@ -33,7 +33,7 @@ from lfd_sim.bench.results import write_atomic
 from lfd_sim.errors import ResultsFileError
 
 if TYPE_CHECKING:  # reading figure data (the report) imports neither the simulator nor fits
-    from lfd_sim.sim.case import CaseSpec
+    from lfd_sim.task.spec import CaseSpec
 
 #: Subdirectory of a results directory holding one ``CASE.npz`` per case.
 FIGURE_DATA_DIR = "figure_data"

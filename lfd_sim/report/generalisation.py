@@ -9,8 +9,8 @@ from collections.abc import Sequence
 from typing import Any
 
 from lfd_sim.bench.results import EpisodeResult
-from lfd_sim.bench.statistics import discrimination, disjoint, wilson_interval
 from lfd_sim.report.markdown import md_table
+from lfd_sim.statistics import discrimination, disjoint, wilson_interval
 
 
 def family_of(families: dict[str, Any]) -> dict[str, str]:

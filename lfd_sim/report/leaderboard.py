@@ -24,10 +24,10 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.bench.results import EpisodeResult, load_results
-from lfd_sim.bench.statistics import wilson_interval
 from lfd_sim.errors import ResultsFileError
 from lfd_sim.report.evaluation import ERRORS, SUMMARY_FILE, read_evaluation
 from lfd_sim.report.markdown import md_table
+from lfd_sim.statistics import wilson_interval
 
 SUITE_RULE = (
     "Ranked by the success rate over every cell of the suite (Wilson 95 % interval), then "

@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from lfd_sim.bench.statistics import wilson_interval
+from lfd_sim.statistics import wilson_interval
 
 
 def spread(values: np.ndarray, fmt: str = "{:.3g}", scale: float = 1.0) -> str:

@@ -8,7 +8,6 @@ from collections import Counter
 
 import numpy as np
 
-from lfd_sim.bench.statistics import wilson_interval
 from lfd_sim.report.data import GMR_METHODS, Results
 from lfd_sim.report.markdown import md_table, median_of, rate, spread
 from lfd_sim.report.paper import (
@@ -18,6 +17,7 @@ from lfd_sim.report.paper import (
     PAPER_VARIANCE,
     SF_NEAR,
 )
+from lfd_sim.statistics import wilson_interval
 
 
 def success_table(results: Results) -> list[str]:

@@ -40,7 +40,7 @@ from lfd_sim.learning.data.synthetic import minimum_jerk
 from lfd_sim.learning.path.geometry import min_clearance
 from lfd_sim.learning.path.metrics import integrated_squared_jerk, summarise_path
 from lfd_sim.sim.physics import GRIPPER_CLOSED, GRIPPER_OPEN, CellSim, ContactWatch
-from lfd_sim.sim.scene import HOME_Q, Cell, obstacle_primitives
+from lfd_sim.sim.scene import HOME_Q, Cell
 from lfd_sim.sim.timing import JointLimits, JointTrajectory, time_optimal
 from lfd_sim.sim.tracker import (
     MAX_CARRY_WAYPOINTS,
@@ -52,6 +52,7 @@ from lfd_sim.sim.tracker import (
     min_jerk_profile,
     resolve_joint_path,
 )
+from lfd_sim.task.obstacles import obstacle_primitives
 
 #: The IK state may lag its tcp target by this much before the target is unreachable, [m].
 KINEMATIC_TOLERANCE_M = 0.02

@@ -26,8 +26,7 @@ import mujoco
 import numpy as np
 
 from lfd_sim.errors import SceneError
-from lfd_sim.learning.path.geometry import Box, Cylinder, Obstacle
-from lfd_sim.sim.case import CaseSpec, ObstacleSpec
+from lfd_sim.task.spec import CaseSpec, ObstacleSpec
 
 with warnings.catch_warnings():
     # dm_control imports glfw, which warns when no display exists; we never open a window.
@@ -166,23 +165,6 @@ def _add_cup_and_ball(static: mjcf.Element, obj: mjcf.Element, case: CaseSpec) -
         contype=1,
         conaffinity=3,
     )
-
-
-def obstacle_primitives(case: CaseSpec) -> tuple[Obstacle, ...]:
-    """The case's obstacles as learning-layer primitives (for clearance), in [m]."""
-    out: list[Obstacle] = []
-    for spec in case.obstacles:
-        yaw = np.deg2rad(spec.yaw_deg)
-        rot = np.array([[np.cos(yaw), -np.sin(yaw), 0], [np.sin(yaw), np.cos(yaw), 0], [0, 0, 1]])
-        pos = np.asarray(spec.pos)
-        if spec.kind == "box":
-            out.append(Box(pos, np.asarray(spec.size), rot, spec.name))
-        elif spec.kind == "cylinder":
-            out.append(Cylinder(pos, spec.size[0], spec.size[1], rot, spec.name))
-        else:
-            radius, height = spec.size
-            out.append(Cylinder(pos + [0, 0, height / 2], radius, height / 2, np.eye(3), spec.name))
-    return tuple(out)
 
 
 def _world(case: CaseSpec, robot: mjcf.RootElement, with_cell: bool) -> mjcf.RootElement:

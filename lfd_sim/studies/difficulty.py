@@ -1,7 +1,7 @@
 """The difficulty study: every method along each difficulty axis, to its breaking point.
 
 On the paper's two cases (§5.1 conveyor, §5.2 obstacles), each axis of
-:mod:`lfd_sim.sim.axes` at :data:`DIFFICULTY_LEVELS`, every method but the full suite's
+:mod:`lfd_sim.task.axes` at :data:`DIFFICULTY_LEVELS`, every method but the full suite's
 own (:data:`~lfd_sim.bench.methods.FULL_SUITE_ONLY`, for its cost), ``seeds`` seeds per
 level. The cells are one resumable sweep into ``DIFFICULTY_DIR/`` of the results
 directory; :data:`DIFFICULTY_FILE` then holds, per case, axis, level and method, the
@@ -33,12 +33,13 @@ import numpy as np
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import Method, suite_methods
 from lfd_sim.bench.results import EpisodeResult, load_results, write_atomic
-from lfd_sim.bench.statistics import wilson_interval
 from lfd_sim.bench.sweep import SweepSpec, run_sweep
 from lfd_sim.report.data import DIFFICULTY_DIR, DIFFICULTY_FILE
-from lfd_sim.sim.axes import derive
-from lfd_sim.sim.case import CaseSpec, load_case_file
 from lfd_sim.sim.episode import meets_takt
+from lfd_sim.statistics import wilson_interval
+from lfd_sim.task.axes import derive
+from lfd_sim.task.case import load_case_file
+from lfd_sim.task.spec import CaseSpec
 
 #: The paper's two cases.
 DIFFICULTY_CASES = ("case1_conveyor", "case2_obstacles")
@@ -95,7 +96,7 @@ def applies(case: CaseSpec, axis: str) -> bool:
 
 
 def _reference(case: CaseSpec) -> str:
-    """What :func:`~lfd_sim.sim.axes.derive` reads the case from: its id or its file."""
+    """What :func:`~lfd_sim.task.axes.derive` reads the case from: its id or its file."""
     return case.id if case.source.startswith("shipped:") else case.source
 
 

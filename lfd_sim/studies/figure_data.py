@@ -28,12 +28,12 @@ from lfd_sim.report.figure_data import (
     figure_data_path,
     save_figure_data,
 )
-from lfd_sim.sim.case import CaseSpec
 from lfd_sim.sim.episode import object_start_position
 from lfd_sim.sim.outline import outlines
 from lfd_sim.sim.scene import OBSTACLE_PREFIX, Cell
 from lfd_sim.studies.sf import SF_MULTIPLES, sf_choices
 from lfd_sim.studies.tables import ibe_table
+from lfd_sim.task.spec import CaseSpec
 
 
 def _parts(cell: Cell) -> list[tuple[str, list[int]]]:

@@ -1,6 +1,6 @@
 """``lfd-sim cases generate``: feasible case files of a procedural family.
 
-Draws ``0, 1, 2, ...`` of a family (:mod:`lfd_sim.sim.families`) are tried in order, and
+Draws ``0, 1, 2, ...`` of a family (:mod:`lfd_sim.task.families`) are tried in order, and
 the first ``count`` feasible ones are written. A draw is feasible when
 
 1. it keeps its family's geometric rule and passes every case-file check (stage
@@ -33,8 +33,8 @@ from lfd_sim.bench.runner import run_cell
 from lfd_sim.bench.sweep import pooled
 from lfd_sim.bench.versions import versions
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.sim.case import CaseSpec
-from lfd_sim.sim.families import DrawRejected, draw_table, family, layout_id
+from lfd_sim.task.families import DrawRejected, draw_table, family, layout_id
+from lfd_sim.task.spec import CaseSpec
 
 #: The reference method whose success from the demonstrated start makes a draw feasible.
 REFERENCE_METHOD = "mean-demo"

@@ -25,8 +25,8 @@ from lfd_sim.learning import (
     make_optimiser,
 )
 from lfd_sim.learning.search.budget import SF_SAMPLE, budget
-from lfd_sim.sim.case import CaseSpec
 from lfd_sim.studies.tables import ibe_table
+from lfd_sim.task.spec import CaseSpec
 
 
 def study_case(

@@ -3,7 +3,7 @@
 Stages, in order: the full sweep (every shipped case and method, ``seeds`` seeds), the
 min-jerk comparison sweep, the optimiser study, the sf study, the unit study, the
 difficulty study (:mod:`lfd_sim.studies.difficulty`), the generalisation suite (every
-method on the generated layouts of :mod:`lfd_sim.sim.families`), the LASA protocol
+method on the generated layouts of :mod:`lfd_sim.task.families`), the LASA protocol
 (:mod:`lfd_sim.studies.evaluate`) and each case's figure data
 (:mod:`lfd_sim.studies.figure_data`, skipped when current); a caller adds its own
 stages after them (the CLI adds the figures, which live in :mod:`lfd_sim.viz`). Every
@@ -32,9 +32,6 @@ from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import make_optimiser
 from lfd_sim.report.data import FAMILIES_FILE, GENERALISATION_DIR, MIN_JERK_DIR, UNITS_FILE
 from lfd_sim.report.evaluation import DATASETS_DIR
-from lfd_sim.sim.axes import load_case
-from lfd_sim.sim.case import CaseSpec
-from lfd_sim.sim.families import FAMILIES, generated_layouts, layout_seed
 from lfd_sim.studies.datasets import LASA, lasa_shapes
 from lfd_sim.studies.difficulty import DIFFICULTY_CASES, difficulty_study
 from lfd_sim.studies.evaluate import NOT_APPLICABLE, evaluate_dataset
@@ -43,6 +40,9 @@ from lfd_sim.studies.generate import generation_file
 from lfd_sim.studies.optimisers import run_study
 from lfd_sim.studies.sf import sf_study
 from lfd_sim.studies.units import unit_study
+from lfd_sim.task.axes import load_case
+from lfd_sim.task.families import FAMILIES, generated_layouts, layout_seed
+from lfd_sim.task.spec import CaseSpec
 
 #: Methods the comparison sweep runs under the arc-length profile (claim 9 pairs them).
 MIN_JERK_METHODS = ("bic", "eudis", "ibe", "ibe-z", "dmp")

@@ -19,8 +19,8 @@ from lfd_sim.learning import (
     get_criterion,
     scaling_factor,
 )
-from lfd_sim.sim.case import CaseSpec
 from lfd_sim.studies.tables import per_table, write_study
+from lfd_sim.task.spec import CaseSpec
 
 #: sf / (std(BIC) / std(Eudis)) values of the sf study and figure.
 SF_MULTIPLES: tuple[float, ...] = tuple(float(m) for m in np.geomspace(0.1, 10.0, 21))

@@ -19,7 +19,7 @@ from lfd_sim.bench.results import write_atomic
 from lfd_sim.bench.runner import make_evaluator, record_demos
 from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.learning import IndexEvaluator, single_threaded
-from lfd_sim.sim.case import CaseSpec
+from lfd_sim.task.spec import CaseSpec
 
 
 def ibe_table(

@@ -20,8 +20,8 @@ from lfd_sim.learning import (
     TableStats,
     get_criterion,
 )
-from lfd_sim.sim.case import CaseSpec
 from lfd_sim.studies.tables import per_table, write_study
+from lfd_sim.task.spec import CaseSpec
 
 #: Units of the unit study: millimetres per unit (positions and the noise grid scale by
 #: the inverse: 1 mm is 0.1 cm and 0.001 m).

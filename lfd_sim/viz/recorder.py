@@ -34,12 +34,12 @@ from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.bench.runner import CellTrace
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning.path.geometry import min_clearance
-from lfd_sim.sim.scene import obstacle_primitives
+from lfd_sim.task.obstacles import obstacle_primitives
 
 if TYPE_CHECKING:
     from lfd_sim.bench.methods import Method
     from lfd_sim.render.frames import RenderOptions
-    from lfd_sim.sim.case import CaseSpec
+    from lfd_sim.task.spec import CaseSpec
 
 APP_ID = "lfd-sim"
 SIM_TIME = "sim_time"

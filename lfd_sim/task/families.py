@@ -5,7 +5,7 @@ A family draws the layout of a pick-and-place within stated physical ranges: whe
 belt and the box stand around the UR5e, how high the carry arcs, and what the family is
 about (obstacles blocking the chords of the carry, a slot, a moving belt, a cup). Each
 draw is one case table; :func:`draw_table` gives it, parsed and checked like any case
-file by :func:`~lfd_sim.sim.case.parse_case`. A draw that fails a geometric rule of its
+file by :func:`~lfd_sim.task.case.parse_case`. A draw that fails a geometric rule of its
 family (or of every family: no obstacle on the belt or in the box, none in the way of the
 moves from the home pose) or a case-file check is rejected here (:class:`DrawRejected`,
 with the reason); whether the demonstrator can record it and the reference path succeeds is
@@ -33,7 +33,6 @@ Files written by ``lfd-sim cases generate`` are shipped for the generalisation s
 
 from __future__ import annotations
 
-import functools
 import math
 import zlib
 from collections.abc import Callable
@@ -44,7 +43,8 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from lfd_sim.errors import CaseFileError, did_you_mean
-from lfd_sim.sim.case import CaseSpec, generated_case_path, generated_root, parse_case
+from lfd_sim.task.case import generated_case_path, generated_root, parse_case
+from lfd_sim.task.spec import CaseSpec
 
 #: Decimals of every drawn length in a file (0.1 mm): files stay readable and their bytes
 #: depend on the draw alone.
@@ -500,21 +500,16 @@ APPROACH_ROOM_M = 0.06
 FINGER_DROP_M = 0.02
 
 
-@functools.cache
+#: The tcp at the robot's home pose, for a robot at the origin, [m]: where every
+#: demonstration and episode starts. The forward kinematics of the cell's model gives it;
+#: it is written here so that drawing a layout needs no simulator, and
+#: ``tests/test_families.py`` holds it to the model's value bit for bit.
+HOME_TCP_M = (0.49189999999999984, 0.13329999999999986, 0.3579000000000001)
+
+
 def home_tcp() -> np.ndarray:
-    """The tcp [m] at the robot's home pose (where every demonstration and episode
-    starts), for a robot at the origin: forward kinematics of the cell's model."""
-    import mujoco
-
-    from lfd_sim.sim.case import load_case_file
-    from lfd_sim.sim.scene import HOME_Q, build_cell
-    from lfd_sim.sim.tracker import TCP_SITE
-
-    cell = build_cell(load_case_file("case1_conveyor"))
-    data = mujoco.MjData(cell.model)
-    data.qpos[cell.joint_qpos()] = HOME_Q
-    mujoco.mj_kinematics(cell.model, data)
-    return np.array(data.site(TCP_SITE).xpos)
+    """The tcp [m] at the robot's home pose, for a robot at the origin (:data:`HOME_TCP_M`)."""
+    return np.array(HOME_TCP_M)
 
 
 def approach_blocked(case: CaseSpec) -> str:
@@ -524,7 +519,7 @@ def approach_blocked(case: CaseSpec) -> str:
     if not case.obstacles:
         return ""
     from lfd_sim.learning.path.geometry import min_clearance
-    from lfd_sim.sim.scene import obstacle_primitives
+    from lfd_sim.task.obstacles import obstacle_primitives
 
     home = home_tcp() + np.asarray(case.robot_base)
     pick = np.asarray(case.demos.via[0])

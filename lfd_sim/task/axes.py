@@ -5,7 +5,7 @@ demonstrations. A derived case is the base case's TOML table with the axes appli
 parsed and checked like any case file (so it passes ``validate`` or fails with the case
 file's one-line errors); its id is the canonical text (axes sorted by name), its content
 hash that of the changed table. Its cells draw the base case's random numbers
-(:attr:`~lfd_sim.sim.case.CaseSpec.seed_id`), so the levels of an axis differ only by the
+(:attr:`~lfd_sim.task.case.CaseSpec.seed_id`), so the levels of an axis differ only by the
 axis. Every result of a derived case records the axis values.
 
 The axes (:data:`AXES`):
@@ -35,14 +35,8 @@ import numpy as np
 from lfd_sim.errors import CaseFileError, did_you_mean
 from lfd_sim.learning.data.synthetic import smooth_path
 from lfd_sim.learning.path.geometry import min_clearance
-from lfd_sim.sim.case import (
-    MAX_TAKT_S,
-    CaseSpec,
-    ObstacleSpec,
-    load_case_file,
-    parse_case,
-    read_case_table,
-)
+from lfd_sim.task.case import MAX_TAKT_S, load_case_file, parse_case, read_case_table
+from lfd_sim.task.spec import CaseSpec, ObstacleSpec
 
 #: Samples of the demonstrated hand path the gap is measured on (~2 mm apart on a carry).
 GAP_PATH_SAMPLES = 600
@@ -107,7 +101,7 @@ def _takt(raw: dict[str, Any], seconds: float, case: CaseSpec) -> None:
 def _clearance(case: CaseSpec, spec: ObstacleSpec, path: np.ndarray) -> float:
     # Imported here: the scene module loads MuJoCo and dm_control, and `lfd-sim cases` or
     # `validate` on a case without a gap axis should not pay for them.
-    from lfd_sim.sim.scene import obstacle_primitives
+    from lfd_sim.task.obstacles import obstacle_primitives
 
     (primitive,) = obstacle_primitives(replace(case, obstacles=(spec,)))
     return min_clearance(path, [primitive])

@@ -19,7 +19,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import stats
 
 from lfd_sim.errors import InvalidInputError
 
@@ -37,6 +36,8 @@ def wilson_interval(successes: int, n: int, confidence: float = 0.95) -> tuple[f
         return (0.0, 1.0)
     if not 0 <= successes <= n:
         raise InvalidInputError(f"successes must be in [0, {n}], got {successes}")
+    from scipy import stats  # on first use: readers of results that test nothing skip it
+
     ci = stats.binomtest(successes, n).proportion_ci(confidence_level=confidence, method="wilson")
     # At k = 0 (k = n) the bound is exactly 0 (1); rounding would leave ~1e-17 off it.
     lo = 0.0 if successes == 0 else max(0.0, float(ci.low))
@@ -82,6 +83,8 @@ def mcnemar_exact(lost: int, gained: int) -> float:
         raise InvalidInputError(f"pair counts must be >= 0, got {lost} and {gained}")
     if lost + gained == 0:
         return 1.0
+    from scipy import stats
+
     return float(stats.binomtest(lost, lost + gained, 0.5, alternative="greater").pvalue)
 
 
@@ -139,6 +142,8 @@ def paired_shift(old: Sequence[float], new: Sequence[float]) -> PairedShift | No
     a, b = np.asarray(old, dtype=float), np.asarray(new, dtype=float)
     if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b)) and np.all(a > 0)):
         raise InvalidInputError("paired values must be finite and the old ones positive")
+    from scipy import stats
+
     rel = (b - a) / a
     median = float(np.median(rel))
     if not np.any(rel):

@@ -38,7 +38,7 @@ def golden_platform(results_dir: Path) -> dict[str, Any] | None:
 
 def bit_comparable(golden: EpisodeResult, made_on: dict[str, Any] | None) -> bool:
     """Whether this process can repeat ``golden``'s bits: same versions, same platform."""
-    from lfd_sim.bench.versions import versions
+    from lfd_sim.versions import versions
 
     return golden.versions == versions() and same_numerics(fingerprint(), made_on)
 

@@ -97,8 +97,8 @@ def _foreign(baseline: dict, tmp_path: Path) -> Path:
 
 
 def _bit_comparable(baseline: dict) -> bool:
-    from lfd_sim.bench.versions import versions
     from lfd_sim.numerics import fingerprint, same_numerics
+    from lfd_sim.versions import versions
 
     return baseline["versions"] == versions() and same_numerics(baseline["platform"], fingerprint())
 

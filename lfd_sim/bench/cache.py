@@ -27,12 +27,12 @@ from pathlib import Path
 
 import numpy as np
 
-from lfd_sim.bench.versions import versions
 from lfd_sim.learning import DemonstrationSet, IndexEvaluation, IndexEvaluator
 from lfd_sim.learning.mixture.gmm import FIT_VERSION
 from lfd_sim.numerics import fingerprint, numeric_part
 from lfd_sim.sim import CaseSpec, Demonstrations
 from lfd_sim.task.spec import demonstration_hash
+from lfd_sim.versions import versions
 
 FORMAT = 1
 

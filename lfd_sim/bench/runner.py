@@ -3,11 +3,12 @@
 Whatever goes wrong inside a cell (IK cannot reach, simulation diverges, a degenerate
 fit) becomes the cell's failure reason; :func:`run_cell` only raises for bad arguments.
 
-One concept (~1000 lines): the grouped run of one (case, seed), or of a sibling group (a
-case and its ``offset``/``takt`` levels at one seed, which share their demonstrations),
-whose stages (demos, shared evaluators and searches, learning per method, the shared
-pick, the branched places, a takt level's borrowed episodes) pass one plan per method
-along; the learning record and the trace are what those stages keep.
+One concept: the grouped run of one (case, seed), or of a sibling group (a case and its
+``offset``/``takt`` levels at one seed, which share their demonstrations), whose stages
+(demos, shared evaluators and searches, learning per method, the shared pick, the branched
+places, a takt level's borrowed episodes) pass one plan per method along; the learning
+record and the trace are what those stages keep. What each learner does is
+:mod:`lfd_sim.bench.adapters`'; the GMR criteria's search on the case's grid is here.
 """
 
 from __future__ import annotations
@@ -22,25 +23,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from lfd_sim.baselines import fit_dmp
-from lfd_sim.baselines.gmr_bic import GMRBICPolicy, fit_gmr_bic
-from lfd_sim.baselines.promp import fit_promp
-from lfd_sim.baselines.trivial import (
-    TRIVIAL_LEARNERS,
-    mean_demo,
-    nearest_demo,
-    release_point,
-    straight_path,
-)
-from lfd_sim.bench.given_paths import path_for_seed, read_given_path
+from lfd_sim.baselines.gmr_bic import GMRBICPolicy
+from lfd_sim.bench.adapters import Adapt, LearnerSetting, adapt_for, reproduced_curvature
 from lfd_sim.bench.heldout import HELDOUT_DEMOS, heldout_errors
-from lfd_sim.bench.learners import LearnerContext, checked_path, resolve
 from lfd_sim.bench.methods import Method
-from lfd_sim.bench.records import AxisValues, LearningRecord, PathCurvature, SearchRecord
+from lfd_sim.bench.records import AxisValues, LearningRecord, SearchRecord
 from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.bench.seeds import CellSeeds, cell_seeds
 from lfd_sim.bench.user_demos import read_user_demos
-from lfd_sim.bench.versions import versions
 from lfd_sim.errors import InvalidInputError, LfdSimError, SimulationError
 from lfd_sim.learning import (
     CRITERIA,
@@ -52,9 +42,7 @@ from lfd_sim.learning import (
     IndexEvaluator,
     NoiseStrategy,
     SearchResult,
-    curvature,
     cut_in,
-    even_in_length,
     make_objective,
     make_optimiser,
     reproduction_variance,
@@ -72,6 +60,7 @@ from lfd_sim.sim import (
 from lfd_sim.sim.episode import TIMINGS, with_takt
 from lfd_sim.sim.scene import Cell
 from lfd_sim.task.spec import CaseSpec, demonstration_hash
+from lfd_sim.versions import versions
 
 if TYPE_CHECKING:
     from lfd_sim.bench.cache import Cache
@@ -204,20 +193,6 @@ def search_record(
     )
 
 
-def reproduced_curvature(path_m: np.ndarray) -> PathCurvature:
-    """Curvature [1/m] of a reproduced path (before any adaptation), resampled evenly in
-    length first: a time-sampled path slows down near its ends, where curvature of the
-    raw samples is noise."""
-    even = even_in_length(path_m, path_m.shape[0])
-    out = {}
-    for plane in (None, "xy", "xz"):
-        kappa = curvature(even, plane)
-        name = plane or "3d"
-        out[f"mean_{name}_per_m"] = float(kappa.mean())
-        out[f"max_{name}_per_m"] = float(kappa.max())
-    return PathCurvature(**out)
-
-
 @dataclass(eq=False)
 class CellTrace:
     """Everything a recording of one cell shows; fields stay None past a failure.
@@ -247,9 +222,6 @@ class CellTrace:
     comparison_s: float = 0.0
 
 
-Adapt = Callable[[np.ndarray], np.ndarray]
-
-
 def _learn_gmr(
     case: CaseSpec,
     method: Method,
@@ -258,14 +230,16 @@ def _learn_gmr(
     plan: _Plan,
     evaluator: IndexEvaluator,
     searched: Callable[[Method], tuple[SearchResult, float | None]] | None = None,
-) -> tuple[Adapt, IndexEvaluation]:
-    """Search (mu, sigma, K), reproduce the chosen path; the cut-in adapts it at the grasp.
+) -> tuple[Adapt, bytes | None]:
+    """Search (mu, sigma, K), reproduce the chosen path; the cut-in adapts it at the grasp:
+    the GMR criteria's learner in a cell (:data:`~lfd_sim.bench.adapters.GmrLearner`).
 
     ``searched``: the method's search, memoised across the cases of a sibling group
     (:class:`_SharedFits`); None runs :func:`search` here.
 
     Returns:
-        The adaptation (grasp point -> carry path) and the chosen index's evaluation.
+        The adaptation (grasp point -> carry path) and the chosen path's key (its bytes:
+        equal keys, equal carry paths).
     """
     trace = plan.trace
     found, sf = searched(method) if searched is not None else search(case, method, evaluator, seeds)
@@ -295,176 +269,7 @@ def _learn_gmr(
             trace.cut, trace.adapted = cut, cut.points
         return cut.points
 
-    return adapt, chosen
-
-
-def _learn_dmp(recorded: Demonstrations, plan: _Plan) -> Adapt:
-    """Fit the DMP; at the grasp its start is set to the grasp point."""
-    trace = plan.trace
-    policy = fit_dmp(recorded.demos)
-    reproduced = policy.rollout()  # from the demos' own start, for the variance of Tables 4-7
-    variance = reproduction_variance(reproduced * 1000.0, recorded.demos.positions_mm)
-    plan.learning = replace(
-        plan.learning,
-        criterion=None,
-        n_weights_per_dim=policy.n_weights_per_dim,
-        variance=AxisValues.of(variance),
-    )
-    plan.learning = replace(plan.learning, curvature=reproduced_curvature(reproduced))
-    if trace is not None:
-        trace.demos = recorded
-
-    def adapt(grasp: np.ndarray) -> np.ndarray:
-        path = policy.adapt(grasp)
-        if trace is not None:
-            trace.adapted = path
-        return path
-
-    return adapt
-
-
-def _baseline_record(
-    plan: _Plan, learner: str, reproduced_m: np.ndarray, recorded: Demonstrations, **fields: Any
-) -> None:
-    """A third-party baseline's learning record: its name, its reproduction's variance
-    to the demos and curvature (before any adaptation), and its own ``fields``."""
-    variance = reproduction_variance(reproduced_m * 1000.0, recorded.demos.positions_mm)
-    plan.learning = replace(
-        plan.learning,
-        criterion=None,
-        learner=learner,
-        variance=AxisValues.of(variance),
-        curvature=reproduced_curvature(reproduced_m),
-        **fields,
-    )
-    if plan.trace is not None:
-        plan.trace.demos = recorded
-
-
-def _learn_promp(recorded: Demonstrations, plan: _Plan) -> Adapt:
-    """Fit the ProMP; at the grasp it is conditioned to start there."""
-    policy = fit_promp(recorded.demos)
-    _baseline_record(
-        plan, "promp", policy.reproduce(), recorded, n_weights_per_dim=policy.n_weights_per_dim
-    )
-
-    def adapt(grasp: np.ndarray) -> np.ndarray:
-        path = policy.adapt(grasp)
-        if plan.trace is not None:
-            plan.trace.adapted = path
-        return path
-
-    return adapt
-
-
-def _learn_gmr_bic(
-    case: CaseSpec, recorded: Demonstrations, seeds: CellSeeds, plan: _Plan, shared: _SharedFits
-) -> Adapt:
-    """Fit the gmr package's GMM for every K of the case's range, keep the least BIC;
-    the cut-in adapts its GMR path at the grasp, as for the project's GMR methods."""
-    ks = (case.search.k_min, case.search.k_max)
-    policy = shared.gmr_bic.get(ks)
-    if policy is None:
-        seed = int(seeds.evaluator.generate_state(1)[0])
-        policy = fit_gmr_bic(recorded.demos, range(ks[0], ks[1] + 1), seed=seed)
-        shared.gmr_bic[ks] = policy
-    path_m = policy.reproduce()
-    _baseline_record(plan, "gmr-bic", path_m, recorded, n_components=policy.n_components)
-
-    def adapt(grasp: np.ndarray) -> np.ndarray:
-        cut = cut_in(path_m, grasp)
-        if plan.trace is not None:
-            plan.trace.cut, plan.trace.adapted = cut, cut.points
-        return cut.points
-
-    return adapt
-
-
-def _learn_trivial(method: Method, recorded: Demonstrations, plan: _Plan) -> Adapt:
-    """A trivial baseline (:mod:`lfd_sim.baselines.trivial`): its path at the grasp.
-
-    The variance and curvature on file are those of the path before the cut-in (the mean,
-    the chosen demonstration, the straight line), as for the other learners.
-    """
-    demos = recorded.demos
-    plan.learning = replace(plan.learning, criterion=None, learner=method.learner)
-    trace = plan.trace
-    if trace is not None:
-        trace.demos = recorded
-
-    def adapt(grasp: np.ndarray) -> np.ndarray:
-        if method.learner == "straight":
-            path = straight_path(grasp, release_point(demos), demos.positions.shape[1])
-            base = path
-        else:
-            base = (
-                mean_demo(demos) if method.learner == "mean-demo" else nearest_demo(demos, grasp)[1]
-            )
-            cut = cut_in(base, grasp)
-            path = cut.points
-            if trace is not None:
-                trace.cut = cut
-        plan.learning = replace(
-            plan.learning,
-            variance=AxisValues.of(reproduction_variance(base * 1000.0, demos.positions_mm)),
-            curvature=reproduced_curvature(base),
-        )
-        if trace is not None:
-            trace.adapted = path
-        return path
-
-    return adapt
-
-
-def _given_path(case: CaseSpec, method: Method, seed: int, plan: _Plan) -> Adapt:
-    """A carry path from a file, adapted at the grasp by the cut-in as a learned path is."""
-    given = read_given_path(path_for_seed(method.plugin, case.id, seed))
-    plan.learning = replace(
-        plan.learning,
-        criterion=None,
-        learner=given.record,
-        curvature=reproduced_curvature(given.points),
-    )
-    trace = plan.trace
-
-    def adapt(grasp: np.ndarray) -> np.ndarray:
-        cut = cut_in(given.points, grasp)
-        if trace is not None:
-            trace.cut, trace.adapted = cut, cut.points
-        return cut.points
-
-    return adapt
-
-
-def _learn_plugin(
-    case: CaseSpec, method: Method, recorded: Demonstrations, seeds: CellSeeds, plan: _Plan
-) -> Adapt:
-    """A plug-in learner, fitted at the grasp (where the path must start)."""
-    learner = resolve(method.plugin)
-    demos = recorded.demos
-    plan.learning = replace(plan.learning, criterion=None, learner=method.plugin)
-    context_seed = int(seeds.optimiser.generate_state(1)[0])
-    goal = demos.positions[:, -1].mean(axis=0)
-
-    def adapt(grasp: np.ndarray) -> np.ndarray:
-        t0 = time.perf_counter()
-        context = LearnerContext(
-            start=np.array(grasp, dtype=np.float64),
-            goal=goal.copy(),
-            obstacles=obstacle_primitives(case),
-            seed=context_seed,
-            case_id=case.id,
-        )
-        path = checked_path(learner.fit(demos, context), method.label)
-        plan.timings["learning_s"] = plan.timings.get("learning_s", 0.0) + (
-            time.perf_counter() - t0
-        )
-        plan.learning = replace(plan.learning, curvature=reproduced_curvature(path))
-        if plan.trace is not None:
-            plan.trace.adapted = path
-        return path
-
-    return adapt
+    return adapt, chosen.path_mm.tobytes()
 
 
 def run_cell(
@@ -814,25 +619,21 @@ def _learn(
     t0 = time.perf_counter()
     method, trace = plan.method, plan.trace
     try:
-        if method.searches:
-            # A traced search keeps its own trace: it is not shared.
-            searched = shared.searched if trace is None else None
-            plan.adapt, chosen = _learn_gmr(
-                case, method, recorded, seeds, plan, shared.get(method), searched
-            )
-            plan.path_key = chosen.path_mm.tobytes()
-        elif method.learner == "plugin":
-            plan.adapt = _learn_plugin(case, method, recorded, seeds, plan)
-        elif method.learner == "path":
-            plan.adapt = _given_path(case, method, seed, plan)
-        elif method.learner in TRIVIAL_LEARNERS:
-            plan.adapt = _learn_trivial(method, recorded, plan)
-        elif method.learner == "promp":
-            plan.adapt = _learn_promp(recorded, plan)
-        elif method.learner == "gmr-bic":
-            plan.adapt = _learn_gmr_bic(case, recorded, seeds, plan, shared)
-        else:
-            plan.adapt = _learn_dmp(recorded, plan)
+        # A traced search keeps its own trace: it is not shared.
+        searched = shared.searched if trace is None else None
+        setting = LearnerSetting(
+            gmr=lambda m, sink: _learn_gmr(case, m, recorded, seeds, plan, shared.get(m), searched),
+            case_id=case.id,
+            seed=seed,
+            k_range=(case.search.k_min, case.search.k_max),
+            gmr_bic_seed=int(seeds.evaluator.generate_state(1)[0]),
+            plugin_seed=int(seeds.optimiser.generate_state(1)[0]),
+            obstacles=obstacle_primitives(case),
+            gmr_bic_fits=shared.gmr_bic,
+        )
+        if trace is not None:
+            trace.demos = recorded
+        plan.adapt, plan.path_key = adapt_for(method, recorded.demos, plan, setting)
         # The floor of the Tables 4-7 variance: no path is closer to the demos than
         # their own pointwise mean.
         demos_mm = recorded.demos.positions_mm

@@ -45,7 +45,6 @@ from lfd_sim.bench.results import (
     write_summaries,
 )
 from lfd_sim.bench.runner import run_siblings
-from lfd_sim.bench.versions import versions
 from lfd_sim.errors import (
     InvalidInputError,
     SchedulerError,
@@ -55,6 +54,7 @@ from lfd_sim.errors import (
 )
 from lfd_sim.numerics import describe, fingerprint, same_numerics
 from lfd_sim.task.spec import CaseSpec, demonstration_hash
+from lfd_sim.versions import versions
 
 try:  # POSIX; elsewhere sweeps run without the lock
     import fcntl
@@ -215,7 +215,7 @@ def prepare_output(
 
 def is_current(result: EpisodeResult, case: CaseSpec, installed: dict[str, str]) -> bool:
     """Whether a result on file stands for ``case`` as it is now: made by these package
-    versions (:func:`~lfd_sim.bench.versions.versions`) from this case file's content. A
+    versions (:func:`~lfd_sim.versions.versions`) from this case file's content. A
     result from before the case hash was recorded (empty) is taken on its versions."""
     same_case = not result.case_hash or result.case_hash == case.content_hash
     return same_case and result.versions == installed

@@ -6,7 +6,8 @@ shape, learn from demonstrations 1-4, reproduce from the start of each of demons
 5-7 and compare with it; 10 repetitions. For a user's file of n demonstrations the last
 max(1, floor(3n/7)) are held out (3 of 7, as on LASA).
 
-* Each method learns as it does in a cell (:mod:`lfd_sim.bench.runner`): the GMR
+* Each method learns through the cells' learner factory (:mod:`lfd_sim.bench.adapters`):
+  the GMR
   criteria by their search on :func:`lfd_sim.learning.learn_path`'s default grid (its
   noise scaled to the demonstrations' spread, K from 2 to 21) and the cut-in, ``dmp``,
   ``promp``, ``gmr-bic`` and the trivial baselines as in the cells, a plug-in with a
@@ -33,22 +34,14 @@ import json
 import time
 import zlib
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from lfd_sim.baselines import fit_dmp
-from lfd_sim.baselines.gmr_bic import fit_gmr_bic
-from lfd_sim.baselines.promp import fit_promp
-from lfd_sim.baselines.trivial import (
-    mean_demo,
-    nearest_demo,
-    release_point,
-    straight_path,
-)
+from lfd_sim.bench.adapters import Adapt, DatasetSink, LearnerSetting, LearningSink, adapt_for
 from lfd_sim.bench.heldout import shape_errors
-from lfd_sim.bench.learners import LearnerContext, checked_path, resolve
 from lfd_sim.bench.methods import Method
 from lfd_sim.bench.results import write_atomic
 from lfd_sim.bench.sweep import pooled
@@ -102,53 +95,41 @@ def _padded(points: np.ndarray) -> np.ndarray:
     return np.concatenate([points, pad], axis=-1)
 
 
-Adapt = Callable[[np.ndarray], np.ndarray]
-
-
 def learner(
     method: Method, train_m: np.ndarray, seed: int, name: str
 ) -> tuple[Adapt, dict[str, Any]]:
-    """Fit ``method`` on training demonstrations (n, T, D) in [m].
+    """Fit ``method`` on training demonstrations (n, T, D) in [m], through the one
+    learner factory the cells use (:func:`lfd_sim.bench.adapters.adapt_for`).
+
+    The GMR criteria search :func:`~lfd_sim.learning.learn_path`'s default grid (noise-free
+    for the methods without noise) and the cut-in adapts the chosen path; gmr-bic fits
+    K from 2 to 21, as that grid's K range; a plug-in gets no obstacles.
 
     Returns:
         (start (3,) [m] -> path (N, 3) [m], what the fit chose: ``n_components``).
     """
     demos = DemonstrationSet(_padded(train_m), np.ones(train_m.shape[0]))
-    if method.searches:
+
+    def gmr(chosen: Method, sink: LearningSink) -> tuple[Adapt, bytes | None]:
         grid = default_space(train_m)
-        if not method.noise:
+        if not chosen.noise:
             grid = SearchSpace((0.0,), (0.0,), grid.n_components)
         learned = learn_path(
-            train_m, criterion=method.criterion, optimiser=method.optimiser, space=grid, seed=seed
+            train_m, criterion=chosen.criterion, optimiser=chosen.optimiser, space=grid, seed=seed
+        )
+        sink.learning = replace(
+            sink.learning, criterion=chosen.criterion, n_components=learned.n_components
         )
         path = _padded(learned.path)
-        return (lambda start: cut_in(path, start).points), {"n_components": learned.n_components}
-    if method.learner == "dmp":
-        return fit_dmp(demos).adapt, {}
-    if method.learner == "promp":
-        return fit_promp(demos).adapt, {}
-    if method.learner == "gmr-bic":
-        policy = fit_gmr_bic(demos, range(2, 22), seed=seed)
-        path = policy.reproduce()
-        return (lambda start: cut_in(path, start).points), {"n_components": policy.n_components}
-    if method.learner == "straight":
-        end = release_point(demos)
-        return (lambda start: straight_path(start, end, N_POINTS)), {}
-    if method.learner == "mean-demo":
-        mean = mean_demo(demos)
-        return (lambda start: cut_in(mean, start).points), {}
-    if method.learner == "nearest-demo":
-        return (lambda start: cut_in(nearest_demo(demos, start)[1], start).points), {}
-    if method.learner == "plugin":
-        plugin = resolve(method.plugin)
-        goal = demos.positions[:, -1].mean(axis=0)
+        return (lambda start: cut_in(path, start).points), path.tobytes()
 
-        def fit_at(start: np.ndarray) -> np.ndarray:
-            context = LearnerContext(start=start, goal=goal.copy(), seed=seed, case_id=name)
-            return checked_path(plugin.fit(demos, context), method.label)
-
-        return fit_at, {}
-    raise InvalidInputError(f"method {method.label!r} cannot learn from a dataset")
+    sink = DatasetSink()
+    setting = LearnerSetting(
+        gmr=gmr, case_id=name, k_range=(2, 21), gmr_bic_seed=seed, plugin_seed=seed
+    )
+    adapt, _ = adapt_for(method, demos, sink, setting)
+    k = sink.learning.n_components
+    return adapt, ({} if k is None else {"n_components": k})
 
 
 def evaluate_shape(

@@ -31,10 +31,10 @@ from lfd_sim.bench.methods import METHODS
 from lfd_sim.bench.results import write_atomic
 from lfd_sim.bench.runner import run_cell
 from lfd_sim.bench.sweep import pooled
-from lfd_sim.bench.versions import versions
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.task.families import DrawRejected, draw_table, family, layout_id
 from lfd_sim.task.spec import CaseSpec
+from lfd_sim.versions import versions
 
 #: The reference method whose success from the demonstrated start makes a draw feasible.
 REFERENCE_METHOD = "mean-demo"

@@ -84,7 +84,8 @@ def pin(environ: dict[str, str] | None = None) -> str:
     """Pin OpenBLAS's kernel and numpy's dispatch level (see the module docstring).
 
     Args:
-        environ: The environment to set (``os.environ`` when None).
+        environ: The environment to set (``os.environ`` when None: then the result is
+            also this process's :func:`pin_state`).
 
     Returns:
         What was done: ``"pinned"``, or the reason it was not (``"native: ..."``).
@@ -92,15 +93,15 @@ def pin(environ: dict[str, str] | None = None) -> str:
     global _state
     env = os.environ if environ is None else environ
     if env.get(SWITCH, "").strip().lower() == "native":
-        _state = f"native: {SWITCH}=native"
+        state = f"native: {SWITCH}=native"
     elif environ is None and "numpy" in sys.modules:
         # Too late for this process; setting the variables now would give the processes
         # it starts another platform than its own.
-        _state = "native: numpy was imported before lfd_sim"
+        state = "native: numpy was imported before lfd_sim"
     elif platform.machine().lower() not in ("x86_64", "amd64"):
-        _state = f"native: {platform.machine()} is not x86-64"
+        state = f"native: {platform.machine()} is not x86-64"
     elif not {"avx2", "fma"} <= (flags := _cpu_flags()):
-        _state = "native: the CPU has no AVX2 and FMA"
+        state = "native: the CPU has no AVX2 and FMA"
     else:
         env["OPENBLAS_CORETYPE"] = PINNED_OPENBLAS_CORETYPE
         if "avx512f" in flags:
@@ -108,8 +109,10 @@ def pin(environ: dict[str, str] | None = None) -> str:
             listed = env.get("NPY_DISABLE_CPU_FEATURES", "").replace(",", " ").split()
             wanted = [*listed, *(n for n in above if n not in listed)]
             env["NPY_DISABLE_CPU_FEATURES"] = " ".join(wanted)
-        _state = "pinned"
-    return _state
+        state = "pinned"
+    if environ is None:  # only this process's own environment is its platform
+        _state = state
+    return state
 
 
 def pin_state() -> str:
@@ -205,9 +208,5 @@ def pinned_environment() -> dict[str, str]:
     """The variables :func:`pin` sets on this machine (empty where it would not pin), for a
     process that cannot import :mod:`lfd_sim` before numpy: a ``dask worker``, say."""
     env = {SWITCH: os.environ[SWITCH]} if SWITCH in os.environ else {}
-    saved = _state
-    try:
-        pin(env)
-    finally:
-        globals()["_state"] = saved
+    pin(env)
     return {k: v for k, v in env.items() if k != SWITCH}

@@ -323,12 +323,15 @@ def _by_statistics(
     for key in expected:
         if not got[key].discarded:
             by_method[key.split("|")[1]].append(key)
-    flips = 0
-    for method, keys in sorted(by_method.items()):
-        for where, ks in [*_by_case(keys), ("all cases", keys)]:
+    # Each method's strata: every case alone, then all of them.
+    strata = {m: [*_by_case(keys), ("all cases", keys)] for m, keys in by_method.items()}
+    flips = sum(
+        (expected[k] == "success") != got[k].success for ks in by_method.values() for k in ks
+    )
+    for method, groups in sorted(strata.items()):
+        for where, ks in groups:
             lost = sum(expected[k] == "success" and not got[k].success for k in ks)
             gained = sum(expected[k] != "success" and got[k].success for k in ks)
-            flips += (lost + gained) if where == "all cases" else 0
             p = mcnemar_exact(lost, gained)
             if p < MCNEMAR_ALPHA:
                 report.regressions.append(
@@ -339,15 +342,16 @@ def _by_statistics(
     if not cells:
         report.notes.append("the baseline holds no cell values (an older baseline): no shifts")
         return
+    now = {k: _cell_values(got[k]) for ks in by_method.values() for k in ks}
     largest: dict[str, tuple[float, str]] = {}
-    for method, keys in sorted(by_method.items()):
+    for method, groups in sorted(strata.items()):
         for name, tolerance in SHIFT_TOLERANCE.items():
-            for where, ks in [*_by_case(keys), ("all cases", keys)]:
-                both = [k for k in ks if expected[k] == "success" and got[k].success]
+            for where, ks in groups:
                 pairs: list[tuple[float, float]] = []
-                for k in both:
-                    a, b = cells[k].get(name), _cell_values(got[k])[name]
-                    if a is not None and b is not None and a > 0:
+                for k in ks:
+                    a, b = cells[k].get(name), now[k][name]
+                    both = expected[k] == "success" and got[k].success
+                    if both and a is not None and a > 0 and b is not None:
                         pairs.append((a, b))
                 shift = paired_shift([a for a, _ in pairs], [b for _, b in pairs])
                 if shift is None:

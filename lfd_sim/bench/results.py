@@ -21,6 +21,7 @@ import numpy as np
 
 from lfd_sim.bench.records import LearningRecord
 from lfd_sim.errors import ResultsFileError
+from lfd_sim.numerics import numeric_part
 from lfd_sim.sim.reasons import RESULT_REASONS
 from lfd_sim.statistics import SATURATED_RATE, discrimination, wilson_interval
 
@@ -456,8 +457,6 @@ def record_platforms(out_dir: Path, made: list[dict[str, Any]], had_cells: bool)
         had_cells: The directory held cells before this sweep: without a platform file,
             those came from an unknown platform (recorded as null).
     """
-    from lfd_sim.numerics import numeric_part
-
     path = Path(out_dir) / PLATFORM
     before = read_platforms(out_dir) if path.exists() or had_cells else []
     platforms: list[dict[str, Any] | None] = []

@@ -373,7 +373,8 @@ def _dask(
         if tasks:
             reported = list(client.run(fingerprint).values())
             platforms += reported
-            if not all(same_numerics(fp, fingerprint()) for fp in reported):
+            here = fingerprint()
+            if not all(same_numerics(fp, here) for fp in reported):
                 warnings.warn(
                     "some Dask workers run another numerical platform than this process "
                     f"({'; '.join(sorted({describe(fp) for fp in reported}))}): their cells "

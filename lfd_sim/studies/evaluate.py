@@ -121,7 +121,7 @@ def learner(
             sink.learning, criterion=chosen.criterion, n_components=learned.n_components
         )
         path = _padded(learned.path)
-        return (lambda start: cut_in(path, start).points), path.tobytes()
+        return (lambda start: cut_in(path, start).points), None  # one path: no key needed
 
     sink = DatasetSink()
     setting = LearnerSetting(

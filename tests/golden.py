@@ -15,8 +15,8 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from lfd_sim.bench.results import EpisodeResult, read_platforms
 from lfd_sim.numerics import describe, fingerprint, same_numerics
+from lfd_sim.results.episodes import EpisodeResult, read_platforms
 
 #: Another platform: a chosen K may differ by this much (the speed issue's "within 2").
 K_TOLERANCE = 2

@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 from lfd_sim.bench import METHODS, run_cell
-from lfd_sim.bench.results import EpisodeResult
-from lfd_sim.bench.runner import record_demos
+from lfd_sim.bench.cell_demos import record_demos
 from lfd_sim.errors import CaseFileError
 from lfd_sim.learning.data.synthetic import smooth_path
 from lfd_sim.learning.path.geometry import min_clearance
+from lfd_sim.results.episodes import EpisodeResult
 from lfd_sim.sim import load_case
 from lfd_sim.task.axes import GAP_PATH_SAMPLES, GAP_TOLERANCE_M, parse_axes
 from lfd_sim.task.obstacles import obstacle_primitives

@@ -24,9 +24,10 @@ from lfd_sim.bench import (
     run_sweep,
     wilson_interval,
 )
-from lfd_sim.bench.results import EpisodeResult, read_platforms, summarise
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.numerics import fingerprint, same_numerics
+from lfd_sim.results.episodes import EpisodeResult, read_platforms
+from lfd_sim.results.summary import summarise
 from lfd_sim.sim import load_case
 
 CASE1 = load_case("case1_conveyor")

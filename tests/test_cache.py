@@ -8,7 +8,7 @@ from conftest import narrow_k
 
 from lfd_sim.bench import METHODS, run_group
 from lfd_sim.bench.cache import Cache
-from lfd_sim.bench.runner import make_evaluator
+from lfd_sim.bench.gmr_search import make_evaluator
 from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.sim import load_case
 from lfd_sim.studies.tables import ibe_table

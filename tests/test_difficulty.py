@@ -10,9 +10,9 @@ import matplotlib.image as mpimg
 import pytest
 
 from lfd_sim.bench import METHODS
-from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.report.data import DIFFICULTY_DIR, DIFFICULTY_FILE
 from lfd_sim.report.difficulty import demos_claim, difficulty_markdown
+from lfd_sim.results.episodes import EpisodeResult
 from lfd_sim.sim import load_case
 from lfd_sim.statistics import discrimination, wilson_interval
 from lfd_sim.studies.difficulty import (

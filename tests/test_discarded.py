@@ -10,10 +10,10 @@ import json
 import numpy as np
 import pytest
 
-from lfd_sim.bench import METHODS, EpisodeResult, runner, summarise
-from lfd_sim.bench.gate import check, make_baseline
-from lfd_sim.bench.results import append_result
+from lfd_sim.bench import METHODS, EpisodeResult, cell_demos, runner, summarise
 from lfd_sim.errors import ResultsFileError, SimulationError
+from lfd_sim.results.episodes import append_result
+from lfd_sim.results.gate import check, make_baseline
 from lfd_sim.sim import build_cell, load_case
 from lfd_sim.sim.demonstrator import generate_demonstrations
 
@@ -34,7 +34,7 @@ def test_a_draw_whose_demos_cannot_be_recorded_is_discarded_for_every_method(mon
     def cannot(*args, **kwargs):
         raise SimulationError("demo_collision", "51 demonstrations touched obstacles")
 
-    monkeypatch.setattr(runner, "generate_demonstrations", cannot)
+    monkeypatch.setattr(cell_demos, "generate_demonstrations", cannot)
     case = load_case("case1_conveyor")
     results = runner.run_group(case, 0, [METHODS["mean-demo"], METHODS["straight"]])
     assert [r.discarded for r in results] == [True, True]
@@ -47,7 +47,7 @@ def test_a_bug_while_recording_stays_an_error_not_a_discard(monkeypatch):
     def bug(*args, **kwargs):
         raise KeyError("oops")
 
-    monkeypatch.setattr(runner, "generate_demonstrations", bug)
+    monkeypatch.setattr(cell_demos, "generate_demonstrations", bug)
     (result,) = runner.run_group(load_case("case1_conveyor"), 0, [METHODS["straight"]])
     assert (result.reason, result.discarded) == ("error", False)
     assert "discarded" not in result.to_dict()  # other cells keep their bytes

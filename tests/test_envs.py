@@ -9,7 +9,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import lfd_sim.envs  # noqa: F401  (registers the ids)
-from lfd_sim.bench.runner import cached_cell, episode_start_xy
+from lfd_sim.bench.cell_demos import cached_cell, episode_start_xy
 from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.envs.path_task import WORKSPACE_HIGH, WORKSPACE_LOW, env_id, path_to_action
 from lfd_sim.errors import InvalidInputError

@@ -10,7 +10,6 @@ import numpy as np
 import pytest
 
 from lfd_sim.bench import METHODS
-from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.errors import DemonstrationError, InvalidInputError
 from lfd_sim.report.evaluation import read_evaluation
 from lfd_sim.report.leaderboard import (
@@ -20,6 +19,7 @@ from lfd_sim.report.leaderboard import (
     leaderboard_markdown,
     suite_rows,
 )
+from lfd_sim.results.episodes import EpisodeResult
 from lfd_sim.studies.datasets import lasa_shapes, load_file, load_lasa
 from lfd_sim.studies.evaluate import evaluate_dataset, evaluate_shape, split
 

@@ -267,7 +267,7 @@ def test_results_record_their_timing_and_a_directory_holds_one(tmp_path):
     import json
 
     from lfd_sim.bench import SweepSpec, parse_method, run_sweep
-    from lfd_sim.bench.results import EpisodeResult
+    from lfd_sim.results.episodes import EpisodeResult
 
     legacy = {
         "case": "c", "seed": 0, "method": "bic", "success": True, "reason": None,

@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from lfd_sim.bench import check, make_baseline
-from lfd_sim.bench.results import EpisodeResult, append_result, record_platforms
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.numerics import fingerprint
+from lfd_sim.results.episodes import EpisodeResult, append_result, record_platforms
 from lfd_sim.statistics import mcnemar_exact, paired_shift
 from lfd_sim.versions import versions
 

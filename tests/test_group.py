@@ -16,11 +16,11 @@ import pytest
 from golden import assert_like_golden, golden_platform, say_mode
 
 from lfd_sim.bench import METHODS, SweepSpec, load_results, run_cell, run_group, run_sweep
-from lfd_sim.bench.results import EpisodeResult
-from lfd_sim.bench.runner import make_evaluator
+from lfd_sim.bench.gmr_search import make_evaluator
 from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.bench.sweep import group_cells
 from lfd_sim.learning import ClearanceFunction
+from lfd_sim.results.episodes import EpisodeResult
 from lfd_sim.sim import PickAndPlace, build_cell, load_case, obstacle_primitives, run_episode
 from lfd_sim.sim.demonstrator import generate_demonstrations
 

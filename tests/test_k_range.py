@@ -6,9 +6,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from lfd_sim.bench.methods import FULL_SUITE_ONLY, METHODS, suite_methods
-from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.report.data import Results
 from lfd_sim.report.k_range import MAX_AT_BOUND, at_upper_bound, k_bound_markdown
+from lfd_sim.results.episodes import EpisodeResult
 from lfd_sim.sim import load_case, shipped_cases
 from lfd_sim.task.spec import SearchSpec
 

@@ -26,7 +26,25 @@ ABOVE_BENCH = ("lfd_sim.studies", "lfd_sim.report", "lfd_sim.cli", "lfd_sim.viz"
 NO_FITS = ("mujoco", "mink", "dm_control", "rerun", "sklearn", "distributed")
 # What a task is (case files, axes, families): data and geometry, no simulator.
 NO_TASK = ("lfd_sim.task",)
+# Results files, their summaries and the gate: numpy and the package's root modules only.
+NOT_BELOW_RESULTS = (
+    "lfd_sim.learning",
+    "lfd_sim.baselines",
+    "lfd_sim.task",
+    "lfd_sim.render",
+    "lfd_sim.studies",
+    "lfd_sim.report",
+    "lfd_sim.viz",
+    "lfd_sim.envs",
+)
 FORBIDDEN = {
+    "lfd_sim.results": (
+        *NO_FITS,
+        *NOT_BELOW_RESULTS,
+        "lfd_sim.sim",
+        "lfd_sim.bench",
+        "lfd_sim.cli",
+    ),
     "lfd_sim.learning": (*NO_SIMULATOR, *NO_TASK, "movement_primitives"),
     "lfd_sim.task": (*NO_SIMULATOR, "movement_primitives", "lfd_sim.render", "lfd_sim.baselines"),
     "lfd_sim.baselines": (*NO_SIMULATOR, *NO_TASK),
@@ -55,6 +73,7 @@ def test_layers_import_one_way(package):
         "lfd_sim.learning",
         "lfd_sim.learning.search.optimisers",
         "lfd_sim.baselines",
+        "lfd_sim.results",
         "lfd_sim.task",
         "lfd_sim.sim",
         "lfd_sim.bench",
@@ -72,6 +91,15 @@ def test_all_names_exist(package):
 # Every import anywhere in a layer's files, function-level ones included (the lazy
 # imports above hide those from the run-time test): what each layer may not name.
 STATIC_FORBIDDEN = {
+    # What a result is: the layer sim, bench and the report all stand on.
+    "results": (
+        *NO_FITS,
+        *NOT_BELOW_RESULTS,
+        "movement_primitives",
+        "lfd_sim.sim",
+        "lfd_sim.bench",
+        "lfd_sim.cli",
+    ),
     "learning": (*NO_SIMULATOR, *NO_TASK, "lfd_sim.viz", "lfd_sim.envs", "lfd_sim.baselines"),
     "baselines": (*NO_SIMULATOR, *NO_TASK, "lfd_sim.viz", "lfd_sim.envs"),
     # What a task is: the learning layer's geometry and numpy; no simulator, no runner.
@@ -95,7 +123,7 @@ STATIC_FORBIDDEN = {
     # Frames of the simulation: the simulator and Pillow, nothing that runs a benchmark.
     "render": ("rerun", "distributed", *ABOVE_BENCH, "lfd_sim.bench"),
     "bench": ("rerun", *ABOVE_BENCH),
-    # Reading results: the readers of bench and nothing that runs or fits.
+    # Reading results: the results layer and nothing that runs or fits.
     "report": (
         *NO_FITS,
         "movement_primitives",
@@ -104,9 +132,7 @@ STATIC_FORBIDDEN = {
         "lfd_sim.viz",
         "lfd_sim.envs",
         "lfd_sim.baselines",
-        "lfd_sim.bench.runner",
-        "lfd_sim.bench.sweep",
-        "lfd_sim.bench.cache",
+        "lfd_sim.bench",
     ),
     "studies": ("rerun", "lfd_sim.cli", "lfd_sim.viz", "lfd_sim.envs"),
 }

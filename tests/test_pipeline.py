@@ -9,8 +9,8 @@ from conftest import narrow_k
 from lfd_sim.bench import METHODS
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import suite_methods
-from lfd_sim.bench.results import load_results
 from lfd_sim.report.generalisation import generalisation_markdown
+from lfd_sim.results.episodes import load_results
 from lfd_sim.sim import load_case
 from lfd_sim.studies.pipeline import ReproductionPlan, reproduce, stages
 from lfd_sim.task.families import generated_layouts

@@ -11,8 +11,8 @@ import pytest
 from lfd_sim.baselines.trivial import TRIVIAL_LEARNERS
 from lfd_sim.bench import METHODS
 from lfd_sim.bench.methods import suite_methods
-from lfd_sim.bench.records import AxisValues, LearningRecord, PathCurvature, SearchRecord
 from lfd_sim.errors import ResultsFileError
+from lfd_sim.results.records import AxisValues, LearningRecord, PathCurvature, SearchRecord
 from lfd_sim.task.spec import SearchSpec
 
 RESULTS = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduction"

@@ -24,7 +24,6 @@ import pytest
 from conftest import narrow_case_file
 
 from lfd_sim.bench import METHODS, SweepSpec, load_results, run_sweep
-from lfd_sim.bench.gate import read_baseline
 from lfd_sim.bench.sweep import results_lock
 from lfd_sim.cli import main
 from lfd_sim.errors import (
@@ -35,6 +34,7 @@ from lfd_sim.errors import (
     SweepLockedError,
 )
 from lfd_sim.learning import fit_gmm, gmr
+from lfd_sim.results.gate import read_baseline
 from lfd_sim.sim import load_case, parse_case
 
 ROOT = Path(__file__).resolve().parents[1]

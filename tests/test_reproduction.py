@@ -10,7 +10,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lfd_sim.bench.results import EpisodeResult, append_result
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import (
     IndexEvaluator,
@@ -28,6 +27,7 @@ from lfd_sim.report.tables import (
     success_table,
     variance_table,
 )
+from lfd_sim.results.episodes import EpisodeResult, append_result
 from lfd_sim.studies.sf import sf_choices
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -10,7 +10,7 @@ from conftest import narrow_k
 
 from lfd_sim.bench import METHODS, SweepSpec, run_group, run_siblings
 from lfd_sim.bench.cache import Cache
-from lfd_sim.bench.runner import record_demos, record_heldout
+from lfd_sim.bench.cell_demos import record_demos, record_heldout
 from lfd_sim.bench.sweep import group_cells, sibling_tasks
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.sim import load_case

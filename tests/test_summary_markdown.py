@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from markdown_it import MarkdownIt
 
-from lfd_sim.bench.results import LEGEND, case_ranking, summary_markdown
+from lfd_sim.results.summary import LEGEND, case_ranking, summary_markdown
 from lfd_sim.statistics import wilson_interval
 
 

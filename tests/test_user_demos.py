@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from lfd_sim.bench import METHODS, run_cell
-from lfd_sim.bench.runner import record_demos
+from lfd_sim.bench.cell_demos import record_demos
 from lfd_sim.bench.user_demos import read_user_demos, with_user_demos
 from lfd_sim.errors import LfdSimError
 from lfd_sim.sim import load_case

@@ -1,9 +1,10 @@
-"""Running cells: methods, plug-in learners, the cell runner, sweeps, the cache, results,
-their records and the gate.
+"""Running cells: methods, one adapter per learner, plug-in learners, the cell runner,
+sweeps, the cache and seeds.
 
-Imports :mod:`lfd_sim.learning`, :mod:`lfd_sim.baselines` and :mod:`lfd_sim.sim`; prints
-nothing. Studies over these cells are :mod:`lfd_sim.studies`; reading their results is
-:mod:`lfd_sim.report`.
+Imports :mod:`lfd_sim.learning`, :mod:`lfd_sim.baselines`, :mod:`lfd_sim.task`,
+:mod:`lfd_sim.sim` and :mod:`lfd_sim.results` (the files it writes, and the gate, which it
+re-exports); prints nothing. Studies over these cells are :mod:`lfd_sim.studies`; reading
+their results is :mod:`lfd_sim.report`.
 """
 
 from __future__ import annotations
@@ -13,12 +14,13 @@ from typing import TYPE_CHECKING
 from lfd_sim._lazy import attach
 
 if TYPE_CHECKING:
-    from lfd_sim.bench.gate import GateReport, check, make_baseline, write_baseline
     from lfd_sim.bench.methods import METHODS, Method, parse_method
-    from lfd_sim.bench.results import EpisodeResult, load_results, summarise
     from lfd_sim.bench.runner import run_cell, run_group, run_siblings
     from lfd_sim.bench.sweep import SweepSpec, run_sweep
     from lfd_sim.errors import SchedulerError
+    from lfd_sim.results.episodes import EpisodeResult, load_results
+    from lfd_sim.results.gate import GateReport, check, make_baseline, write_baseline
+    from lfd_sim.results.summary import summarise
     from lfd_sim.statistics import wilson_interval
 
 __getattr__, __dir__ = attach(__name__, __file__)

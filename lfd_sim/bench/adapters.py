@@ -35,7 +35,6 @@ from lfd_sim.baselines.trivial import (
 from lfd_sim.bench.given_paths import path_for_seed, read_given_path
 from lfd_sim.bench.learners import LearnerContext, checked_path, resolve
 from lfd_sim.bench.methods import Method
-from lfd_sim.bench.records import AxisValues, LearningRecord, PathCurvature
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import (
     DemonstrationSet,
@@ -45,6 +44,7 @@ from lfd_sim.learning import (
     reproduction_variance,
 )
 from lfd_sim.learning.path.geometry import Obstacle
+from lfd_sim.results.records import AxisValues, LearningRecord, PathCurvature
 
 #: A learned carry path's adaptation: start point (3,) [m] -> path (N, 3) [m].
 Adapt = Callable[[np.ndarray], np.ndarray]

@@ -8,7 +8,8 @@ One concept: the grouped run of one (case, seed), or of a sibling group (a case 
 (demos, shared evaluators and searches, learning per method, the shared pick, the branched
 places, a takt level's borrowed episodes) pass one plan per method along; the learning
 record and the trace are what those stages keep. What each learner does is
-:mod:`lfd_sim.bench.adapters`'; the GMR criteria's search on the case's grid is here.
+:mod:`lfd_sim.bench.adapters`'; the demonstrations a cell starts from are
+:mod:`lfd_sim.bench.cell_demos`' and the GMR criteria's search :mod:`lfd_sim.bench.gmr_search`'.
 """
 
 from __future__ import annotations
@@ -18,43 +19,36 @@ import time
 import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
-from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from lfd_sim.baselines.gmr_bic import GMRBICPolicy
 from lfd_sim.bench.adapters import Adapt, LearnerSetting, adapt_for, reproduced_curvature
-from lfd_sim.bench.heldout import HELDOUT_DEMOS, heldout_errors
+from lfd_sim.bench.cell_demos import cached_cell, episode_start_xy, record_demos, record_heldout
+from lfd_sim.bench.gmr_search import make_evaluator, search, search_record
+from lfd_sim.bench.heldout import heldout_errors
 from lfd_sim.bench.methods import Method
-from lfd_sim.bench.records import AxisValues, LearningRecord, SearchRecord
-from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.bench.seeds import CellSeeds, cell_seeds
-from lfd_sim.bench.user_demos import read_user_demos
 from lfd_sim.errors import InvalidInputError, LfdSimError, SimulationError
 from lfd_sim.learning import (
     CRITERIA,
-    ClearanceFunction,
     CutIn,
     DemonstrationSet,
     FittedGMM,
     IndexEvaluation,
     IndexEvaluator,
-    NoiseStrategy,
     SearchResult,
     cut_in,
-    make_objective,
-    make_optimiser,
     reproduction_variance,
     single_threaded,
 )
-from lfd_sim.learning.search.budget import SF_SAMPLE, budget
+from lfd_sim.results.episodes import EpisodeResult
+from lfd_sim.results.records import AxisValues, LearningRecord
 from lfd_sim.sim import (
     Demonstrations,
     EpisodeOutcome,
     PickAndPlace,
-    build_cell,
-    generate_demonstrations,
     obstacle_primitives,
 )
 from lfd_sim.sim.episode import TIMINGS, with_takt
@@ -64,133 +58,6 @@ from lfd_sim.versions import versions
 
 if TYPE_CHECKING:
     from lfd_sim.bench.cache import Cache
-
-
-@lru_cache(maxsize=8)
-def cached_cell(case: CaseSpec) -> Cell:
-    """Compiling a cell takes ~0.1 s; a worker reuses it across its cells."""
-    return build_cell(case)
-
-
-def episode_start_xy(case: CaseSpec, rng: np.random.Generator) -> np.ndarray:
-    """Object start (x, y) [m] of the test episode: demos' pick point + offset + jitter."""
-    nominal = np.asarray(case.demos.via[0][:2]) + np.asarray(case.test.start_offset)
-    return nominal + rng.uniform(-case.test.start_jitter_m, case.test.start_jitter_m, size=2)
-
-
-def record_demos(case: CaseSpec, seed: int, cache: Cache | None = None) -> Demonstrations:
-    """The demonstrations of (case, seed): from the cache, or recorded (and stored).
-
-    Raises:
-        SimulationError: they cannot be recorded (see ``generate_demonstrations``).
-    """
-    if case.user_demos:  # the user's own demonstrations (--demos), for every seed
-        return read_user_demos(case.user_demos, case)
-    recorded = cache.load_demos(case, seed) if cache is not None else None
-    if recorded is None:
-        seeds = cell_seeds(case.seed_id, seed)
-        recorded = generate_demonstrations(cached_cell(case), np.random.default_rng(seeds.demos))
-        if cache is not None:
-            cache.save_demos(case, seed, recorded)
-    return recorded
-
-
-def record_heldout(case: CaseSpec, seed: int, cache: Cache | None = None) -> Demonstrations | None:
-    """The held-out demonstrations of (case, seed) (:mod:`lfd_sim.bench.heldout`), from
-    the cache or recorded from their own seed stream; None for a user's own demonstrations
-    (nothing is held out of them).
-
-    Raises:
-        SimulationError: they cannot be recorded.
-    """
-    if case.user_demos:
-        return None
-    recorded = cache.load_demos(case, seed, "heldout") if cache is not None else None
-    if recorded is None:
-        seeds = cell_seeds(case.seed_id, seed)
-        recorded = generate_demonstrations(
-            cached_cell(case), np.random.default_rng(seeds.heldout), n_demos=HELDOUT_DEMOS
-        )
-        if cache is not None:
-            cache.save_demos(case, seed, recorded, "heldout")
-    return recorded
-
-
-def make_evaluator(
-    case: CaseSpec,
-    method: Method,
-    demos: DemonstrationSet,
-    seeds: CellSeeds,
-    noise_free_fits: dict[int, FittedGMM] | None = None,
-) -> IndexEvaluator:
-    """The method's index evaluator on these demos (memoised; shared by traced searches).
-
-    ``noise_free_fits``: a store shared by every evaluator of one (case, seed): they fit
-    the same demonstrations with the same seed and settings, so their noise-free fits
-    (sigma_noise = 0) are the same (:mod:`lfd_sim.learning.search.evaluator`).
-    """
-    clearance = None
-    if method.constrained:
-        clearance = ClearanceFunction(obstacle_primitives(case), tool_radius=case.object_half_size)
-    return IndexEvaluator(
-        demos,
-        method.space(case),
-        seed=seeds.evaluator,
-        noise=NoiseStrategy(axes=case.search.noise_axes),
-        clearance=clearance,
-        noise_free_fits=noise_free_fits,
-    )
-
-
-def search(
-    case: CaseSpec,
-    method: Method,
-    evaluator: IndexEvaluator,
-    seeds: CellSeeds,
-    criterion: str | None = None,
-) -> tuple[SearchResult, float | None]:
-    """The method's lazy search within its budget (optionally with another criterion).
-
-    Returns:
-        The search result and the objective's sf (None for criteria without one).
-    """
-    space = evaluator.space
-    objective = make_objective(
-        evaluator,
-        criterion or method.criterion,
-        mode="lazy",
-        rng=np.random.default_rng(seeds.sample),
-        sf_sample=min(SF_SAMPLE, space.size),
-        theta=case.search.theta_m if method.constrained else None,
-        max_evaluations=budget(space.size),
-    )
-    result = make_optimiser(method.optimiser).minimise(
-        objective, rng=np.random.default_rng(seeds.optimiser)
-    )
-    return result, objective.sf
-
-
-def search_record(
-    result: SearchResult, sf: float | None, chosen: IndexEvaluation, space_size: int
-) -> SearchRecord:
-    """What a results file keeps of a GMR search: its choice and its cost."""
-    return SearchRecord(
-        index=chosen.index,
-        mu_noise_mm=chosen.mu_noise,
-        sigma_noise_mm=chosen.sigma_noise,
-        n_components=chosen.n_components,
-        bic=chosen.bic,
-        eudis_mm=chosen.eudis,
-        log_likelihood=chosen.log_likelihood,
-        converged=chosen.converged,
-        clearance_m=chosen.clearance,
-        criterion_value=result.best_value if math.isfinite(result.best_value) else None,
-        feasible=math.isfinite(result.best_value),
-        sf=sf,
-        n_evaluations=result.n_evaluations,
-        space_size=space_size,
-        budget_exhausted=result.budget_exhausted,
-    )
 
 
 @dataclass(eq=False)

@@ -37,13 +37,6 @@ from typing import Any, TextIO, TypeVar
 
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import Method
-from lfd_sim.bench.results import (
-    EpisodeResult,
-    append_result,
-    load_results,
-    record_platforms,
-    write_summaries,
-)
 from lfd_sim.bench.runner import run_siblings
 from lfd_sim.errors import (
     InvalidInputError,
@@ -53,6 +46,8 @@ from lfd_sim.errors import (
     SweepLockedError,
 )
 from lfd_sim.numerics import describe, fingerprint, same_numerics
+from lfd_sim.results.episodes import EpisodeResult, append_result, load_results, record_platforms
+from lfd_sim.results.summary import write_summaries
 from lfd_sim.task.spec import CaseSpec, demonstration_hash
 from lfd_sim.versions import versions
 

@@ -102,7 +102,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def cmd_scene(args: argparse.Namespace) -> int:
-    from lfd_sim.bench.results import write_atomic
+    from lfd_sim.results.episodes import write_atomic
     from lfd_sim.sim import build_cell, load_case
 
     case = load_case(args.case)
@@ -424,9 +424,9 @@ def cmd_study(args: argparse.Namespace) -> int:
 def cmd_learn(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from lfd_sim.bench.results import write_atomic
     from lfd_sim.learning import SearchSpace, learn_path
     from lfd_sim.learning.data.demo_files import read_demo_file
+    from lfd_sim.results.episodes import write_atomic
 
     out = new_file(args.out, (".npz",))
     recordings, times = read_demo_file(args.demos)
@@ -516,8 +516,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def cmd_leaderboard(args: argparse.Namespace) -> int:
     import json
 
-    from lfd_sim.bench.results import write_atomic
     from lfd_sim.report.leaderboard import leaderboard, leaderboard_markdown
+    from lfd_sim.results.episodes import write_atomic
 
     board = leaderboard([Path(d) for d in args.results])
     text = leaderboard_markdown(board)
@@ -634,7 +634,7 @@ def cmd_view(args: argparse.Namespace) -> int:
 
 
 def cmd_perf(args: argparse.Namespace) -> int:
-    from lfd_sim.bench.results import write_atomic
+    from lfd_sim.results.episodes import write_atomic
 
     out = Path(args.out)
     for name in args.which:

@@ -17,10 +17,10 @@ from lfd_sim.errors import InvalidInputError
 
 if TYPE_CHECKING:
     from lfd_sim.bench.cache import Cache
-    from lfd_sim.bench.results import EpisodeResult
     from lfd_sim.bench.runner import CellTrace
     from lfd_sim.bench.sweep import SweepSpec
     from lfd_sim.render.frames import RenderOptions
+    from lfd_sim.results.episodes import EpisodeResult
     from lfd_sim.viz.video import VideoInfo
 
 

@@ -32,7 +32,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from lfd_sim.bench.runner import cached_cell, episode_start_xy
+from lfd_sim.bench.cell_demos import cached_cell, episode_start_xy
 from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.render.frames import (

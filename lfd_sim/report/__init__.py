@@ -1,9 +1,9 @@
 """Reading results: a results directory as the reports read it, the paper's claims as
 data, the report's tables, claims and text, and the figure-data file format.
 
-Imports only the result files' readers of :mod:`lfd_sim.bench` (never the simulator, the
-fits or :mod:`lfd_sim.studies`): a report is a pure function of result files. A new table
-or claim goes here; the pictures are :mod:`lfd_sim.viz`.
+Imports only :mod:`lfd_sim.results`, the result files and their readers (never the
+simulator, the fits or :mod:`lfd_sim.studies`): a report is a pure function of result
+files. A new table or claim goes here; the pictures are :mod:`lfd_sim.viz`.
 """
 
 from __future__ import annotations

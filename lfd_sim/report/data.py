@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from lfd_sim.bench.gate import read_results
-from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.errors import InvalidInputError, ResultsFileError
 from lfd_sim.report.figure_data import figure_data_path, load_figure_data
 from lfd_sim.report.leaderboard import leaderboard
+from lfd_sim.results.episodes import EpisodeResult
+from lfd_sim.results.gate import read_results
 
 GMR_METHODS = ("bic", "eudis", "lnk-bic", "ibe", "ibe-z", "ibe-z-nonoise", "ibe-constrained")
 REPORT_FILES = ("episodes.jsonl", "optimisers.json", "sf.json")

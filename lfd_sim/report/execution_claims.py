@@ -17,8 +17,8 @@ from lfd_sim.report.markdown import md_table, spread
 from lfd_sim.report.paper import claim
 
 if TYPE_CHECKING:
-    from lfd_sim.bench.results import EpisodeResult
     from lfd_sim.report.data import Results
+    from lfd_sim.results.episodes import EpisodeResult
 
 SHARP = ("bic", "eudis")
 SMOOTH = ("ibe", "ibe-z", "dmp")

@@ -29,8 +29,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from lfd_sim.bench.results import write_atomic
 from lfd_sim.errors import ResultsFileError
+from lfd_sim.results.episodes import write_atomic
 
 if TYPE_CHECKING:  # reading figure data (the report) imports neither the simulator nor fits
     from lfd_sim.task.spec import CaseSpec

@@ -8,8 +8,8 @@ from collections import defaultdict
 from collections.abc import Sequence
 from typing import Any
 
-from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.report.markdown import md_table
+from lfd_sim.results.episodes import EpisodeResult
 from lfd_sim.statistics import discrimination, disjoint, wilson_interval
 
 

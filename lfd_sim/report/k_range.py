@@ -12,8 +12,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 
-from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.report.markdown import md_table
+from lfd_sim.results.episodes import EpisodeResult
 
 #: Largest share of a method's cells that may choose K at the range's upper bound.
 MAX_AT_BOUND = 0.10

@@ -23,10 +23,10 @@ from typing import Any
 
 import numpy as np
 
-from lfd_sim.bench.results import EpisodeResult, load_results
 from lfd_sim.errors import ResultsFileError
 from lfd_sim.report.evaluation import ERRORS, SUMMARY_FILE, read_evaluation
 from lfd_sim.report.markdown import md_table
+from lfd_sim.results.episodes import EpisodeResult, load_results
 from lfd_sim.statistics import wilson_interval
 
 SUITE_RULE = (

@@ -17,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 
-from lfd_sim.bench.results import write_atomic
 from lfd_sim.learning.search.budget import SF_SAMPLE
 from lfd_sim.report.captions import caption
 from lfd_sim.report.data import GMR_METHODS, Results
@@ -55,6 +54,7 @@ from lfd_sim.report.tables import (
     unit_multiple,
     variance_table,
 )
+from lfd_sim.results.episodes import write_atomic
 from lfd_sim.statistics import discrimination
 
 #: (case, method) -> (successes, episodes).

@@ -13,9 +13,9 @@ from typing import TYPE_CHECKING
 from lfd_sim._lazy import attach
 
 if TYPE_CHECKING:
+    from lfd_sim.results.reasons import FAILURE_REASONS
     from lfd_sim.sim.demonstrator import Demonstrations, generate_demonstrations
     from lfd_sim.sim.episode import EpisodeOutcome, PickAndPlace, in_box, run_episode
-    from lfd_sim.sim.reasons import FAILURE_REASONS
     from lfd_sim.sim.scene import ARM_JOINTS, HOME_Q, Cell, build_cell
     from lfd_sim.sim.tracker import IKSolver, min_jerk_profile
     from lfd_sim.task.axes import AXES, load_case

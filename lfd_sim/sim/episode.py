@@ -102,7 +102,7 @@ class EpisodeOutcome:
 
     Attributes:
         success: All predicates held.
-        reason: ``None`` on success, else one of :data:`~lfd_sim.sim.reasons.FAILURE_REASONS`.
+        reason: ``None`` on success, else one of :data:`~lfd_sim.results.reasons.FAILURE_REASONS`.
         detail: A sentence on the failure.
         metrics: Scalars (errors in [m], durations in [s], clearance in [m], ...);
             ``None`` where undefined (no obstacles: no clearance).

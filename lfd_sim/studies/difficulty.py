@@ -32,9 +32,9 @@ import numpy as np
 
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import Method, suite_methods
-from lfd_sim.bench.results import EpisodeResult, load_results, write_atomic
 from lfd_sim.bench.sweep import SweepSpec, run_sweep
 from lfd_sim.report.data import DIFFICULTY_DIR, DIFFICULTY_FILE
+from lfd_sim.results.episodes import EpisodeResult, load_results, write_atomic
 from lfd_sim.sim.episode import meets_takt
 from lfd_sim.statistics import wilson_interval
 from lfd_sim.task.axes import derive

@@ -43,7 +43,6 @@ import numpy as np
 from lfd_sim.bench.adapters import Adapt, DatasetSink, LearnerSetting, LearningSink, adapt_for
 from lfd_sim.bench.heldout import shape_errors
 from lfd_sim.bench.methods import Method
-from lfd_sim.bench.results import write_atomic
 from lfd_sim.bench.sweep import pooled
 from lfd_sim.errors import InvalidInputError, LfdSimError
 from lfd_sim.learning import (
@@ -56,6 +55,7 @@ from lfd_sim.learning import (
     single_threaded,
 )
 from lfd_sim.report.evaluation import ERRORS, EVALUATION_VERSION, ROWS_FILE, SUMMARY_FILE
+from lfd_sim.results.episodes import write_atomic
 from lfd_sim.studies.datasets import LASA, Shape, lasa_shapes, load_file, load_lasa
 
 #: LASA's protocol: repetitions per (shape, stochastic method).

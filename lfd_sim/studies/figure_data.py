@@ -17,8 +17,9 @@ import numpy as np
 from lfd_sim.baselines import fit_dmp
 from lfd_sim.baselines.trivial import mean_demo
 from lfd_sim.bench.cache import Cache
+from lfd_sim.bench.cell_demos import episode_start_xy
 from lfd_sim.bench.methods import METHODS, Method
-from lfd_sim.bench.runner import episode_start_xy, trace_group
+from lfd_sim.bench.runner import trace_group
 from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.report.figure_data import (

@@ -28,10 +28,10 @@ from typing import Any
 import tomlkit
 
 from lfd_sim.bench.methods import METHODS
-from lfd_sim.bench.results import write_atomic
 from lfd_sim.bench.runner import run_cell
 from lfd_sim.bench.sweep import pooled
 from lfd_sim.errors import InvalidInputError
+from lfd_sim.results.episodes import write_atomic
 from lfd_sim.task.families import DrawRejected, draw_table, family, layout_id
 from lfd_sim.task.spec import CaseSpec
 from lfd_sim.versions import versions

@@ -15,7 +15,6 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.bench.cache import Cache
-from lfd_sim.bench.results import write_atomic
 from lfd_sim.bench.sweep import pooled
 from lfd_sim.learning import (
     OPTIMISERS,
@@ -25,6 +24,7 @@ from lfd_sim.learning import (
     make_optimiser,
 )
 from lfd_sim.learning.search.budget import SF_SAMPLE, budget
+from lfd_sim.results.episodes import write_atomic
 from lfd_sim.studies.tables import ibe_table
 from lfd_sim.task.spec import CaseSpec
 

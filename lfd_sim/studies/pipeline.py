@@ -26,12 +26,12 @@ from typing import Any
 
 from lfd_sim.bench.cache import Cache
 from lfd_sim.bench.methods import METHODS, suite_methods
-from lfd_sim.bench.results import write_atomic
 from lfd_sim.bench.sweep import SweepSpec, run_sweep
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import make_optimiser
 from lfd_sim.report.data import FAMILIES_FILE, GENERALISATION_DIR, MIN_JERK_DIR, UNITS_FILE
 from lfd_sim.report.evaluation import DATASETS_DIR
+from lfd_sim.results.episodes import write_atomic
 from lfd_sim.studies.datasets import LASA, lasa_shapes
 from lfd_sim.studies.difficulty import DIFFICULTY_CASES, difficulty_study
 from lfd_sim.studies.evaluate import NOT_APPLICABLE, evaluate_dataset

@@ -14,11 +14,12 @@ from pathlib import Path
 from typing import Any
 
 from lfd_sim.bench.cache import Cache
+from lfd_sim.bench.cell_demos import record_demos
+from lfd_sim.bench.gmr_search import make_evaluator
 from lfd_sim.bench.methods import METHODS
-from lfd_sim.bench.results import write_atomic
-from lfd_sim.bench.runner import make_evaluator, record_demos
 from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.learning import IndexEvaluator, single_threaded
+from lfd_sim.results.episodes import write_atomic
 from lfd_sim.task.spec import CaseSpec
 
 

@@ -35,8 +35,6 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon
 from matplotlib.ticker import MaxNLocator
 
-from lfd_sim.bench.gate import read_results
-from lfd_sim.bench.results import summarise, summary_markdown, write_atomic
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import curvature_at_scale
 from lfd_sim.report.captions import caption
@@ -49,6 +47,9 @@ from lfd_sim.report.figure_data import (
     figure_data_path,
     load_figure_data,
 )
+from lfd_sim.results.episodes import write_atomic
+from lfd_sim.results.gate import read_results
+from lfd_sim.results.summary import summarise, summary_markdown
 
 
 @dataclass(frozen=True)

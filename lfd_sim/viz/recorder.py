@@ -30,10 +30,10 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
-from lfd_sim.bench.results import EpisodeResult
 from lfd_sim.bench.runner import CellTrace
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning.path.geometry import min_clearance
+from lfd_sim.results.episodes import EpisodeResult
 from lfd_sim.task.obstacles import obstacle_primitives
 
 if TYPE_CHECKING:

@@ -33,8 +33,8 @@ from lfd_sim.render.frames import (
 )
 
 if TYPE_CHECKING:
-    from lfd_sim.bench.results import EpisodeResult
     from lfd_sim.bench.runner import CellTrace
+    from lfd_sim.results.episodes import EpisodeResult
 
 EXTRA_HINT = "pip install 'lfd-sim[video]'"
 #: x264 settings: constant quality 28 and the 'veryfast' preset keep a 10 s 640x480 clip

@@ -31,16 +31,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from lfd_sim.bench.results import (
-    EpisodeResult,
-    load_results,
-    read_platforms,
-    summarise,
-    write_atomic,
-)
 from lfd_sim.errors import InvalidInputError, ResultsFileError
 from lfd_sim.numerics import describe, same_numerics
-from lfd_sim.sim.reasons import RESULT_REASONS
+from lfd_sim.results.episodes import EpisodeResult, load_results, read_platforms, write_atomic
+from lfd_sim.results.reasons import RESULT_REASONS
+from lfd_sim.results.summary import summarise
 from lfd_sim.statistics import mcnemar_exact, paired_shift, wilson_interval
 
 #: The cell values a baseline keeps next to each outcome, and what a cell's value is.

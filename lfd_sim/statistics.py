@@ -10,13 +10,23 @@ interval by its own formula.
   the discordant pairs);
 - :func:`paired_shift`: a paired relative change of a metric: its median with a seeded
   percentile-bootstrap 95 % interval (``bootstrap``) and the one-sided Wilcoxon
-  signed-rank p-value (``wilcoxon``).
+  signed-rank p-value (``wilcoxon``);
+- :func:`mcnemar_two_sided`: whether two methods' paired outcomes differ (the two-sided
+  binomial test on the discordant pairs);
+- :func:`paired_difference`: the paired difference of a metric between two methods: its
+  median, the median's distribution-free 95 % interval (``quantile_test``'s, from the
+  order statistics) and the two-sided exact sign test (``binomtest`` on the pairs that
+  differ);
+- :func:`median_interval`: one sample's median with the same distribution-free interval;
+- :func:`holm`: Holm's step-down correction of a family of p-values (statsmodels'
+  ``multipletests``).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -161,3 +171,162 @@ def paired_shift(old: Sequence[float], new: Sequence[float]) -> PairedShift | No
         ).confidence_interval
         low, high = float(ci.low), float(ci.high)
     return PairedShift(len(rel), median, low, high, p)
+
+
+#: The level of every paired verdict (after Holm's correction over a table's pairs).
+PAIRED_ALPHA = 0.05
+
+
+def mcnemar_two_sided(a_only: int, b_only: int) -> float:
+    """Two-sided p-value of McNemar's exact test that two methods' success rates differ.
+
+    Args:
+        a_only: Paired cells (same case, seed) where the first method succeeded and the
+            second failed.
+        b_only: Cells where the second succeeded and the first failed.
+
+    Returns:
+        The binomial test's p-value of ``a_only`` among the discordant pairs at 1/2; 1.0
+        without discordant pairs.
+    """
+    if a_only < 0 or b_only < 0:
+        raise InvalidInputError(f"pair counts must be >= 0, got {a_only} and {b_only}")
+    if a_only + b_only == 0:
+        return 1.0
+    from scipy import stats
+
+    return float(stats.binomtest(a_only, a_only + b_only, 0.5).pvalue)
+
+
+@dataclass(frozen=True)
+class PairedDifference:
+    """The paired difference ``a - b`` of one metric over n pairs (same case and seed).
+
+    Attributes:
+        n: Pairs. median: Median of the differences, in the metric's unit.
+        low, high: Distribution-free 95 % interval of that median (the order statistics
+            that scipy's ``quantile_test`` gives for the 0.5 quantile).
+        a_lower: Pairs where a's value is the lower. b_lower: where b's is.
+        p: Two-sided exact sign test (binomial test of ``a_lower`` among the pairs that
+            differ, at 1/2); 1.0 where no pair differs.
+        relative: ``median`` over the median of b's values (0.05: a is 5 % larger), or
+            None where that median is 0.
+    """
+
+    n: int
+    median: float
+    low: float
+    high: float
+    a_lower: int
+    b_lower: int
+    p: float
+    relative: float | None
+
+    def text(self, unit: str, fmt: str = "{:+.2f}") -> str:
+        """``-0.60 s [-0.71, -0.52] (201/235 lower, sign test p = 3e-27)``."""
+        return (
+            f"{fmt.format(self.median)} {unit} [{fmt.format(self.low)}, {fmt.format(self.high)}] "
+            f"({self.a_lower}/{self.n} lower, sign test p = {self.p:.2g})"
+        )
+
+
+@lru_cache(maxsize=1024)
+def _median_ranks(n: int, confidence: float) -> tuple[int | None, int | None]:
+    """The order statistics (0-based ranks) that bound the median's interval of any n
+    values: ``quantile_test``'s interval of the ranks 0..n-1 themselves. The interval is
+    formed by order statistics, so it depends on n only (checked against scipy on data
+    with ties by ``tests/test_statistics.py``); None where scipy leaves a bound open."""
+    from scipy import stats
+
+    ranks = np.arange(n, dtype=float)
+    ci = stats.quantile_test(ranks, q=float(np.median(ranks)), p=0.5).confidence_interval(
+        confidence
+    )
+    low = int(ci.low) if np.isfinite(ci.low) else None
+    high = int(ci.high) if np.isfinite(ci.high) else None
+    return low, high
+
+
+def median_interval(
+    values: Sequence[float] | np.ndarray, confidence: float = 0.95
+) -> tuple[float, float]:
+    """A distribution-free interval of one sample's median: the order statistics of
+    ``scipy.stats.quantile_test``'s interval for the 0.5 quantile; the sample's range for
+    fewer than 2 values.
+
+    Where the sample is too small for the confidence asked (n < 6 at 95 %), scipy leaves a
+    bound open: that bound is the sample's extreme value, and the interval says less than
+    95 %.
+
+    Raises:
+        InvalidInputError: no values, or a value is not finite.
+    """
+    v = np.asarray(values, dtype=float)
+    if v.size == 0 or not np.all(np.isfinite(v)):
+        raise InvalidInputError("a median's interval needs finite values")
+    if v.size < 2 or np.all(v == v[0]):
+        return (float(v.min()), float(v.max()))
+    ordered = np.sort(v)
+    low, high = _median_ranks(int(v.size), float(confidence))
+    return (
+        float(ordered[0] if low is None else ordered[low]),
+        float(ordered[-1] if high is None else ordered[high]),
+    )
+
+
+def paired_difference(a: Sequence[float], b: Sequence[float]) -> PairedDifference | None:
+    """The paired difference ``a - b`` (equal lengths, pair by pair).
+
+    Returns:
+        The :class:`PairedDifference`, or None without pairs.
+
+    Raises:
+        InvalidInputError: lengths differ, or a value is not finite.
+    """
+    if len(a) != len(b):
+        raise InvalidInputError(f"paired samples differ in length: {len(a)} and {len(b)}")
+    if not len(a):
+        return None
+    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        raise InvalidInputError("paired values must be finite")
+    d = x - y
+    a_lower, b_lower = int(np.sum(d < 0)), int(np.sum(d > 0))
+    if a_lower + b_lower == 0:
+        p = 1.0
+    else:
+        from scipy import stats
+
+        p = float(stats.binomtest(a_lower, a_lower + b_lower, 0.5).pvalue)
+    median = float(np.median(d))
+    low, high = median_interval(d)
+    scale = float(np.median(y))
+    return PairedDifference(
+        n=len(d),
+        median=median,
+        low=low,
+        high=high,
+        a_lower=a_lower,
+        b_lower=b_lower,
+        p=p,
+        relative=median / scale if scale else None,
+    )
+
+
+def holm(pvalues: Sequence[float]) -> list[float]:
+    """Holm's step-down adjusted p-values of one family of tests (statsmodels'
+    ``multipletests``, ``method="holm"``), in the order given; [] for no tests."""
+    if not len(pvalues):
+        return []
+    import gc
+
+    from statsmodels.stats.multitest import multipletests
+
+    # multipletests' Holm branch calls gc.collect(), which walks every live object (0.07 s
+    # a call beside a results file's episodes); frozen objects are not walked.
+    gc.freeze()
+    try:
+        adjusted = multipletests(list(pvalues), method="holm")[1]
+    finally:
+        gc.unfreeze()
+    return [float(p) for p in adjusted]

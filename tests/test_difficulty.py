@@ -121,28 +121,57 @@ def test_a_small_study_end_to_end_and_resumed(tmp_path):
         assert mpimg.imread(path).shape[0] > 200
 
 
-def test_claim_10_needs_both_methods_at_4_and_7_demonstrations():
-    def study(ibe: tuple[int, int], ibe_z: tuple[int, int]) -> dict:
-        def method(at4: int, at7: int) -> dict:
-            levels = {
-                n: {"successes": k, "n": 10, "rate": k / 10}
-                for n, k in (("10", 10), ("7", at7), ("5", 10), ("4", at4), ("3", 10), ("2", 10))
-            }
-            return {
-                "levels": levels,
-                "breaking_point": {"level": 2.0 if min(at4, at7) >= 9 else None},
-            }
+def _claim_10(at4: int, at7: int, slower_at_10: bool) -> tuple[dict, list[EpisodeResult]]:
+    """A demos axis of 10 seeds for ibe and ibe-z: ``at4``/``at7`` successes (seeds from
+    0), every seed a success at 10 demonstrations, whose cycle is 0.3 s longer than at 7
+    (``slower_at_10``) or 0.3 s shorter."""
+    cells = []
+    for method in ("ibe", "ibe-z"):
+        for count, wins in (("4", at4), ("7", at7), ("10", 10)):
+            for seed in range(10):
+                cycle = 12.0 + 0.01 * seed + (0.3 if slower_at_10 else -0.3) * (count == "10")
+                success = seed < wins
+                cells.append(
+                    EpisodeResult(
+                        case=f"c@demos={count}",
+                        seed=seed,
+                        method=method,
+                        success=success,
+                        reason=None if success else "collision",
+                        detail="",
+                        metrics={"cycle_time_s": cycle},
+                    )
+                )
 
-        methods = {"ibe": method(*ibe), "ibe-z": method(*ibe_z)}
-        return {
-            "methods": ["ibe", "ibe-z"],
-            "breaking_rate": 0.9,
-            "cases": {"c": {"demos": {"methods": methods}}},
+    def level(count: str, method: str) -> dict:
+        k = sum(r.success for r in cells if r.case == f"c@demos={count}" and r.method == method)
+        return {"successes": k, "n": 10, "rate": k / 10}
+
+    methods = {
+        m: {
+            "levels": {n: level(n, m) for n in ("10", "7", "4")},
+            "breaking_point": {"level": 4.0 if min(at4, at7) >= 9 else None},
         }
+        for m in ("ibe", "ibe-z")
+    }
+    study = {
+        "methods": ["ibe", "ibe-z"],
+        "breaking_rate": 0.9,
+        "cases": {"c": {"demos": {"methods": methods}}},
+    }
+    return study, cells
 
-    assert demos_claim(study((9, 10), (10, 10)), ["c"])[1] == {"c": "reproduced"}
-    assert demos_claim(study((8, 10), (10, 9)), ["c"])[1] == {"c": "partly"}
-    assert demos_claim(study((8, 10), (10, 8)), ["c"])[1] == {"c": "not reproduced"}
-    assert demos_claim(None, ["c"]) == ([], {})
-    row, _ = demos_claim(study((10, 10), (2, 1)), ["c"])
-    assert row[0].startswith("10. ") and "c ibe-z: 4 demos 2/10, 7 demos 1/10" in row[2]
+
+def test_claim_10_needs_4_to_7_demonstrations_to_suffice_and_10_to_cost_something():
+    # Both halves: 4 and 7 suffice, and 10 carries slower than 7 in every seed (sign test
+    # p = 0.002).
+    assert demos_claim(*_claim_10(10, 9, slower_at_10=True), ["c"])[1] == {"c": "reproduced"}
+    # Ten demonstrations cost nothing: "too many are not recommended" fails; "suffice" holds.
+    assert demos_claim(*_claim_10(10, 10, slower_at_10=False), ["c"])[1] == {"c": "partly"}
+    # Four demonstrations lose 6 of the seeds that 10 win (McNemar p = 0.03), and 10 cost
+    # nothing: neither half holds.
+    assert demos_claim(*_claim_10(4, 10, slower_at_10=False), ["c"])[1] == {"c": "not reproduced"}
+    assert demos_claim(None, [], ["c"]) == ([], {})
+    row, _ = demos_claim(*_claim_10(4, 10, slower_at_10=True), ["c"])
+    assert row[0].startswith("10. ") and "seeds 0-9" in row[2]
+    assert "c ibe-z: 4 demos 4/10, 7 demos 10/10" in row[2] and "McNemar p = 1" in row[2]

@@ -136,3 +136,57 @@ def test_the_readme_gym_example_succeeds(tmp_path):
     block = next(b for b in readme_python_blocks() if "gym.make" in b)
     done = _run_block(block, tmp_path)
     assert done.stdout.strip().splitlines()[-1] == "1.0 None", done.stderr[-2000:]
+
+
+def test_the_readmes_numbers_from_the_full_suite_are_what_its_results_give():
+    """The README quotes the committed full suite: each quoted number is recomputed."""
+    from lfd_sim.report.leaderboard import leaderboard
+
+    text = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    board = leaderboard([ROOT / "benchmarks" / "reproduction"])
+    rows = {r["method"]: r for r in board["suites"][0]["rows"]}
+
+    def cycle(m: str) -> str:
+        return f"{rows[m]['median_cycle_time_s']:.2f} s"
+
+    def cells(m: str) -> str:
+        return f"{rows[m]['successes']}/{rows[m]['cells']}"
+
+    def dtw(m: str) -> str:
+        return f"{rows[m]['median_heldout_dtw_mm']:.1f}"
+
+    ranks = {m: r["rank"] for m, r in rows.items()}
+    quoted = [
+        f"`dmp` 1st (median cycle time {cycle('dmp')})",
+        f"`ibe-z` 2nd ({cycle('ibe-z')})",
+        f"`gmr-bic` 4th ({cycle('gmr-bic')})",
+        f"`bic` 5th ({cycle('bic')})",
+        f"`eudis` 6th ({cycle('eudis')})",
+        f"`mean-demo` 7th ({cycle('mean-demo')})",
+        f"best learners ({cells('mean-demo')} cells of the full suite)",
+        f"median cycle time of {cycle('mean-demo')} over its successes against "
+        f"{cycle('dmp')} for `dmp` and {cycle('bic')} for `bic`",
+        f"`nearest-demo` ({cells('nearest-demo')}) takes {cycle('nearest-demo')}",
+        f"`straight` ({cells('straight')}) succeeds only where",
+        f"the fastest ({cycle('straight')})",
+        f"`lnk-bic` at K = 2, {cells('lnk-bic')}",
+        f"`ibe` at median K 3-4, {cells('ibe')}",
+        f"(`promp`) succeeds in {cells('promp')}",
+        f"is {dtw('dmp')} mm for `dmp`, {dtw('mean-demo')} for `mean-demo`",
+        f"{dtw('ibe-z')} for `ibe-z`, {dtw('promp')} for `promp`, {dtw('ibe')} for the "
+        "literal `ibe`",
+        f"{dtw('lnk-bic')} for `lnk-bic` (K = 2)",
+    ]
+    missing = [q for q in quoted if q not in text]
+    assert not missing, missing
+    assert [ranks[m] for m in ("dmp", "ibe-z", "gmr-bic", "bic", "eudis", "mean-demo")] == [
+        1,
+        2,
+        4,
+        5,
+        6,
+        7,
+    ]
+    pairs = board["suites"][0]["pairs"]
+    assert f"every one of the {len(pairs['pairs'])} method pairs" in text
+    assert pairs["separated"] == len(pairs["pairs"])

@@ -122,7 +122,7 @@ def _result(case: str, seed: int, method: str, success: bool, cycle: float) -> E
     )
 
 
-def test_suite_rows_rank_by_success_then_cycle_time():
+def test_suite_rows_rank_by_the_paired_rule():
     results = [
         _result(c, s, m, ok, cycle)
         for c in ("x", "y")
@@ -131,7 +131,9 @@ def test_suite_rows_rank_by_success_then_cycle_time():
     ]
     rows = suite_rows(results)
     assert [r["method"] for r in rows] == ["fast", "slow", "bad"]
-    assert [r["rank"] for r in rows] == [1, 1, 3]
+    # fast carries 2 s faster than slow in all 20 paired cells (sign test p = 2e-6): slow
+    # is 2nd, not tied; bad's 4/20 is lower than both by McNemar (16 discordant cells).
+    assert [r["rank"] for r in rows] == [1, 2, 3]
     assert rows[2]["successes"] == 4 and rows[2]["cells"] == 20
     assert rows[0]["median_heldout_dtw_mm"] == 5.0
 
@@ -169,7 +171,8 @@ def test_leaderboard_merges_a_plugin_run_into_the_shipped_suite_and_the_cli(tmp_
         check=False,
     )
     assert missing.returncode == 2 and "no results directory" in missing.stderr
-    assert dataset_rows(read_evaluation(tmp_path / "datasets" / "lasa"))[0]["rank"] == 1
+    # One shape: no interval over shapes, so the table ranks nothing.
+    assert dataset_rows(read_evaluation(tmp_path / "datasets" / "lasa"))[0]["rank"] is None
 
 
 def test_two_worker_processes_give_the_same_summary_as_one(tmp_path):

@@ -59,13 +59,26 @@ def _bench(cwd, *extra):
     return done, (cwd / "stderr.log").read_text()
 
 
-def test_a_sweep_with_error_cells_says_so_and_the_log_shows_its_progress(boom):
+def test_a_sweep_with_error_cells_writes_them_all_then_exits_2_with_the_traceback(boom):
     done, log = _bench(boom)
-    assert done.returncode == 0  # errors are scored outcomes, not a failed sweep
+    assert done.returncode == 2  # every cell written, and the raising learner loud
     assert "lfd-sim: 2/2 cells in " in log
     assert "2 cell(s) ended in error" in log and "boom: this learner always fails" in log
+    assert "Traceback (innermost last):" in log and "boom.py:" in log and "in fit" in log
     rows = [json.loads(x) for x in (boom / "r" / "episodes.jsonl").read_text().splitlines()]
     assert [r["reason"] for r in rows] == ["error", "error"]
+    summary = (boom / "r" / "summary.md").read_text()
+    assert "learner raised in 2 cells" in summary and "| - | boom:Learner" in summary
+
+
+def test_allow_errors_exits_0_and_run_exits_2_with_the_traceback(boom):
+    done, _ = _bench(boom, "--allow-errors")
+    assert done.returncode == 0
+    argv = [*LFD, "run", "--case", "case1_conveyor", "--seed", "0", "--method", "boom:Learner"]
+    ran = subprocess.run(argv, cwd=boom, capture_output=True, text=True)
+    assert ran.returncode == 2
+    assert "outcome: error (RuntimeError: boom: this learner always fails)" in ran.stdout
+    assert "boom: this learner always fails" in ran.stderr and "in fit" in ran.stderr
 
 
 def test_fail_fast_stops_at_the_first_error_with_one_line(boom):

@@ -140,9 +140,14 @@ def test_verdicts_follow_their_rules(small):
     # case 1: medians BIC 15 > Eudis 9 > IBE 4.5 -> reproduced; case 2: IBE 2 smallest but
     # BIC 12 < Eudis 14 -> partly.
     assert k_verdicts == {"case1_conveyor": "reproduced", "case2_obstacles": "partly"}
-    _, curvature_verdicts = curvature_table(small)
-    # case 1: IBE 4.5 < Eudis 9 < BIC 15 -> reproduced; case 2: IBE 2 below both.
-    assert curvature_verdicts == {"case1_conveyor": "reproduced", "case2_obstacles": "reproduced"}
+    _, curvature_verdicts, paired = curvature_table(small)
+    # IBE's curvature is the lowest on every seed, but 4 seeds cannot make an exact sign
+    # test reach 5 % (4/4 lower: p = 0.125): the paired rule does not reproduce the claim.
+    assert curvature_verdicts == {
+        "case1_conveyor": "not reproduced",
+        "case2_obstacles": "not reproduced",
+    }
+    assert "4/4 lower, p = 0.12" in paired["case1_conveyor"][0]
     lines, var_verdicts = variance_table(small)
     # IBE's median variance: case 1 6.0 = BIC's 6.0 (not below), case 2 9 > 3.
     assert var_verdicts == {"case1_conveyor": "not reproduced", "case2_obstacles": "not reproduced"}
@@ -240,12 +245,13 @@ def test_paper_report_command(tmp_path):
 def test_every_claim_names_the_function_that_applies_its_rule():
     import importlib
 
-    from lfd_sim.report.paper import CLAIMS, rules_text
+    from lfd_sim.report.claims.paper import CLAIMS, rules_text
 
     assert len({c.number for c in CLAIMS}) == len(CLAIMS)
     for c in CLAIMS:
-        module, name = c.computed_by.split(".")
+        module, name = c.computed_by.rsplit(".", 1)
         assert callable(getattr(importlib.import_module(f"lfd_sim.report.{module}"), name))
-        assert c.rule.startswith("reproduced if")
+        # Each rule says when the claim is reproduced, or why its verdict waits.
+        assert "reproduced" in c.rule or c.rule.startswith("pending:")
     # The report states each rule once, from the claims' data.
     assert rules_text() in REPORT.read_text()

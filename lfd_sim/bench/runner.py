@@ -19,6 +19,7 @@ import time
 import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -247,6 +248,10 @@ class _Plan:
     heldout: dict[str, float] = field(default_factory=dict)  # errors vs held-out demos
 
 
+#: Frames of an unexpected exception's traceback a cell's ``detail`` keeps.
+TRACEBACK_FRAMES = 8
+
+
 def _failure(exc: BaseException) -> tuple[str, str]:
     """(reason, detail) of an exception raised inside a cell."""
     if isinstance(exc, SimulationError):
@@ -254,7 +259,13 @@ def _failure(exc: BaseException) -> tuple[str, str]:
     if isinstance(exc, LfdSimError):
         return "error", f"{type(exc).__name__}: {exc}"
     tail = traceback.format_exception_only(exc)[-1].strip()
-    return "error", tail
+    # Where it raised, innermost last: file names without their directories, so that the
+    # same failure reads the same wherever the package is installed.
+    frames = traceback.extract_tb(exc.__traceback__)[-TRACEBACK_FRAMES:]
+    where = "\n".join(
+        f"  {Path(f.filename).name}:{f.lineno} in {f.name}: {f.line or ''}".rstrip() for f in frames
+    )
+    return "error", f"{tail}\nTraceback (innermost last):\n{where}" if where else tail
 
 
 class _SharedFits:

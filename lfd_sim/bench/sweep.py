@@ -112,7 +112,8 @@ class SweepReport:
         problems: One line per skipped result line or other problem.
         summary: The summary of every cell of the sweep on file.
         errors: Cells of this call that ended in ``error`` (a learner or the runner
-            raised), with ``first_error`` the first one's ``case seed method: detail``.
+            raised), with ``first_error`` the first one's ``case seed method: detail``
+            (its first line) and ``first_traceback`` where it raised.
     """
 
     ran: int = 0
@@ -122,6 +123,7 @@ class SweepReport:
     summary: dict = field(default_factory=dict)
     errors: int = 0
     first_error: str = ""
+    first_traceback: str = ""
 
 
 @contextlib.contextmanager
@@ -519,9 +521,12 @@ def run_sweep(
                             bar.update(1)
                         if result.reason == "error":
                             report.errors += 1
-                            report.first_error = report.first_error or (
-                                f"{result.case} seed {result.seed} {result.method}: {result.detail}"
-                            )
+                            if not report.first_error:
+                                first, *trace = result.detail.splitlines() or [""]
+                                report.first_error = (
+                                    f"{result.case} seed {result.seed} {result.method}: {first}"
+                                )
+                                report.first_traceback = "\n".join(trace)
                             if fail_fast:
                                 stream.close()  # workers stopped, as on an interrupt
                                 raise SweepFailed(

@@ -19,6 +19,7 @@ from lfd_sim.errors import InvalidInputError, LfdSimError
 
 if TYPE_CHECKING:
     from lfd_sim.bench.methods import Method
+    from lfd_sim.results.episodes import EpisodeResult
     from lfd_sim.task.spec import CaseSpec
     from lfd_sim.viz.video import VideoInfo
 
@@ -180,10 +181,13 @@ def cmd_run(args: argparse.Namespace) -> int:
         result = run_cell(case, args.seed, method, cache=cache_of(args, None), timing=args.timing)
     if args.json:
         print(json.dumps(result.to_dict(), indent=2, sort_keys=True))
-        return _video_outcome(video_info, video_error, quiet=True)
+        return _learner_raised(result) or _video_outcome(video_info, video_error, quiet=True)
     learned = result.learning_record
     print(f"{result.case}  seed {result.seed}  method {result.method}")
-    print(f"  outcome: {result.outcome}" + (f" ({result.detail})" if result.detail else ""))
+    first = result.detail.splitlines()[0] if result.detail else ""
+    print(f"  outcome: {result.outcome}" + (f" ({first})" if first else ""))
+    if _learner_raised(result):
+        return 2
     if learned.n_weights_per_dim is not None:
         kind = "ProMP" if learned.learner == "promp" else "DMP"
         print(f"  {kind} with {learned.n_weights_per_dim} weights per axis, no search")
@@ -214,6 +218,17 @@ def cmd_run(args: argparse.Namespace) -> int:
         )
     print(f"  wall time {result.timings['total_s']:.1f} s")
     return _video_outcome(video_info, video_error)
+
+
+def _learner_raised(result: EpisodeResult) -> int:
+    """2, with the cell's traceback on stderr, if its learner or the runner raised."""
+    if result.reason != "error":
+        return 0
+    print(
+        f"lfd-sim: the cell ended in error (its learner or the runner raised):\n{result.detail}",
+        file=sys.stderr,
+    )
+    return 2
 
 
 def _video_outcome(info: VideoInfo | None, error: LfdSimError | None, quiet: bool = False) -> int:
@@ -323,7 +338,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
     if report.errors:  # scored, not fatal: but a raising learner must not pass unseen
         print(
             f"lfd-sim: {report.errors} cell(s) ended in error (reason 'error'); the first: "
-            f"{report.first_error}",
+            f"{report.first_error}"
+            + (f"\n{report.first_traceback}" if report.first_traceback else ""),
             file=sys.stderr,
         )
     if report.stale:
@@ -340,6 +356,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
                 f"rate {s['rate']:.2f} [{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}]"
                 + (f"  ({s['discarded']} discarded draws)" if s.get("discarded") else "")
             )
+    if report.errors and not args.allow_errors:
+        # Every cell is written and summarised; the exit says a learner raised.
+        print(
+            f"lfd-sim: exit 2: {report.errors} cell(s) ended in error (--allow-errors exits 0)",
+            file=sys.stderr,
+        )
+        return 2
     return 0
 
 
@@ -417,7 +440,9 @@ def cmd_study(args: argparse.Namespace) -> int:
         methods=methods,
         progress=progress_bar,
     )
-    print("\n".join(difficulty_markdown(study)))
+    from lfd_sim.report.data import read_difficulty_episodes
+
+    print("\n".join(difficulty_markdown(study, read_difficulty_episodes(Path(args.out)))))
     return 0
 
 
@@ -528,6 +553,14 @@ def cmd_leaderboard(args: argparse.Namespace) -> int:
         write_atomic(out / "leaderboard.md", text)
         write_atomic(out / "leaderboard.json", json.dumps(board, indent=1, allow_nan=False))
         print(f"leaderboard -> {out / 'leaderboard.md'}, {out / 'leaderboard.json'}")
+        from lfd_sim.viz.figures import pair_matrix_figure
+
+        for i, suite in enumerate(board["suites"]):
+            order = [r["method"] for r in suite["rows"]]
+            name = "pairs.png" if i == 0 else f"pairs-{i + 1}.png"
+            title = f"Paired verdicts: {', '.join(suite['cases'])[:80]}"
+            figure = pair_matrix_figure(suite["pairs"], order, out / name, title)
+            print(f"pair matrix -> {figure}")
     return 0
 
 

@@ -265,6 +265,12 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="stop at the first cell that ends in error (a learner or the runner raised)",
     )
+    p.add_argument(
+        "--allow-errors",
+        action="store_true",
+        help="exit 0 even when cells ended in error (by default bench writes every cell, "
+        "then exits 2 and names the first)",
+    )
     p.add_argument("--rrd", default=None, help="write one recording per cell into this directory")
     p.add_argument(
         "--video",

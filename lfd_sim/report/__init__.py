@@ -13,9 +13,9 @@ from typing import TYPE_CHECKING
 from lfd_sim._lazy import attach
 
 if TYPE_CHECKING:
+    from lfd_sim.report.claims.paper import CLAIMS, Claim
     from lfd_sim.report.data import Results
     from lfd_sim.report.figure_data import FigureData, load_figure_data
-    from lfd_sim.report.paper import CLAIMS, Claim
     from lfd_sim.report.reproduction import render_report, write_paper_report
 
 __getattr__, __dir__ = attach(__name__, __file__)

@@ -10,8 +10,15 @@ from __future__ import annotations
 #: One sentence per kind of figure, keyed by the end of its file name.
 _CAPTIONS = {
     "success_rates": (
-        "Task success rate per case and method, with Wilson 95 % intervals as error bars; "
-        "a marker on the axis stands for a 0 % bar."
+        "Task success rate per case (panels) and method (rows): the point and its Wilson "
+        "95 % interval; methods in the order of their paired rank over all cases, trivial "
+        "baselines hollow."
+    ),
+    "pairs": (
+        "Every pair of methods over all cases, paired on (case, seed): the colour is the "
+        "median cycle-time difference row - column over the cells both succeed, and the "
+        "text the ranking rule's verdict (+ the row is better, - the column is; S decided "
+        "by success, T by cycle time; blank a tie)."
     ),
     "optimisers": (
         "How often each optimiser found the exhaustive search's global IBE minimum, per "
@@ -37,11 +44,13 @@ _CAPTIONS = {
     "difficulty_takt": "{axis_sentence}",
     "k_bic_sigma": (
         "For seed 0 of {case}: the K of least BIC and that BIC against sigma_noise, one "
-        "line per mu_noise, over the exhaustive grid (the paper's Fig. 5)."
+        "line per mu_noise, over the exhaustive grid (the paper's Fig. 5); this is the "
+        "exhaustive table's K, not the K a budgeted search chose in a cell."
     ),
     "k_sf": (
-        "For seed 0 of {case}: the K that IBE chooses and its Eudis as the scale factor "
-        "sf varies around std(BIC)/std(Eudis) (dashed line)."
+        "For seed 0 of {case}: the K of IBE's minimum on the exhaustive table (not a "
+        "budgeted search's) and its Eudis as the scale factor sf varies around "
+        "std(BIC)/std(Eudis) (dashed line)."
     ),
 }
 

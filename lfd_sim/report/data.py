@@ -21,6 +21,7 @@ from lfd_sim.report.figure_data import figure_data_path, load_figure_data
 from lfd_sim.report.leaderboard import leaderboard
 from lfd_sim.results.episodes import EpisodeResult
 from lfd_sim.results.gate import read_results
+from lfd_sim.results.paired import is_reference
 
 GMR_METHODS = ("bic", "eudis", "lnk-bic", "ibe", "ibe-z", "ibe-z-nonoise", "ibe-constrained")
 REPORT_FILES = ("episodes.jsonl", "optimisers.json", "sf.json")
@@ -63,6 +64,14 @@ def read_generalisation(
     return results, json.loads((path / FAMILIES_FILE).read_text())
 
 
+def read_difficulty_episodes(results_dir: Path) -> list[EpisodeResult]:
+    """The difficulty study's cells (every level of every axis), or [] without them."""
+    path = Path(results_dir) / DIFFICULTY_DIR
+    if not (path / "episodes.jsonl").exists():
+        return []
+    return read_results(path)[0]
+
+
 def read_difficulty(results_dir: Path) -> dict[str, Any] | None:
     """The difficulty study's table, or None if the directory has none."""
     path = Path(results_dir) / DIFFICULTY_FILE
@@ -90,6 +99,7 @@ class Results:
         self.sf = json.loads((results_dir / "sf.json").read_text())
         self.units = read_units(results_dir)
         self.difficulty = read_difficulty(results_dir)
+        self.difficulty_episodes = read_difficulty_episodes(results_dir)
         self.min_jerk = read_min_jerk(results_dir)
         self.generalisation = read_generalisation(results_dir)
         # The shipped suite's, the generalisation suite's and the dataset protocols'
@@ -109,6 +119,11 @@ class Results:
         order = [*GMR_METHODS, "dmp", "promp", "gmr-bic", "mean-demo", "nearest-demo", "straight"]
         self.methods = [m for m in order if m in methods] + sorted(methods - set(order))
         self.k_max = _k_bounds(results_dir, self.cases)
+
+    def label(self, method: str) -> str:
+        """The method's name in a table: ``(reference)`` after a trivial baseline's."""
+        cells = [r for case in self.cases for r in self.get(case, method)]
+        return f"{method} (reference)" if is_reference(cells) else method
 
     def get(self, case: str, method: str) -> list[EpisodeResult]:
         """The cell results of a case and method, by seed (empty if absent)."""

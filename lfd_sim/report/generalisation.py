@@ -10,6 +10,7 @@ from typing import Any
 
 from lfd_sim.report.markdown import md_table
 from lfd_sim.results.episodes import EpisodeResult
+from lfd_sim.results.paired import compare
 from lfd_sim.statistics import discrimination, disjoint, wilson_interval
 
 
@@ -120,16 +121,44 @@ def generalisation_markdown(
         "the others the shipped cases' verdict holds on the generated layouts.",
         "",
     ]
+    # Paired on (layout, seed) within each family and pooled over the families.
+    of = family_of(families)
+    kept = [r for r in results if r.method in methods]
+    paired = {name: compare([r for r in kept if of.get(r.case) == name]) for name in names}
+    paired["all"] = compare(kept)
     lines += [
-        "How well each family tells the methods apart (success only): method pairs with "
-        "disjoint Wilson 95 % intervals, and the methods at >= 95 %:",
+        "Rank per family by the paired rule (the leaderboard's: McNemar on success, then "
+        "the sign test on cycle time over the cells both succeed, Holm over each column's "
+        "pairs; cells paired on (layout, seed)):",
+        "",
+    ]
+    rank_rows = [
+        [paired["all"].label(m), *(paired[g].ranks.get(m, "–") for g in (*names, "all"))]
+        for m in sorted(methods, key=lambda m: (paired["all"].ranks.get(m, len(methods)), m))
+    ]
+    lines += md_table(["method", *names, "all families"], rank_rows)
+    lines += [
+        "How well each family tells the methods apart: the pairs the paired rule "
+        "separates, the pairs with disjoint Wilson 95 % intervals (success only, unpaired), "
+        "and the methods at >= 95 %:",
         "",
     ]
     disc_rows = []
     for group in (*names, "all"):
         per = {m: counts.get(group, {}).get(m, (0, 0)) for m in methods}
         d, p, saturated = discrimination(per)
-        disc_rows.append([group, f"{d}/{p}", f"{len(saturated)}: {', '.join(saturated)}"])
+        c = paired[group]
+        disc_rows.append(
+            [
+                group,
+                f"{c.separated()}/{len(c.pairs)}",
+                f"{d}/{p}",
+                f"{len(saturated)}: {', '.join(saturated)}",
+            ]
+        )
     d, p, saturated = discrimination({m: shipped.get(m, (0, 0)) for m in methods})
-    disc_rows.append(["shipped cases", f"{d}/{p}", f"{len(saturated)}: {', '.join(saturated)}"])
-    return lines + md_table(["cells", "disjoint pairs", "methods at >= 95 %"], disc_rows)
+    disc_rows.append(
+        ["shipped cases", "–", f"{d}/{p}", f"{len(saturated)}: {', '.join(saturated)}"]
+    )
+    header = ["cells", "pairs separated (paired)", "disjoint pairs", "methods at >= 95 %"]
+    return lines + md_table(header, disc_rows)

@@ -6,10 +6,11 @@ suite with a plug-in into a directory of their own lands in the same table as th
 shipped methods (``lfd-sim leaderboard --results results/quick results/mine``). Where two
 directories hold the same cell, the first given wins.
 
-Ranking (stated once, :data:`SUITE_RULE` and :data:`DATASET_RULE`): a method's rank is 1
-plus the number of methods that are better *beyond doubt*, i.e. whose 95 % interval lies
-entirely on the better side of its own; methods sharing a rank are tied. Rows are listed
-by the point estimate, then the tie-break.
+Ranking (stated once, :data:`SUITE_RULE` and :data:`DATASET_RULE`): a suite's methods by
+the paired rule of :mod:`lfd_sim.results.paired` (the cells of a suite are paired on
+(case, seed)); a dataset's by their intervals (the shapes are few): a method's rank is 1
+plus the number of methods whose 95 % interval lies entirely on the better side of its
+own. Methods sharing a rank are tied. Rows are listed by rank, then the point estimate.
 """
 
 from __future__ import annotations
@@ -27,12 +28,14 @@ from lfd_sim.errors import ResultsFileError
 from lfd_sim.report.evaluation import ERRORS, SUMMARY_FILE, read_evaluation
 from lfd_sim.report.markdown import md_table
 from lfd_sim.results.episodes import EpisodeResult, load_results
-from lfd_sim.statistics import wilson_interval
+from lfd_sim.results.paired import RANKING_RULE, REFERENCE_LEARNERS, Comparison, compare
+from lfd_sim.results.summary import comparison_dict
+from lfd_sim.statistics import PAIRED_ALPHA, median_interval, wilson_interval
 
 SUITE_RULE = (
-    "Ranked by the success rate over every cell of the suite (Wilson 95 % interval), then "
-    "by the median cycle time of the successful episodes. Rank = 1 + the number of methods "
-    "whose interval lies entirely above this one's; equal ranks are ties."
+    "Suites are ranked by the paired rule: " + RANKING_RULE + " Success is over every cell "
+    "of the suite, cycle time over successful episodes only; every median comes with its "
+    "distribution-free 95 % interval. Trivial baselines are marked as references."
 )
 DATASET_RULE = (
     "Ranked by the mean over shapes of the DTW distance per point to the held-out "
@@ -40,6 +43,8 @@ DATASET_RULE = (
     "distance. Rank = 1 + the number of methods whose interval lies entirely below this "
     "one's; equal ranks are ties."
 )
+#: Shapes a dataset table needs before it ranks (an interval over shapes needs two).
+MIN_RANKED_SHAPES = 2
 #: The held-out error a suite table shows (median over cells), [mm].
 SUITE_ERROR = "heldout_dtw_mm"
 
@@ -65,9 +70,19 @@ def _significance_ranks(intervals: dict[str, tuple[float, float]], higher: bool)
     return ranks
 
 
-def suite_rows(results: Sequence[EpisodeResult]) -> list[dict[str, Any]]:
-    """The ranked rows of one suite (:data:`SUITE_RULE`), best first. Discarded draws
-    (no demonstrations) are counted and left out of the rates."""
+def _median_with_ci(values: list[float]) -> tuple[float | None, list[float] | None]:
+    if not values:
+        return None, None
+    return float(np.median(values)), list(median_interval(values))
+
+
+def suite_rows(
+    results: Sequence[EpisodeResult], comparison: Comparison | None = None
+) -> list[dict[str, Any]]:
+    """The ranked rows of one suite (:data:`SUITE_RULE`), best first; methods whose
+    learner raised (rank None) last. Discarded draws (no demonstrations) are counted and
+    left out of the rates. ``comparison``: the suite's, if the caller has it."""
+    comparison = comparison or compare(results)
     by_method: dict[str, list[EpisodeResult]] = defaultdict(list)
     discarded: dict[str, int] = defaultdict(int)
     for r in results:
@@ -88,26 +103,32 @@ def suite_rows(results: Sequence[EpisodeResult]) -> list[dict[str, Any]]:
             for r in rs
             if r.metrics.get("heldout_frechet_mm") is not None
         ]
+        cycle, cycle_ci = _median_with_ci(cycles)
+        dtw, dtw_ci = _median_with_ci(errors)
+        fre, fre_ci = _median_with_ci(frechet)
         rows.append(
             {
                 "method": method,
+                "rank": comparison.ranks.get(method),
+                "reference": method in comparison.references,
+                "error_cells": comparison.broken.get(method, 0),
                 "successes": k,
                 "cells": len(rs),
                 "discarded": discarded[method],
                 "complete": len({(r.case, r.seed) for r in rs}) == len(cells),
                 "rate": k / len(rs),
                 "ci95": list(wilson_interval(k, len(rs))),
-                "median_cycle_time_s": float(np.median(cycles)) if cycles else None,
-                "median_heldout_dtw_mm": float(np.median(errors)) if errors else None,
-                "median_heldout_frechet_mm": float(np.median(frechet)) if frechet else None,
+                "median_cycle_time_s": cycle,
+                "median_cycle_time_s_ci95": cycle_ci,
+                "median_heldout_dtw_mm": dtw,
+                "median_heldout_dtw_mm_ci95": dtw_ci,
+                "median_heldout_frechet_mm": fre,
+                "median_heldout_frechet_mm_ci95": fre_ci,
             }
         )
-    intervals = {str(r["method"]): (float(r["ci95"][0]), float(r["ci95"][1])) for r in rows}
-    ranks = _significance_ranks(intervals, higher=True)
-    for row in rows:
-        row["rank"] = ranks[row["method"]]
     rows.sort(
         key=lambda r: (
+            r["rank"] if r["rank"] is not None else math.inf,
             -r["rate"],
             r["median_cycle_time_s"] if r["median_cycle_time_s"] is not None else math.inf,
             r["method"],
@@ -122,6 +143,7 @@ def dataset_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
     for method, entry in summary["methods"].items():
         row = {
             "method": method,
+            "reference": method in REFERENCE_LEARNERS,
             "shapes": entry["shapes"] - len(entry["failed_shapes"]),
             "failed_shapes": len(entry["failed_shapes"]),
             "median_k": entry.get("median_k"),
@@ -139,8 +161,11 @@ def dataset_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
         str(r["method"]): tuple(r["dtw_mm_ci95"]) if r["dtw_mm_ci95"] else missing for r in rows
     }
     ranks = _significance_ranks(intervals, higher=False)
+    # With fewer than two shapes there is no interval (a bootstrap over one shape is a
+    # point): such a table ranks nothing (:func:`dataset_markdown` says so).
+    ranked = len(summary["shapes"]) >= MIN_RANKED_SHAPES
     for row in rows:
-        row["rank"] = ranks[row["method"]]
+        row["rank"] = ranks[row["method"]] if ranked else None
 
     def last_if_none(v: float | None) -> float:
         return math.inf if v is None else v
@@ -231,7 +256,7 @@ def leaderboard(
                 # (case, seed) draws whose demonstrations could not be recorded: out of
                 # every method's rate.
                 "discarded_draws": len({(r.case, r.seed) for r in s.results if r.discarded}),
-                "rows": suite_rows(s.results),
+                **_ranked(s.results),
             }
             for s in suites
         ],
@@ -248,42 +273,96 @@ def leaderboard(
     }
 
 
+def _ranked(results: Sequence[EpisodeResult]) -> dict[str, Any]:
+    comparison = compare(results)
+    return {"rows": suite_rows(results, comparison), "pairs": comparison_dict(comparison)}
+
+
 def _num(value: float | None, fmt: str) -> str:
     return "–" if value is None else fmt.format(value)
 
 
+def _with_ci(value: float | None, ci: list[float] | None, fmt: str) -> str:
+    if value is None:
+        return "–"
+    spread = f" [{fmt.format(ci[0])}, {fmt.format(ci[1])}]" if ci else ""
+    return fmt.format(value) + spread
+
+
 def suite_markdown(suite: dict[str, Any]) -> list[str]:
-    """One suite's table."""
+    """One suite's table: ranked methods, then those whose learner raised (unranked)."""
     rows = []
     for r in suite["rows"]:
         low, high = r["ci95"]
-        method = r["method"] if r["complete"] else f"{r['method']} (partial)"
+        method = r["method"] + (" (reference)" if r.get("reference") else "")
+        if not r["complete"]:
+            method += " (partial)"
+        if r.get("error_cells"):
+            method += f" (learner raised in {r['error_cells']} cells: not ranked)"
         rows.append(
             [
-                r["rank"],
+                "–" if r["rank"] is None else r["rank"],
                 method,
                 f"{r['successes']}/{r['cells']} = {r['rate']:.2f} [{low:.2f}, {high:.2f}]",
-                _num(r["median_cycle_time_s"], "{:.2f}"),
-                _num(r["median_heldout_dtw_mm"], "{:.1f}"),
-                _num(r["median_heldout_frechet_mm"], "{:.1f}"),
+                _with_ci(r["median_cycle_time_s"], r.get("median_cycle_time_s_ci95"), "{:.2f}"),
+                _with_ci(r["median_heldout_dtw_mm"], r.get("median_heldout_dtw_mm_ci95"), "{:.1f}"),
+                _with_ci(
+                    r["median_heldout_frechet_mm"],
+                    r.get("median_heldout_frechet_mm_ci95"),
+                    "{:.1f}",
+                ),
             ]
         )
     header = (
         "rank",
         "method",
         "success [Wilson 95 %]",
-        "median cycle time [s]",
-        "held-out DTW [mm]",
-        "held-out Fréchet [mm]",
+        "median cycle time, successes only [s] [95 %]",
+        "held-out DTW [mm] [95 %]",
+        "held-out Fréchet [mm] [95 %]",
     )
     return md_table(header, rows)
+
+
+def pair_matrix_markdown(pairs: dict[str, Any], order: Sequence[str]) -> list[str]:
+    """The pairs of one table as a matrix: the row method against the column method.
+
+    Each entry is the paired median cycle-time difference row - column [s] over the cells
+    both succeed, then the rule's verdict: ``▲`` the row is better, ``▼`` the column is,
+    ``=`` a tie; ``(S)`` where success decided it (McNemar), ``(T)`` where cycle time did.
+    """
+    by_pair = {(p["a"], p["b"]): p for p in pairs["pairs"]}
+    ranked = [m for m in order if m in pairs["ranks"]]
+    rows = []
+    for row in ranked:
+        cells: list[Any] = [row]
+        for col in ranked:
+            if row == col:
+                cells.append("")
+                continue
+            p = by_pair.get((row, col)) or by_pair.get((col, row))
+            if p is None:
+                cells.append("–")
+                continue
+            flip = p["a"] != row
+            cycle = p["cycle_time_s"]
+            diff = "–" if cycle is None else f"{(-1 if flip else 1) * cycle['median']:+.2f}"
+            if p["better"] is None:
+                mark = "="
+            else:
+                how = "S" if p["success_p_holm"] < PAIRED_ALPHA else "T"
+                mark = ("▲" if p["better"] == row else "▼") + f" ({how})"
+            cells.append(f"{diff} {mark}")
+        rows.append(cells)
+    return md_table(["row vs column", *ranked], rows)
 
 
 def dataset_markdown(dataset: dict[str, Any]) -> list[str]:
     """One dataset protocol's table."""
     rows = []
     for r in dataset["rows"]:
-        cells = [r["rank"], r["method"]]
+        label = r["method"] + (" (reference)" if r.get("reference") else "")
+        cells = ["–" if r["rank"] is None else r["rank"], label]
         for key, fmt in (("dtw_mm", "{:.2f}"), ("frechet_mm", "{:.2f}"), ("sea_xy_mm2", "{:.0f}")):
             ci = r[f"{key}_ci95"]
             cells.append(
@@ -307,7 +386,14 @@ def dataset_markdown(dataset: dict[str, Any]) -> list[str]:
         "median fit [s]",
         "shapes",
     )
-    return md_table(header, rows)
+    table = md_table(header, rows)
+    if any(r["rank"] is None for r in dataset["rows"]):
+        table += [
+            "",
+            f"Not ranked: fewer than {MIN_RANKED_SHAPES} shapes give no interval over "
+            "shapes, so the rows are listed by their point estimates only.",
+        ]
+    return table
 
 
 def leaderboard_markdown(
@@ -333,6 +419,16 @@ def leaderboard_markdown(
             *suite_markdown(suite),
             "",
         ]
+        if "pairs" in suite:
+            lines += [
+                "Pairs (row vs column): the paired median cycle-time difference [s] over "
+                "the cells both succeed, and the rule's verdict: ▲ the row is better, ▼ the "
+                "column is, = a tie; (S) decided by success (McNemar), (T) by cycle time "
+                "(sign test), both Holm-corrected.",
+                "",
+                *pair_matrix_markdown(suite["pairs"], [r["method"] for r in suite["rows"]]),
+                "",
+            ]
     if board["datasets"]:
         lines += [board["dataset_rule"], ""]
     for data in board["datasets"]:

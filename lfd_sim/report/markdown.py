@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from lfd_sim.statistics import wilson_interval
+from lfd_sim.statistics import median_interval, wilson_interval
 
 
 def spread(values: np.ndarray, fmt: str = "{:.3g}", scale: float = 1.0) -> str:
@@ -16,6 +16,16 @@ def spread(values: np.ndarray, fmt: str = "{:.3g}", scale: float = 1.0) -> str:
         return "-"
     q1, med, q3 = np.percentile(values * scale, [25, 50, 75])
     return f"{fmt.format(med)} [{fmt.format(q1)}, {fmt.format(q3)}]"
+
+
+def median_ci(values: np.ndarray, fmt: str = "{:.3g}", scale: float = 1.0) -> str:
+    """``median [95 % CI]`` of the values (the median's distribution-free interval,
+    :func:`lfd_sim.statistics.median_interval`), or ``-`` when there are none."""
+    if values.size == 0:
+        return "-"
+    v = values * scale
+    low, high = median_interval(v)
+    return f"{fmt.format(float(np.median(v)))} [{fmt.format(low)}, {fmt.format(high)}]"
 
 
 def median_of(values: np.ndarray) -> float:

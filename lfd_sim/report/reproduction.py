@@ -1,7 +1,7 @@
 """The reproduction report's text: ``REPORT.md`` from a results directory.
 
 The results come through :class:`~.data.Results` (the one loader), the tables and
-verdicts from :mod:`.tables`, :mod:`.scale_claims` and :mod:`.execution_claims`,
+verdicts from :mod:`.tables`, :mod:`.claims.scale` and :mod:`.claims.execution`,
 and each claim's statement, the paper's figure and the verdict rule from :mod:`.paper`.
 This module only writes prose around them; one concept (~550 lines): the report is one
 document, read top to bottom, and its sections are kept in that order here.
@@ -19,14 +19,9 @@ import numpy as np
 
 from lfd_sim.learning.search.budget import SF_SAMPLE
 from lfd_sim.report.captions import caption
-from lfd_sim.report.data import GMR_METHODS, Results
-from lfd_sim.report.difficulty import demos_claim, difficulty_markdown
-from lfd_sim.report.execution_claims import dynamics_table, sharp_turn_claim
-from lfd_sim.report.generalisation import generalisation_markdown
-from lfd_sim.report.k_range import at_upper_bound, k_bound_markdown
-from lfd_sim.report.leaderboard import leaderboard_markdown
-from lfd_sim.report.markdown import md_table, median_of, rate, spread, verdict_cell
-from lfd_sim.report.paper import (
+from lfd_sim.report.claims.execution import JOINT_SHARE_DROPPED, dynamics_table, sharp_turn_claim
+from lfd_sim.report.claims.pairs import metric_difference, sign_text, success_difference
+from lfd_sim.report.claims.paper import (
     PAPER_CASES,
     PAPER_CURVATURE_PLANE,
     PAPER_K,
@@ -36,8 +31,24 @@ from lfd_sim.report.paper import (
     claim,
     rules_text,
 )
-from lfd_sim.report.scale_claims import noise_claim, unit_claim
+from lfd_sim.report.claims.scale import noise_claim, unit_claim
+from lfd_sim.report.data import Results
+from lfd_sim.report.difficulty import demos_claim, difficulty_markdown
+from lfd_sim.report.generalisation import generalisation_markdown
+from lfd_sim.report.k_range import at_upper_bound, k_bound_markdown
+from lfd_sim.report.leaderboard import leaderboard_markdown
+from lfd_sim.report.markdown import md_table, median_of, verdict_cell
+from lfd_sim.report.sections import (
+    Success,
+    constrained_section,
+    discrimination_section,
+    dmp_section,
+    dmp_weights_text,
+    heldout_section,
+    third_party_section,
+)
 from lfd_sim.report.tables import (
+    TRACKING_MAX_DROPPED,
     curvature_key,
     curvature_table,
     cut_in_summary,
@@ -55,10 +66,6 @@ from lfd_sim.report.tables import (
     variance_table,
 )
 from lfd_sim.results.episodes import write_atomic
-from lfd_sim.statistics import discrimination
-
-#: (case, method) -> (successes, episodes).
-Success = Callable[[str, str], tuple[int, int]]
 
 
 def render_report(results: Results, figures: dict[str, str], source: str | None = None) -> str:
@@ -73,7 +80,7 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
     """
     paper_cases = [c for c in PAPER_CASES if c in results.cases]
     k_lines, k_verdicts = k_table(results)
-    curv_lines, curv_verdicts = curvature_table(results)
+    curv_lines, curv_verdicts, curv_paired = curvature_table(results)
     var_lines, var_verdicts = variance_table(results)
     opt_lines, opt_verdicts = optimiser_table(results)
     sf_lines, sf_verdicts = sf_table(results)
@@ -134,10 +141,13 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         "(§5.3, Fig. 19) and `case4_moving_conveyor` are ours. No parameter is set per case "
         "to match a paper figure: the search ranges, noise axes and theta are those of the "
         f"case files, the budget is {_budget_text(results)} of the index space for every "
-        f"case, and the DMP uses {_dmp_weights_text(results)} basis functions per axis "
+        f"case, and the DMP uses {dmp_weights_text(results)} basis functions per axis "
         "everywhere.",
         "",
-        "Spread: `median [q1, q3]` over seeds; rates as `k/n = rate [Wilson 95 %]`.",
+        "Spread: `median [q1, q3]` over seeds where a table says so; `median [95 % CI]` "
+        "(the median's distribution-free interval) for every number compared between "
+        "methods; rates as `k/n = rate [Wilson 95 %]`. Paired verdicts (same case and "
+        "seed) are stated where they are used.",
         "",
         "## Claims of the paper, side by side",
         "",
@@ -161,7 +171,8 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
                 f"{c}: mean curvature ({PAPER_CURVATURE_PLANE[c]}) BIC "
                 f"{med(c, 'bic', curvature_key(c)):.3g}, Eudis "
                 f"{med(c, 'eudis', curvature_key(c)):.3g}, "
-                f"IBE {med(c, 'ibe', curvature_key(c)):.3g} /m"
+                f"IBE {med(c, 'ibe', curvature_key(c)):.3g} /m; paired on seeds, "
+                + "; ".join(curv_paired.get(c, []))
                 for c in cs
             ),
             verdict_cell(curv_verdicts, cs),
@@ -225,7 +236,7 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
     unit_row, unit_section = unit_claim(results.units, cs)
     noise_row, noise_section = noise_claim(results, cs, curvature_key)
     turn_row, turn_section, _ = sharp_turn_claim(results, results.min_jerk, cs)
-    demos_row, _ = demos_claim(results.difficulty, cs)
+    demos_row, _ = demos_claim(results.difficulty, results.difficulty_episodes, cs)
     summary_rows += [r for r in (unit_row, noise_row, turn_row, demos_row) if r]
     lines += md_table(["claim", "paper", "ours", "verdict", "reading"], summary_rows)
     tally = Counter(
@@ -249,7 +260,7 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         "",
     ]
     lines += [
-        "Verdict rules (stated in `lfd_sim/report/paper.py`, each applied by the function "
+        "Verdict rules (stated in `lfd_sim/report/claims/paper.py`, each applied by the function "
         f"it names): {rules_text()}.",
         "",
         "### 1. Number of clusters",
@@ -335,30 +346,33 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         *failure_table(results),
         "### Tracking, jerk, clearance and time",
         "",
-        "Tracking error is physical TCP against target during the carry; jerk is the "
+        "Over the successful episodes (a failed episode completed no task), median [95 % "
+        "CI]: tracking error is physical TCP against target during the carry; jerk is the "
         "integrated squared jerk of the executed carry; clearance is the least distance of "
         "the executed TCP path to an obstacle (no obstacle in "
         + (", ".join(_cases_without(results, "min_clearance_m")) or "none")
-        + "); wall times are per cell on one worker.",
+        + "). The learned path's length and the wall times (per cell on one worker) are over "
+        "every episode. " + TRACKING_MAX_DROPPED,
         "",
         *quality_table(results),
         "### Execution: cycle time and dynamics",
         "",
         "Carries timed time-optimally under the UR5e's joint limits (`docs/DEFINITIONS.md`, "
-        "Metrics); the cycle time runs from the start to the end of the retreat.",
+        "Metrics); the cycle time runs from the start to the end of the retreat. Every "
+        "column is over the successful episodes only, median [95 % CI]. " + JOINT_SHARE_DROPPED,
         "",
         *dynamics_table(results),
     ]
-    lines += _dmp_section(results, success)
-    lines += _third_party_section(results, success)
-    lines += _heldout_section(results)
-    lines += _constrained_section(results, success)
-    lines += _discrimination_section(results)
+    lines += dmp_section(results, success)
+    lines += third_party_section(results, success)
+    lines += heldout_section(results)
+    lines += constrained_section(results, success)
+    lines += discrimination_section(results)
     if results.difficulty is not None:
         lines += [
             "### Difficulty axes: where each method breaks",
             "",
-            *difficulty_markdown(results.difficulty),
+            *difficulty_markdown(results.difficulty, results.difficulty_episodes),
         ]
         for c, axes in results.difficulty["cases"].items():
             for axis in axes:
@@ -381,7 +395,8 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
     board = leaderboard_markdown(
         results.leaderboard, heading="##", rename=(str(results.dir), label)
     )
-    lines += ["", *board.splitlines()]
+    lines += ["", *board.splitlines(), ""]
+    lines += link("pairs")
     if not results.leaderboard["datasets"]:
         lines += ["", "The LASA protocol has not been run (`lfd-sim evaluate --dataset lasa`)."]
     return "\n".join(lines).rstrip() + "\n"
@@ -394,27 +409,6 @@ def _k_bound_lines(results: Results) -> list[str]:
         return []
     counts = at_upper_bound(results.episodes, results.k_max)
     return k_bound_markdown(counts, results.k_max.values())
-
-
-def _discrimination_section(results: Results) -> list[str]:
-    """How well the shipped suite tells the methods apart, per case (success only)."""
-    rows = []
-    for case in results.cases:
-        counts = {}
-        for method in results.methods:
-            rs = results.get(case, method)
-            counts[method] = (sum(r.success for r in rs), len(rs))
-        disjoint, pairs, saturated = discrimination(counts)
-        rows.append([case, f"{disjoint}/{pairs}", f"{len(saturated)}: {', '.join(saturated)}"])
-    return [
-        "### How well the shipped cases tell the methods apart",
-        "",
-        "Per case, over its seeds: method pairs whose success intervals (Wilson 95 %) are "
-        "disjoint, and the methods at >= 95 % success (saturated: success alone cannot rank "
-        "them; their cycle times still can).",
-        "",
-        *md_table(["case", "disjoint pairs", "methods at >= 95 %"], rows),
-    ]
 
 
 def _readings(
@@ -442,11 +436,22 @@ def _readings(
     study = results.optimisers["cases"]
     multiples = results.sf["multiples"]
     unit = unit_multiple(multiples)
+
+    def paired(case: str, a: str, b: str, key: str, unit: str) -> str:
+        d = metric_difference(results.get(case, a), results.get(case, b), key, "learning")
+        return f"{a} - {b} {sign_text(d, unit, '{:+.3g}')}"
+
+    def mcnemar(case: str, a: str, b: str) -> str:
+        a_only, b_only, p = success_difference(results.get(case, a), results.get(case, b))
+        return f"only {a} {a_only}, only {b} {b_only} (McNemar p = {p:.2g})"
+
     return [
         "; ".join(
             f"{c}: IBE picks ln K · BIC's K in {same_k(c)} seeds; ln K · BIC / sf "
             f"{median_of(ibe_term(results, c)):.3g} mm against Eudis "
-            f"{med(c, 'ibe', 'eudis_mm'):.3g} mm at IBE's choice"
+            f"{med(c, 'ibe', 'eudis_mm'):.3g} mm at IBE's choice; paired K "
+            f"{paired(c, 'ibe', 'bic', 'n_components', '')}, "
+            f"{paired(c, 'ibe', 'eudis', 'n_components', '')}"
             for c in cases
         ),
         "; ".join(
@@ -457,11 +462,15 @@ def _readings(
         + " (same plane, same statistic)",
         "; ".join(
             f"{c}: success IBE {wins(c, 'ibe')}, ln K · BIC {wins(c, 'lnk-bic')}, BIC "
-            f"{wins(c, 'bic')}, DMP {wins(c, 'dmp')}"
+            f"{wins(c, 'bic')}, DMP {wins(c, 'dmp')}; paired {mcnemar(c, 'lnk-bic', 'bic')}"
             for c in cases
         ),
         "; ".join(
-            f"{c}: x variance IBE / BIC = {x_var(c, 'ibe') / x_var(c, 'bic'):.2f}, BIC / floor "
+            f"{c}: paired variance "
+            + ", ".join(
+                f"{a}: {paired(c, 'ibe', 'bic', f'variance_{a}_mm2', ' mm²')}" for a in "xyz"
+            )
+            + f"; x variance IBE / BIC = {x_var(c, 'ibe') / x_var(c, 'bic'):.2f}, BIC / floor "
             f"= {x_var(c, 'bic') / x_var(c, 'bic', 'demo_spread_x_mm2'):.3f}, floor "
             f"{x_var(c, 'bic', 'demo_spread_x_mm2'):.3g} mm²"
             for c in cases
@@ -498,15 +507,6 @@ def _budget_text(results: Results) -> str:
     return " / ".join(f"{100 * v:.0f} %" for v in sorted(shares)) or "-"
 
 
-def _dmp_weights_text(results: Results) -> str:
-    weights = {
-        r.learning.get("n_weights_per_dim")
-        for rows in results.cells.values()
-        for r in rows.get("dmp", [])
-    }
-    return " / ".join(str(w) for w in sorted(w for w in weights if w is not None)) or "-"
-
-
 def _floor_range(results: Results) -> str:
     floors = [
         median_of(results.values(c, "bic", f"demo_spread_{a}_mm2", "learning"))
@@ -528,147 +528,6 @@ def _cases_without(results: Results, metric: str) -> list[str]:
         c
         for c in results.cases
         if not any(results.values(c, m, metric).size for m in results.methods)
-    ]
-
-
-def _dmp_section(results: Results, success: Success) -> list[str]:
-    if "dmp" not in results.methods:
-        return []
-    rows = []
-    for case in results.cases:
-        best = max(GMR_METHODS, key=lambda m: (success(case, m)[0], m == "ibe"))
-        k, n = success(case, "dmp")
-        kb, nb = success(case, best)
-        ki, ni = success(case, "ibe")
-        var = [
-            median_of(results.values(case, "dmp", f"variance_{a}_mm2", "learning")) for a in "xyz"
-        ]
-        rows.append(
-            [
-                case,
-                rate(k, n),
-                rate(ki, ni),
-                f"{best}: {rate(kb, nb)}",
-                "/".join(f"{v:.3g}" for v in var),
-            ]
-        )
-    return [
-        "### DMP baseline against the GMM/GMR methods",
-        "",
-        f"`dmp`: one movement_primitives DMP ({_dmp_weights_text(results)} Gaussian basis "
-        "functions per axis) imitating the mean of the time-aligned demos, its start set to "
-        "the grasp point and its goal kept; the same tracker and predicates as the GMR "
-        "methods. It searches nothing, so its learning time is a single fit.",
-        "",
-        *md_table(["case", "dmp", "ibe", "best GMR method", "dmp variance x/y/z [mm²]"], rows),
-    ]
-
-
-def _third_party_section(results: Results, success: Success) -> list[str]:
-    """ProMP and the gmr package's GMM/GMR against the project's own BIC and the DMP."""
-    if "promp" not in results.methods or "gmr-bic" not in results.methods:
-        return []
-    rows = []
-    for case in results.cases:
-        fails = Counter(r.reason for r in results.get(case, "promp") if not r.success)
-        k_pairs = [
-            (a.learning.get("n_components"), b.learning.get("n_components"))
-            for a, b in zip(results.get(case, "gmr-bic"), results.get(case, "bic"), strict=False)
-        ]
-        close = sum(a is not None and b is not None and abs(a - b) <= 2 for a, b in k_pairs)
-        rows.append(
-            [
-                case,
-                rate(*success(case, "gmr-bic")),
-                rate(*success(case, "bic")),
-                f"{spread(results.values(case, 'gmr-bic', 'n_components', 'learning'), '{:g}')}"
-                f" / {spread(results.values(case, 'bic', 'n_components', 'learning'), '{:g}')}"
-                f" ({close}/{len(k_pairs)} within 2)",
-                rate(*success(case, "promp")),
-                ", ".join(f"{r} {c}" for r, c in sorted(fails.items())) or "-",
-                f"{spread(results.values(case, 'promp', 'path_path_length_m'), '{:.2f}')} / "
-                f"{spread(results.values(case, 'dmp', 'path_path_length_m'), '{:.2f}')}",
-            ]
-        )
-    header = [
-        "case",
-        "gmr-bic",
-        "bic",
-        "K gmr-bic / bic",
-        "promp",
-        "promp failures",
-        "path length promp / dmp [m]",
-    ]
-    return [
-        "### Third-party baselines: ProMP and the gmr package's GMM/GMR",
-        "",
-        "`gmr-bic` fits the gmr package's GMM (its own EM, k-means++ start) for every K of "
-        "the case's range and keeps the least BIC, then the same cut-in; it checks the "
-        "project's EM and `bic` method against an independent implementation. `promp` is "
-        "movement_primitives' ProMP, its weight distribution learned from the 5 "
-        "demonstrations and conditioned on the grasp point at phase 0. The test start lies "
-        "5 cm from the demonstrated pick (the demos' own starts scatter by 1.5 cm), and a "
-        "weight covariance estimated from 5 demonstrations carries spurious correlations "
-        "between the start and the rest of the path, which the condition extrapolates: "
-        "the commanded path is longer than the DMP's, and the carry fails. From the "
-        "held-out demonstrations' own starts, inside the demonstrated spread, its "
-        "reproductions stay within a few mm of the others' (next section): what fails is "
-        "the extrapolation, not the fit.",
-        "",
-        *md_table(header, rows),
-    ]
-
-
-def _heldout_section(results: Results) -> list[str]:
-    """Each method's errors against the held-out demonstrations, per case."""
-    if not any(
-        results.values(c, m, "heldout_dtw_mm").size for c in results.cases for m in results.methods
-    ):
-        return []
-    rows = []
-    for m in results.methods:
-        cells = []
-        for case in results.cases:
-            dtw = results.values(case, m, "heldout_dtw_mm")
-            fre = results.values(case, m, "heldout_frechet_mm")
-            cells.append(f"{median_of(dtw):.1f} / {median_of(fre):.1f}" if dtw.size else "-")
-        rows.append([m, *cells])
-    return [
-        "### Shape errors against held-out demonstrations",
-        "",
-        "Per (case, seed) the demonstrator records 2 demonstrations no method sees (their own "
-        "seed stream); each method reproduces each from its first point, as it adapts to "
-        "the test grasp, and is compared with it (`docs/DEFINITIONS.md`). Median over seeds "
-        "of DTW per point / discrete Fréchet distance, in mm:",
-        "",
-        *md_table(["method", *results.cases], rows),
-    ]
-
-
-def _constrained_section(results: Results, success: Success) -> list[str]:
-    case = "case3_narrow_passage"
-    if case not in results.cases:
-        return []
-    rows = []
-    for m in ("ibe", "ibe-constrained"):
-        k, n = success(case, m)
-        fails = Counter(r.reason for r in results.get(case, m) if not r.success)
-        rows.append(
-            [
-                m,
-                rate(k, n),
-                ", ".join(f"{r} {c}" for r, c in sorted(fails.items())) or "-",
-                spread(results.values(case, m, "n_components", "learning"), "{:g}"),
-                spread(results.values(case, m, "min_clearance_m"), "{:.1f}", 1000.0),
-            ]
-        )
-    return [
-        "### The constrained criterion on the narrow passage (§5.3)",
-        "",
-        "IBE subject to a least path clearance theta (case file) against plain IBE, both "
-        "with noise on every axis of the case's grid:",
-        "",
-        *md_table(["method", "success", "failures", "K", "min clearance [mm]"], rows),
     ]
 
 

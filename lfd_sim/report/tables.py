@@ -8,15 +8,16 @@ from collections import Counter
 
 import numpy as np
 
-from lfd_sim.report.data import GMR_METHODS, Results
-from lfd_sim.report.markdown import md_table, median_of, rate, spread
-from lfd_sim.report.paper import (
+from lfd_sim.report.claims.pairs import CLAIM_ALPHA, higher, lower, metric_difference, sign_text
+from lfd_sim.report.claims.paper import (
     PAPER_CURVATURE_PLANE,
     PAPER_K,
     PAPER_TABLE3,
     PAPER_VARIANCE,
     SF_NEAR,
 )
+from lfd_sim.report.data import GMR_METHODS, Results
+from lfd_sim.report.markdown import md_table, median_ci, median_of, rate, spread
 from lfd_sim.statistics import wilson_interval
 
 
@@ -29,7 +30,7 @@ def success_table(results: Results) -> list[str]:
             rs = results.get(case, method)
             row.append(rate(sum(r.success for r in rs), len(rs)))
         rows.append(row)
-    return md_table(["case", *results.methods], rows)
+    return md_table(["case", *map(results.label, results.methods)], rows)
 
 
 def failure_table(results: Results) -> list[str]:
@@ -41,28 +42,42 @@ def failure_table(results: Results) -> list[str]:
             counts = Counter(r.reason for r in results.get(case, method) if not r.success)
             row.append(", ".join(f"{k} {v}" for k, v in sorted(counts.items())) or "-")
         rows.append(row)
-    return md_table(["case", *results.methods], rows)
+    return md_table(["case", *map(results.label, results.methods)], rows)
+
+
+#: Why the report gives no tracking maximum: the episode's largest tracking error falls in
+#: the phases every method shares (the retreat or the descent, where the controller lags a
+#: fixed motion), not in the carry, so it is one of a few values per (case, seed) whatever
+#: the method (2.52 mm in 941 of 2,639 successful episodes, five values 87.5 % of them).
+TRACKING_MAX_DROPPED = (
+    "No tracking maximum: the episode's largest tracking error falls in the phases every "
+    "method shares (the retreat or the descent, where the controller lags a fixed motion), "
+    "not in the carry, so it takes one of a few values per (case, seed) whatever the method. "
+    "The tracking rms is the carry's."
+)
 
 
 def quality_table(results: Results) -> list[str]:
-    """Medians [IQR] over seeds of tracking, jerk, clearance and time, per case and method."""
-    columns: list[tuple[str, str, str, float, str]] = [
-        ("tracking rms [mm]", "metrics", "tracking_error_rms_m", 1000.0, "{:.2f}"),
-        ("tracking max [mm]", "metrics", "tracking_error_max_m", 1000.0, "{:.2f}"),
-        ("executed jerk [m²/s⁵]", "metrics", "executed_squared_jerk_m2_s5", 1.0, "{:.3g}"),
-        ("min clearance [mm]", "metrics", "min_clearance_m", 1000.0, "{:.1f}"),
-        ("path length [m]", "metrics", "path_path_length_m", 1.0, "{:.3f}"),
-        ("sim time [s]", "metrics", "episode_sim_time_s", 1.0, "{:.1f}"),
-        ("learning wall [s]", "timings", "learning_s", 1.0, "{:.2f}"),
-        ("episode wall [s]", "timings", "episode_s", 1.0, "{:.2f}"),
-        ("cell wall [s]", "timings", "total_s", 1.0, "{:.2f}"),
+    """Per case and method, over the successful episodes: median [95 % CI] of tracking,
+    jerk, clearance and time; the learned path's length and the wall times over every
+    episode."""
+    columns: list[tuple[str, str, str, float, str, bool]] = [
+        ("tracking rms [mm]", "metrics", "tracking_error_rms_m", 1000.0, "{:.2f}", True),
+        ("executed jerk [m²/s⁵]", "metrics", "executed_squared_jerk_m2_s5", 1.0, "{:.3g}", True),
+        ("min clearance [mm]", "metrics", "min_clearance_m", 1000.0, "{:.1f}", True),
+        ("path length [m]", "metrics", "path_path_length_m", 1.0, "{:.3f}", False),
+        ("sim time [s]", "metrics", "episode_sim_time_s", 1.0, "{:.1f}", True),
+        ("learning wall [s]", "timings", "learning_s", 1.0, "{:.2f}", False),
+        ("episode wall [s]", "timings", "episode_s", 1.0, "{:.2f}", False),
+        ("cell wall [s]", "timings", "total_s", 1.0, "{:.2f}", False),
     ]
     rows = []
     for case in results.cases:
         for method in results.methods:
-            row = [case, method]
-            for _, source, key, scale, fmt in columns:
-                row.append(spread(results.values(case, method, key, source), fmt, scale))
+            row = [case, results.label(method)]
+            for _, source, key, scale, fmt, successes in columns:
+                values = results.values(case, method, key, source, success_only=successes)
+                row.append(median_ci(values, fmt, scale))
             rows.append(row)
     return md_table(["case", "method", *(c[0] for c in columns)], rows)
 
@@ -134,9 +149,13 @@ def curvature_key(case: str, which: str = "mean") -> str:
     return f"reproduced_curvature_{PAPER_CURVATURE_PLANE.get(case, 'xy')}_{which}_per_m"
 
 
-def curvature_table(results: Results) -> tuple[list[str], dict[str, str]]:
-    """Claim 2: curvature of the reproduced path on the paper's plane, per method."""
+def curvature_table(
+    results: Results,
+) -> tuple[list[str], dict[str, str], dict[str, list[str]]]:
+    """Claim 2: curvature of the reproduced path on the paper's plane, per method; the
+    verdict per case; and per case the paired statistics the verdict read."""
     rows, verdicts = [], {}
+    readings: dict[str, list[str]] = {}
     for case in results.cases:
         plane = PAPER_CURVATURE_PLANE.get(case, "xy")
         mean_key, max_key = curvature_key(case), curvature_key(case, "max")
@@ -165,16 +184,19 @@ def curvature_table(results: Results) -> tuple[list[str], dict[str, str]]:
             else:
                 row.append("")
             rows.append(row)
-        med = {
-            m: median_of(results.values(case, m, mean_key, "learning"))
-            for m in ("bic", "eudis", "ibe")
-        }
-        if med["ibe"] < min(med["bic"], med["eudis"]):
-            verdicts[case] = "reproduced"
-        elif med["ibe"] < max(med["bic"], med["eudis"]):
-            verdicts[case] = "partly"
-        else:
-            verdicts[case] = "not reproduced"
+        # Lower curvature only counts with the shape kept: paired on seeds, IBE's
+        # held-out DTW must not be higher than the other's (a straight line is smoothest).
+        ibe = results.get(case, "ibe")
+        held = []
+        for other in ("bic", "eudis"):
+            curv = metric_difference(ibe, results.get(case, other), mean_key, "learning")
+            dtw = metric_difference(ibe, results.get(case, other), "heldout_dtw_mm")
+            held.append(lower(curv, CLAIM_ALPHA) and not higher(dtw, CLAIM_ALPHA))
+            readings.setdefault(case, []).append(
+                f"IBE - {other.upper() if other == 'bic' else 'Eudis'}: curvature "
+                f"{sign_text(curv, ' /m')}; held-out DTW {sign_text(dtw, ' mm')}"
+            )
+        verdicts[case] = "reproduced" if all(held) else "partly" if any(held) else "not reproduced"
     header = [
         "case",
         "plane",
@@ -184,7 +206,7 @@ def curvature_table(results: Results) -> tuple[list[str], dict[str, str]]:
         "commanded carry path: mean [1/m]",
         "seeds where IBE's mean is lower",
     ]
-    return md_table(header, rows), verdicts
+    return md_table(header, rows), verdicts, readings
 
 
 def variance_table(results: Results) -> tuple[list[str], dict[str, str]]:
@@ -313,7 +335,9 @@ def cut_in_summary(results: Results) -> tuple[list[str], str, str]:
             row.append(rate(k, n))
         rows.append(row)
     lo = wilson_interval(k_all, n_all)[0] if n_all else 0.0
-    verdict = "reproduced" if n_all and lo >= 0.9 else ("partly" if k_all else "not reproduced")
+    # No method runs without the cut-in, so success from the offset start cannot credit it:
+    # the verdict waits for that counterfactual (the cut-in ablation).
+    verdict = f"pending (no run without the cut-in; pooled lower Wilson bound {lo:.2f})"
     pooled = rate(k_all, n_all)
     rows.append(["all", pooled, ""])
     return md_table(["case", "bic (cut-in)", "eudis (cut-in)"], rows), verdict, pooled

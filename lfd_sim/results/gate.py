@@ -83,7 +83,7 @@ def make_baseline(
     results: list[EpisodeResult], suite: str, platform: dict[str, Any] | None = None
 ) -> dict[str, Any]:
     """A baseline from a sweep's results (made on ``platform``, a fingerprint)."""
-    summary = summarise(results)
+    summary = summarise(results, paired=False)
     ordered = sorted(results, key=lambda r: r.key)
     return {
         "suite": suite,

@@ -1,6 +1,6 @@
 """The summaries of a results directory: per case and method, counts, the success rate and
-its Wilson interval, failures by reason, medians and quartiles; ``summary.json`` and
-``summary.md``.
+its Wilson interval, failures by reason, medians with intervals, each case's paired
+comparisons and ranks; ``summary.json`` and ``summary.md``.
 """
 
 from __future__ import annotations
@@ -9,13 +9,21 @@ import json
 import math
 from collections import Counter, defaultdict
 from collections.abc import Iterable
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from lfd_sim.results.episodes import SCHEMA_VERSION, EpisodeResult, write_atomic
-from lfd_sim.statistics import SATURATED_RATE, discrimination, wilson_interval
+from lfd_sim.results.paired import RANKING_RULE, Comparison, compare
+from lfd_sim.statistics import (
+    SATURATED_RATE,
+    PairedDifference,
+    discrimination,
+    median_interval,
+    wilson_interval,
+)
 
 
 def _median_numbers(dicts: Iterable[dict[str, Any]]) -> dict[str, float]:
@@ -27,22 +35,56 @@ def _median_numbers(dicts: Iterable[dict[str, Any]]) -> dict[str, float]:
     return {k: float(np.median(v)) for k, v in sorted(values.items())}
 
 
-#: Execution metrics the summaries give with their interquartile range.
-IQR_METRICS = ("cycle_time_s", "tcp_acceleration_peak_m_s2", "slip_max_m")
+#: Metrics of the executed pick-and-place: summarised over successful episodes only (a
+#: failed episode's cycle, clearance or tracking error describes no completed task). The
+#: learned path's metrics (``path_*``) and the held-out errors (``heldout_*``) describe
+#: what was learned, and are summarised over every episode that has them.
+EXECUTION_PREFIXES = (
+    "carry_",
+    "cycle_",
+    "episode_",
+    "executed_",
+    "joint_",
+    "kinematic_",
+    "min_clearance",
+    "slip_",
+    "tcp_",
+    "timing_",
+    "torque_",
+    "tracking_",
+    "ball_",
+)
+
+#: Metrics the summaries give with the 95 % interval of their median (over successes).
+INTERVAL_METRICS = ("cycle_time_s", "tcp_acceleration_peak_m_s2", "slip_max_m")
 
 
-def _quartiles(rs: list[EpisodeResult]) -> dict[str, list[float]]:
+def is_execution_metric(key: str) -> bool:
+    """Whether ``key`` is a metric of the executed pick-and-place (successes only)."""
+    return key.startswith(EXECUTION_PREFIXES)
+
+
+def _defined_metrics(rs: list[EpisodeResult]) -> list[dict[str, Any]]:
+    """Each episode's metrics where they are defined: execution metrics on successes."""
+    return [
+        {k: v for k, v in r.metrics.items() if r.success or not is_execution_metric(k)} for r in rs
+    ]
+
+
+def _intervals(rs: list[EpisodeResult]) -> dict[str, list[float]]:
     out = {}
-    for key in IQR_METRICS:
-        raw = [r.metrics.get(key) for r in rs]
+    for key in INTERVAL_METRICS:
+        raw = [r.metrics.get(key) for r in rs if r.success]
         v = [float(x) for x in raw if isinstance(x, int | float) and math.isfinite(x)]
         if v:
-            out[key] = [float(np.percentile(v, 25)), float(np.percentile(v, 75))]
+            out[key] = list(median_interval(v))
     return out
 
 
-def summarise(results: list[EpisodeResult]) -> dict[str, Any]:
-    """The summary schema: per case and method, counts, rate, Wilson 95 %, failures, medians.
+def summarise(results: list[EpisodeResult], paired: bool = True) -> dict[str, Any]:
+    """The summary schema: per case and method, counts, rate, Wilson 95 %, failures, medians
+    (execution metrics over successes, with the 95 % interval of the median), and with
+    ``paired`` each case's paired comparisons and ranks (:mod:`lfd_sim.results.paired`).
 
     Discarded draws (``EpisodeResult.discarded``: the demonstrations could not be
     recorded) are counted under ``discarded`` and left out of ``episodes`` and every rate:
@@ -70,29 +112,78 @@ def summarise(results: list[EpisodeResult]) -> dict[str, Any]:
                 "rate": k / len(rs) if rs else 0.0,
                 "ci95": [lo, hi],
                 "failures": dict(sorted(Counter(r.reason for r in rs if not r.success).items())),
-                "metrics": _median_numbers([{**r.metrics, **_numeric(r.learning)} for r in rs]),
-                "metrics_iqr": _quartiles(rs),
+                "metrics": _median_numbers(
+                    [
+                        {**m, **_numeric(r.learning)}
+                        for m, r in zip(_defined_metrics(rs), rs, strict=True)
+                    ]
+                ),
+                "metrics_ci95": _intervals(rs),
                 "wall_times": _median_numbers(r.timings for r in rs),
                 "seeds": {str(r.seed): r.outcome for r in rs},
             }
             if discarded[(case, method)]:
                 cases[case][method]["discarded"] = discarded[(case, method)]
     versions = results[0].versions if results else {}
-    return {"schema_version": SCHEMA_VERSION, "cases": cases, "versions": versions}
+    out: dict[str, Any] = {"schema_version": SCHEMA_VERSION, "cases": cases, "versions": versions}
+    if paired:
+        by_case: dict[str, list[EpisodeResult]] = defaultdict(list)
+        for r in results:
+            by_case[r.case].append(r)
+        out["paired"] = {
+            case: comparison_dict(compare(by_case[case]))
+            for case in sorted(by_case)
+            if len({r.seed for r in by_case[case]}) >= MIN_PAIRED_SEEDS
+        }
+        if len(by_case) > 1:
+            out["paired_all_cases"] = comparison_dict(compare(results))
+    return out
+
+
+#: Seeds a case needs for a paired verdict of its own: with fewer, no exact two-sided test
+#: at 1/2 can reach 5 % (five discordant pairs give p = 0.0625), so every method would tie.
+MIN_PAIRED_SEEDS = 6
 
 
 def _numeric(d: dict[str, Any]) -> dict[str, Any]:
     return {f"learning_{k}": v for k, v in d.items()}
 
 
-#: How ``summary.md`` ranks the methods of a case (stated in the file itself).
-RANKING_RULE = (
-    "the highest success rate, then the shortest median cycle time; a method is tied "
-    "with the best when their Wilson 95 % intervals overlap"
-)
+def _difference_dict(d: PairedDifference | None, p_holm: float | None) -> dict[str, Any] | None:
+    if d is None:
+        return None
+    return {**asdict(d), "p_holm": p_holm}
+
+
+def comparison_dict(c: Comparison) -> dict[str, Any]:
+    """A :class:`~lfd_sim.results.paired.Comparison` as the summary stores it."""
+    return {
+        "ranks": c.ranks,
+        "broken": c.broken,
+        "references": sorted(c.references),
+        "separated": c.separated(),
+        "pairs": [
+            {
+                "a": p.a,
+                "b": p.b,
+                "cells": p.cells,
+                "a_only": p.a_only,
+                "b_only": p.b_only,
+                "success_p": p.success_p,
+                "success_p_holm": p.success_p_holm,
+                "cycle_time_s": _difference_dict(p.cycle, p.cycle_p_holm),
+                "heldout_dtw_mm": _difference_dict(p.dtw, p.dtw_p_holm),
+                "better": p.better,
+            }
+            for p in c.pairs
+        ],
+    }
+
 
 #: What each column of a case's table means (``summary.md``'s legend).
 LEGEND = (
+    ("rank", "by the paired rule of the headline; `-` for a method whose learner raised"),
+    ("method", "the method's label; `(reference)` marks a trivial baseline, which learns nothing"),
     ("episodes, successes", "cells run, and those whose every predicate held"),
     ("rate", "successes / episodes"),
     ("95 % CI", "the rate's Wilson score interval (95 %)"),
@@ -102,53 +193,104 @@ LEGEND = (
         "(no demonstrations could be recorded) are neither episodes nor failures",
     ),
     ("K", "median number of GMM components chosen over the seeds (GMR methods)"),
-    ("tracking max [mm]", "median over seeds of the largest physical tcp tracking error"),
-    ("clearance [mm]", "median over seeds of the executed carry's minimum obstacle distance"),
+    (
+        "tracking rms [mm]",
+        "median over the successful episodes of the carry's rms physical tcp tracking error "
+        "(no maximum: the episode's largest error falls in the descent or the retreat, "
+        "which every method shares, so it took one of a few values whatever the method)",
+    ),
+    (
+        "clearance [mm]",
+        "median over the successful episodes of the executed carry's minimum obstacle distance",
+    ),
     (
         "cycle time [s], peak tcp acc. [m/s²]",
-        "median over seeds, then [first quartile, third quartile]: the spread of the seeds "
-        "(IQR), not a confidence interval",
+        "over the successful episodes only (a failed episode's time is no cycle): the "
+        "median, then its distribution-free 95 % confidence interval",
     ),
     ("wall [s]", "median wall-clock time per cell on the machine that ran it"),
 )
 
 
-def case_ranking(methods: dict[str, Any]) -> tuple[str, list[str]]:
-    """The best method of one case of a summary and the methods tied with it
-    (:data:`RANKING_RULE`)."""
-
-    def key(item: tuple[str, Any]) -> tuple[float, float, str]:
-        name, s = item
-        cycle = s["metrics"].get("cycle_time_s", math.inf)
-        return (-s["rate"], cycle, name)
-
-    ranked = sorted(methods.items(), key=key)
-    best, top = ranked[0]
-    ties = [n for n, s in ranked[1:] if s["ci95"][1] >= top["ci95"][0]]
-    return best, ties
+def _rank_lines(c: dict[str, Any], methods: dict[str, Any]) -> list[str]:
+    """A case's rank-1 methods with their success and cycle time, and the broken ones."""
+    refs = set(c["references"])
+    parts = []
+    for m in sorted(c["ranks"], key=lambda m: (c["ranks"][m], m)):
+        if c["ranks"][m] != 1:
+            continue
+        s = methods.get(m)
+        label = f"{m} (reference)" if m in refs else m
+        if s is None:
+            parts.append(label)
+            continue
+        cycle = s["metrics"].get("cycle_time_s")
+        ci = s.get("metrics_ci95", {}).get("cycle_time_s")
+        at = (
+            f", median cycle time {cycle:.2f} s [{ci[0]:.2f}, {ci[1]:.2f}]"
+            if cycle is not None and ci
+            else ""
+        )
+        parts.append(
+            f"{label} {s['successes']}/{s['episodes']} = {s['rate']:.2f} "
+            f"[{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}]{at}"
+        )
+    lines = ["rank 1: " + ("; ".join(parts) if parts else "none")]
+    if c["broken"]:
+        lines.append(
+            "not ranked, their learner raised: "
+            + ", ".join(f"{m} ({n} cells in error)" for m, n in c["broken"].items())
+        )
+    return lines
 
 
 def _headline(summary: dict[str, Any]) -> list[str]:
-    lines = ["## Headline", "", f"Best method per case: {RANKING_RULE}.", ""]
+    lines = ["## Headline", "", f"Ranks per case: {RANKING_RULE}", ""]
+    paired = summary.get("paired", {})
+    few = [case for case in summary["cases"] if case not in paired]
     for case, methods in summary["cases"].items():
-        best, ties = case_ranking(methods)
-        s = methods[best]
-        cycle = s["metrics"].get("cycle_time_s")
-        at = f", median cycle time {cycle:.2f} s" if cycle is not None else ""
-        tied = f"; tied: {', '.join(ties)}" if ties else "; no tie"
+        if case in paired:
+            lines.append(f"- **{case}**: " + "; ".join(_rank_lines(paired[case], methods)))
+    raised = sorted(
+        {
+            m
+            for methods in summary["cases"].values()
+            for m, s in methods.items()
+            if s["failures"].get("error")
+        }
+    )
+    if raised and few:
+        lines.append("- not ranked anywhere, their learner raised: " + ", ".join(raised))
+    if few and "paired" in summary:
         lines.append(
-            f"- **{case}**: {best}, {s['successes']}/{s['episodes']} = {s['rate']:.2f} "
-            f"[{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}]{at}{tied}"
+            f"- {len(few)} case(s) with fewer than {MIN_PAIRED_SEEDS} seeds rank nothing on "
+            "their own (no exact two-sided test reaches 5 % there): "
+            + ", ".join(few[:10])
+            + (f" and {len(few) - 10} more" if len(few) > 10 else "")
         )
-    lines += ["", "How well the cells tell the methods apart (success only):", ""]
+    if "paired_all_cases" in summary:
+        c = summary["paired_all_cases"]
+        order = sorted(c["ranks"], key=lambda m: (c["ranks"][m], m))
+        refs = set(c["references"])
+        lines.append(
+            "- **all cases, paired on (case, seed)**: "
+            + ", ".join(f"{c['ranks'][m]}. {m}{' (reference)' if m in refs else ''}" for m in order)
+        )
+    lines += ["", "How well the cells tell the methods apart:", ""]
     for case, methods in summary["cases"].items():
         disjoint, pairs, saturated = discrimination(
             {m: (s["successes"], s["episodes"]) for m, s in methods.items()}
         )
+        separated = (
+            f"{paired[case]['separated']} of {len(paired[case]['pairs'])} pairs separated "
+            "by the paired rule; "
+            if case in paired
+            else ""
+        )
         lines.append(
-            f"- {case}: {disjoint} of {pairs} method pairs with disjoint Wilson 95 % "
-            f"intervals; {len(saturated)} of {len(methods)} methods at >= "
-            f"{SATURATED_RATE:.0%} ({', '.join(saturated) or 'none'})"
+            f"- {case}: {separated}{disjoint} of {pairs} with disjoint Wilson 95 % "
+            f"intervals (success only, unpaired); {len(saturated)} of {len(methods)} methods "
+            f"at >= {SATURATED_RATE:.0%} ({', '.join(saturated) or 'none'})"
         )
     lines += ["", "Columns of the tables below:", ""]
     lines += [f"- {name}: {meaning}" for name, meaning in LEGEND]
@@ -156,44 +298,53 @@ def _headline(summary: dict[str, Any]) -> list[str]:
 
 
 def summary_markdown(summary: dict[str, Any]) -> str:
-    """``summary.md``: a headline (the best method per case, its ties), a legend of the
-    columns, then one table per case."""
+    """``summary.md``: a headline (each case's rank-1 methods by the paired rule), a legend
+    of the columns, then one table per case."""
     lines = ["# lfd-sim benchmark summary", ""]
     if summary["cases"]:
         lines += _headline(summary)
+    paired = summary.get("paired", {})
     for case, methods in summary["cases"].items():
+        c = paired.get(case, {"ranks": {}, "references": [], "broken": {}})
         lines += [
             f"## {case}",
             "",
-            "| method | episodes | successes | rate | 95 % CI | failures | K | "
-            "tracking max [mm] | clearance [mm] | cycle time [s] | peak tcp acc. [m/s²] | "
+            "| rank | method | episodes | successes | rate | 95 % CI | failures | K | "
+            "tracking rms [mm] | clearance [mm] | cycle time [s] | peak tcp acc. [m/s²] | "
             "wall [s] |",
-            "|---|---|---|---|---|---|---|---|---|---|---|---|",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         ]
-        for method, s in methods.items():
+        order = sorted(methods, key=lambda m: (c["ranks"].get(m, math.inf), m))
+        for method in order:
+            s = methods[method]
             m = s["metrics"]
             fails = ", ".join(f"{k} {v}" for k, v in s["failures"].items()) or "-"
             if s.get("discarded"):
                 fails += f"; {s['discarded']} discarded draws (not episodes)"
 
-            def mm(key: str, m: dict[str, float] = m) -> str:
-                return f"{m[key] * 1000:.1f}" if key in m else "-"
+            def mm(key: str, digits: int = 1, m: dict[str, float] = m) -> str:
+                return f"{m[key] * 1000:.{digits}f}" if key in m else "-"
 
-            quartiles = s.get("metrics_iqr", {})
+            intervals = s.get("metrics_ci95", {})
 
-            def iqr(key: str, m: dict[str, float] = m, q: dict = quartiles) -> str:
+            def with_ci(key: str, m: dict[str, float] = m, q: dict = intervals) -> str:
                 if key not in m:
                     return "-"
-                spread = f" [{q[key][0]:.2f}, {q[key][1]:.2f}]" if key in q else ""
-                return f"{m[key]:.2f}{spread}"
+                ci = f" [{q[key][0]:.2f}, {q[key][1]:.2f}]" if key in q else ""
+                return f"{m[key]:.2f}{ci}"
 
             k_val = m.get("learning_n_components")
+            label = f"{method} (reference)" if method in c["references"] else method
+            raised = s["failures"].get("error", 0)
+            if raised:
+                label += f" (learner raised in {raised} cells)"
             lines.append(
-                f"| {method} | {s['episodes']} | {s['successes']} | {s['rate']:.2f} | "
+                f"| {c['ranks'].get(method, '-')} | {label} | {s['episodes']} | "
+                f"{s['successes']} | {s['rate']:.2f} | "
                 f"[{s['ci95'][0]:.2f}, {s['ci95'][1]:.2f}] | {fails} | "
-                f"{'-' if k_val is None else f'{k_val:g}'} | {mm('tracking_error_max_m')} | "
-                f"{mm('min_clearance_m')} | {iqr('cycle_time_s')} | "
-                f"{iqr('tcp_acceleration_peak_m_s2')} | "
+                f"{'-' if k_val is None else f'{k_val:g}'} | {mm('tracking_error_rms_m', 2)} | "
+                f"{mm('min_clearance_m')} | {with_ci('cycle_time_s')} | "
+                f"{with_ci('tcp_acceleration_peak_m_s2')} | "
                 f"{s['wall_times'].get('total_s', float('nan')):.1f} |"
             )
         lines.append("")

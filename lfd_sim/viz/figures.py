@@ -31,6 +31,7 @@ matplotlib.use("Agg")  # headless: figures are files, never windows
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.colors import SymLogNorm
 from matplotlib.lines import Line2D
 from matplotlib.patches import Polygon
 from matplotlib.ticker import MaxNLocator
@@ -155,29 +156,100 @@ def _zero_markers(ax: Any, xs: list[float], rates: list[float], colour: Any, mar
 
 
 def success_figure(summary: dict, path: Path) -> Path:
-    """Success rate per case and method with Wilson 95 % error bars."""
+    """Success rate per case and method: one panel per case, one row per method (a point
+    and its Wilson 95 % interval as a line), so that neither the labels nor the intervals
+    overlap. Methods keep one order in every panel (the pooled paired rank where the
+    summary has one); trivial baselines are drawn hollow and marked as references."""
     cases = list(summary["cases"])
     methods = sorted({m for c in cases for m in summary["cases"][c]})
-    fig, ax = plt.subplots(figsize=(9, 4))
-    width = 0.8 / max(1, len(methods))
-    for j, method in enumerate(methods):
-        xs, rates, lo, hi = [], [], [], []
-        for i, case in enumerate(cases):
+    pooled = summary.get("paired_all_cases") or (
+        summary.get("paired", {}).get(cases[0]) if len(cases) == 1 else None
+    )
+    references = set(pooled["references"]) if pooled else set()
+    if pooled:
+        ranks = pooled["ranks"]
+        methods.sort(key=lambda m: (ranks.get(m, len(methods) + 1), m))
+    rows = np.arange(len(methods))
+    fig, axes = plt.subplots(
+        1,
+        max(1, len(cases)),
+        figsize=(1.9 * max(1, len(cases)) + 2.2, 0.28 * len(methods) + 1.4),
+        sharey=True,
+        squeeze=False,
+    )
+    for ax, case in zip(axes[0], cases, strict=False):
+        for y, method in zip(rows, methods, strict=True):
             s = summary["cases"][case].get(method)
             if s is None:
                 continue
-            xs.append(i + (j - (len(methods) - 1) / 2) * width)
-            rates.append(s["rate"])
-            lo.append(max(0.0, s["rate"] - s["ci95"][0]))
-            hi.append(max(0.0, s["ci95"][1] - s["rate"]))
-        style = method_style(method)
-        ax.bar(xs, rates, width, yerr=[lo, hi], capsize=3, label=method, color=style.colour)
-        _zero_markers(ax, xs, rates, style.colour, style.marker)
-    ax.set_xticks(range(len(cases)), [c.replace("_", "\n", 1) for c in cases])
-    ax.set_ylim(0, 1.05)
-    ax.set_ylabel("task success rate (Wilson 95 %)")
-    ax.set_title("Task success per case and method", pad=28)
-    ax.legend(ncol=len(methods), fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0))
+            style = method_style(method)
+            ax.plot(s["ci95"], [y, y], color=style.colour, lw=2, solid_capstyle="butt")
+            ax.plot(
+                [s["rate"]],
+                [y],
+                marker=style.marker,
+                color=style.colour,
+                markerfacecolor="white" if method in references else style.colour,
+                ms=6,
+            )
+        ax.set_xlim(-0.03, 1.03)
+        ax.set_xticks([0, 0.5, 1])
+        ax.grid(axis="x", color="0.9")
+        ax.set_title(case.replace("_", "\n", 1), fontsize=8)
+    labels = [f"{m} (reference)" if m in references else m for m in methods]
+    axes[0][0].set_yticks(rows, labels, fontsize=8)
+    axes[0][0].invert_yaxis()
+    fig.supxlabel("task success rate: point, and its Wilson 95 % interval", fontsize=9)
+    order = "ordered by the paired rank over all cases" if pooled else "by name"
+    fig.suptitle(f"Task success per case and method ({order}; hollow: reference)", fontsize=10)
+    return _save(fig, path)
+
+
+def pair_matrix_figure(pairs: dict, order: list[str], path: Path, title: str) -> Path:
+    """The pairs of one table as a matrix: colour = the paired median cycle-time
+    difference row - column [s] over the cells both succeed; the text says the ranking
+    rule's verdict: ``+`` the row is better, ``-`` the column is, blank a tie, with ``S``
+    where success decided (McNemar) and ``T`` where cycle time did (sign test), both
+    Holm-corrected.
+
+    Args:
+        pairs: A comparison as the summaries store it (``ranks``, ``pairs``).
+        order: The methods, in the order of the rows and columns (unranked ones dropped).
+    """
+    ranked = [m for m in order if m in pairs["ranks"]]
+    n = len(ranked)
+    diff = np.full((n, n), np.nan)
+    text = [["" for _ in range(n)] for _ in range(n)]
+    index = {m: i for i, m in enumerate(ranked)}
+    for p in pairs["pairs"]:
+        if p["a"] not in index or p["b"] not in index:
+            continue
+        i, j = index[p["a"]], index[p["b"]]
+        if p["cycle_time_s"] is not None:
+            diff[i, j] = p["cycle_time_s"]["median"]
+            diff[j, i] = -p["cycle_time_s"]["median"]
+        if p["better"] is not None:
+            how = "S" if p["success_p_holm"] < 0.05 else "T"
+            text[i][j] = ("+" if p["better"] == p["a"] else "-") + how
+            text[j][i] = ("+" if p["better"] == p["b"] else "-") + how
+    fig, ax = plt.subplots(figsize=(0.55 * n + 2.5, 0.5 * n + 1.5))
+    bound = float(np.nanmax(np.abs(diff))) if np.isfinite(diff).any() else 1.0
+    # Symmetric-log colours: a replay's +15 s must not wash out the learners' 0.1-1 s.
+    norm = SymLogNorm(linthresh=0.25, vmin=-bound, vmax=bound, base=10)
+    image = ax.imshow(diff, cmap="RdBu_r", norm=norm)
+    for i in range(n):
+        for j in range(n):
+            if text[i][j]:
+                ax.text(j, i, text[i][j], ha="center", va="center", fontsize=7)
+    ax.set_xticks(range(n), ranked, rotation=60, ha="right", fontsize=8)
+    refs = set(pairs.get("references", ()))
+    ax.set_yticks(
+        range(n),
+        [f"{pairs['ranks'][m]}. {m}{' (ref.)' if m in refs else ''}" for m in ranked],
+        fontsize=8,
+    )
+    fig.colorbar(image, ax=ax, label="median cycle time, row - column [s] (symmetric log)")
+    ax.set_title(title, fontsize=9)
     return _save(fig, path)
 
 
@@ -381,8 +453,10 @@ def table_figures(data: FigureData, out_dir: Path) -> list[Path]:
     ax1.set_xlabel("sigma_noise [mm]")
     ax1.set_ylabel("K with the least BIC")
     ax1.yaxis.set_major_locator(MaxNLocator(integer=True))
-    ax1.set_title(f"{case_id}: BIC's K against the noise")
-    ax2.set_title(f"{case_id}: least BIC against the noise")
+    # Which K: the exhaustive table's least-BIC K at each noise level (seed 0), not the
+    # K a method's budgeted search chose in a cell.
+    ax1.set_title(f"{case_id}: K of least BIC, exhaustive table (seed 0)", fontsize=9)
+    ax2.set_title(f"{case_id}: least BIC against the noise (seed 0)", fontsize=9)
     ax2.set_xlabel("sigma_noise [mm]")
     ax2.set_ylabel("least BIC")
     ax1.legend(fontsize=7)
@@ -403,7 +477,7 @@ def table_figures(data: FigureData, out_dir: Path) -> list[Path]:
     lines = ax.get_legend_handles_labels()
     more = ax2.get_legend_handles_labels()
     ax.legend(lines[0] + more[0], lines[1] + more[1], fontsize=7, loc="best")
-    ax.set_title(f"{case_id}: IBE's choice against sf")
+    ax.set_title(f"{case_id}: K of IBE's minimum on the exhaustive table (seed 0) against sf")
     paths.append(_save(fig, out_dir / f"{case_id}_k_sf.png"))
     return paths
 
@@ -428,6 +502,11 @@ def write_report(results_dir: Path, out_dir: Path) -> list[Path]:
         raise InvalidInputError(f"cannot create {out_dir}: {exc.strerror}") from None
     summary = summarise(results)
     figures = [success_figure(summary, out_dir / "success_rates.png")]
+    pooled = summary.get("paired_all_cases") or next(iter(summary.get("paired", {}).values()), None)
+    if pooled is not None and len(pooled["ranks"]) > 1:
+        order = sorted(pooled["ranks"], key=lambda m: (pooled["ranks"][m], m))
+        title = "Paired verdicts over all cases, by (case, seed)"
+        figures.append(pair_matrix_figure(pooled, order, out_dir / "pairs.png", title))
     study_file = Path(results_dir) / "optimisers.json"
     if study_file.exists():
         figures.append(

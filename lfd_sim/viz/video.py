@@ -351,7 +351,7 @@ def write_gallery(
     """
     from lfd_sim.bench.methods import METHODS
     from lfd_sim.bench.runner import trace_cell
-    from lfd_sim.report.paper import PAPER_CASES
+    from lfd_sim.report.claims.paper import PAPER_CASES
     from lfd_sim.sim import load_case
 
     out_dir = Path(out_dir)

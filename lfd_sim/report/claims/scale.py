@@ -18,8 +18,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from lfd_sim.report.claims.pairs import (
+    CLAIM_ALPHA,
+    lower,
+    metric_difference,
+    sign_text,
+    success_difference,
+)
+from lfd_sim.report.claims.paper import claim
 from lfd_sim.report.markdown import md_table
-from lfd_sim.report.paper import claim
 
 if TYPE_CHECKING:
     from lfd_sim.report.data import Results
@@ -111,8 +118,13 @@ def noise_claim(
         with_noise = sum(
             s is not None and (s.sigma_noise_mm > 0 or s.mu_noise_mm != 0) for s in chosen
         )
-        ok = (wins[0] >= wins[1], smoother > len(pairs) / 2)
-        verdicts[case] = "reproduced" if all(ok) else "partly" if any(ok) else "not reproduced"
+        noisy, plain = results.get(case, NOISE), results.get(case, NO_NOISE)
+        curv = metric_difference(noisy, plain, key, "learning")
+        gained, lost, p_success = success_difference(noisy, plain)
+        success_lower = p_success < CLAIM_ALPHA and lost > gained
+        verdicts[case] = (
+            "reproduced" if lower(curv, CLAIM_ALPHA) and not success_lower else "not supported"
+        )
         med = {
             m: {
                 "k": _median([p[i].learning.get("n_components") for p in pairs]),
@@ -136,8 +148,10 @@ def noise_claim(
             ]
         )
         readings.append(
-            f"{case}: noise chosen (mu or sigma != 0) in {with_noise}/{n} seeds, lower "
-            f"curvature in {smoother}/{n}"
+            f"{case}: noise chosen (mu or sigma != 0) in {with_noise}/{n} seeds; curvature "
+            f"with - without noise {sign_text(curv, ' /m')} (exact sign test, ties out); "
+            f"success only with noise {gained}, only without {lost} (McNemar p = "
+            f"{p_success:.2g})"
         )
     shown = [c for c in cases if c in verdicts] or present
     row = [

@@ -75,7 +75,10 @@ CLAIMS: tuple[Claim, ...] = (
         "2",
         "BIC and Eudis paths keep trembling and sharp turns (higher curvature than IBE)",
         "Fig. 13-14, 17-18 (curvature plots, no numbers)",
-        "reproduced if IBE's median curvature is below both BIC's and Eudis's, partly if below one",
+        "reproduced if, paired on seeds, IBE's reproduced path has the lower mean curvature "
+        "than BIC's and than Eudis's by the exact sign test (p < 0.05) while its held-out "
+        "DTW is not higher by that test (the shape guard: a straight line is smoothest), "
+        "partly if against one of the two",
         "tables.curvature_table",
     ),
     Claim(
@@ -114,42 +117,53 @@ CLAIMS: tuple[Claim, ...] = (
         "6",
         "The cut-in adapts the reproduced path to a new start point",
         "Fig. 15 (one example)",
-        "reproduced if the lower Wilson bound of BIC's and Eudis's pooled success is >= 0.9",
+        "pending: it needs a counterfactual, the same methods run without the cut-in (the "
+        "cut-in ablation, not yet run); until then the report gives the lower Wilson bound "
+        "of BIC's and Eudis's pooled success from the offset start, which alone cannot "
+        "credit the cut-in (the DMP's plain start reset succeeds as often)",
         "tables.cut_in_summary",
     ),
     Claim(
         "7",
-        "IBE's choice does not depend on the unit of length",
+        "IBE's choice does not depend on the unit of length (our finding, not a claim of "
+        "the paper)",
         "IBE K 5 / 7, unit not discussed",
         "reproduced if the literal IBE picks the same K in mm, cm and m on every (case, "
         "seed) of the unit study, not reproduced otherwise",
-        "scale_claims.unit_claim",
+        "claims.scale.unit_claim",
     ),
     Claim(
         "8",
         "The Gaussian noise strategy improves the learned path",
         "§3.1, Tables 4-7 (IBE with noise against BIC without)",
-        "reproduced if, paired on seeds, ibe-z with noise succeeds at least as often as "
-        "without and its reproduced path has the lower curvature in more than half of the "
-        "seeds, partly if only one of the two holds",
-        "scale_claims.noise_claim",
+        "reproduced if, paired on seeds, ibe-z's reproduced path with noise has the lower "
+        "mean curvature than without by the exact sign test (p < 0.05, ties left out) and "
+        "its success is not lower by McNemar's exact test; not supported otherwise",
+        "claims.scale.noise_claim",
     ),
     Claim(
         "9",
         "Sharp turns degrade execution (§5.1: speed and acceleration changes, vibration)",
         "§5.1 (no numbers)",
-        "reproduced if, with time-optimal timing, BIC's and Eudis's paired cycle time is "
-        "longer than each of IBE's, ibe-z's and DMP's on more than half of the seeds (6 "
-        "comparisons), partly if at least 3 of the 6 hold",
-        "execution_claims.sharp_turn_claim",
+        "two halves over the seeds both methods succeed, paired, each of BIC and Eudis "
+        "against each of IBE, ibe-z and DMP (6 pairs): the cycle time with time-optimal "
+        "timing, and the peak tcp acceleration with the minimum-jerk profile; a pair holds "
+        "where the sharp path's value is larger by the exact sign test, Holm-corrected "
+        "over the half's six pairs at 5 %; a half is reproduced at 6/6, partly at >= 3/6; "
+        "the claim is reproduced if both halves are, not reproduced if neither holds in "
+        "any part, partly otherwise",
+        "claims.execution.sharp_turn_claim",
     ),
     Claim(
         "10",
         "4-7 demonstrations suffice (§5.3 (4))",
         "§5.3 (4) (no figure or table)",
-        "reproduced if, on the difficulty study's demos axis, the paper's method (ibe) and "
-        "its unit-free form (ibe-z) each succeed in >= 90 % of the cells at both 4 and 7 "
-        "demonstrations, partly if one of the two does, not reproduced if neither",
+        "on the difficulty study's demos axis (its seeds, stated), for the paper's method "
+        "(ibe) and its unit-free form (ibe-z), paired on seeds: *suffice*, at 4 and 7 "
+        "demonstrations success >= the breaking rate (90 %) and not lower than at 10 by "
+        "McNemar's exact test; *too many*, at 10 demonstrations success lower than at 7 by "
+        "McNemar or cycle time longer by the exact sign test; reproduced if both halves "
+        "hold for both methods, not reproduced if none does, partly otherwise",
         "difficulty.demos_claim",
     ),
 )

@@ -1,0 +1,211 @@
+"""The report's simulation-only sections past the tables: the DMP, the third-party
+baselines, the held-out errors, the constrained IBE, and how well the shipped cases tell
+the methods apart (paired and unpaired)."""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Callable
+
+from lfd_sim.report.data import GMR_METHODS, Results
+from lfd_sim.report.markdown import md_table, median_of, rate, spread
+from lfd_sim.results.paired import compare
+from lfd_sim.statistics import discrimination
+
+#: (case, method) -> (successes, episodes).
+Success = Callable[[str, str], tuple[int, int]]
+
+
+def discrimination_section(results: Results) -> list[str]:
+    """How well the shipped suite tells the methods apart, per case: the pairs the paired
+    rule separates, the pairs with disjoint Wilson intervals, the saturated methods, and
+    the rank-1 methods by the paired rule."""
+    rows = []
+    for case in results.cases:
+        counts = {}
+        cells = []
+        for method in results.methods:
+            rs = results.get(case, method)
+            cells += rs
+            counts[method] = (sum(r.success for r in rs), len(rs))
+        disjoint, pairs, saturated = discrimination(counts)
+        paired = compare(cells)
+        rows.append(
+            [
+                case,
+                f"{paired.separated()}/{len(paired.pairs)}",
+                f"{disjoint}/{pairs}",
+                f"{len(saturated)}: {', '.join(saturated)}",
+                ", ".join(paired.label(m) for m in paired.best()),
+            ]
+        )
+    return [
+        "### How well the shipped cases tell the methods apart",
+        "",
+        "Per case, over its seeds: the method pairs the paired rule separates (McNemar on "
+        "success, then the sign test on cycle time over the seeds both succeed, Holm over "
+        "the case's pairs), the pairs whose success intervals (Wilson 95 %, unpaired) are "
+        "disjoint, the methods at >= 95 % success (saturated: success alone cannot rank "
+        "them; their paired cycle times still can), and the methods ranked 1 on the case.",
+        "",
+        *md_table(
+            [
+                "case",
+                "pairs separated (paired)",
+                "disjoint pairs (Wilson)",
+                "methods at >= 95 %",
+                "rank 1 (paired)",
+            ],
+            rows,
+        ),
+    ]
+
+
+def dmp_section(results: Results, success: Success) -> list[str]:
+    if "dmp" not in results.methods:
+        return []
+    rows = []
+    for case in results.cases:
+        best = max(GMR_METHODS, key=lambda m: (success(case, m)[0], m == "ibe"))
+        k, n = success(case, "dmp")
+        kb, nb = success(case, best)
+        ki, ni = success(case, "ibe")
+        var = [
+            median_of(results.values(case, "dmp", f"variance_{a}_mm2", "learning")) for a in "xyz"
+        ]
+        rows.append(
+            [
+                case,
+                rate(k, n),
+                rate(ki, ni),
+                f"{best}: {rate(kb, nb)}",
+                "/".join(f"{v:.3g}" for v in var),
+            ]
+        )
+    return [
+        "### DMP baseline against the GMM/GMR methods",
+        "",
+        f"`dmp`: one movement_primitives DMP ({dmp_weights_text(results)} Gaussian basis "
+        "functions per axis) imitating the mean of the time-aligned demos, its start set to "
+        "the grasp point and its goal kept; the same tracker and predicates as the GMR "
+        "methods. It searches nothing, so its learning time is a single fit.",
+        "",
+        *md_table(["case", "dmp", "ibe", "best GMR method", "dmp variance x/y/z [mm²]"], rows),
+    ]
+
+
+def third_party_section(results: Results, success: Success) -> list[str]:
+    """ProMP and the gmr package's GMM/GMR against the project's own BIC and the DMP."""
+    if "promp" not in results.methods or "gmr-bic" not in results.methods:
+        return []
+    rows = []
+    for case in results.cases:
+        fails = Counter(r.reason for r in results.get(case, "promp") if not r.success)
+        k_pairs = [
+            (a.learning.get("n_components"), b.learning.get("n_components"))
+            for a, b in zip(results.get(case, "gmr-bic"), results.get(case, "bic"), strict=False)
+        ]
+        close = sum(a is not None and b is not None and abs(a - b) <= 2 for a, b in k_pairs)
+        rows.append(
+            [
+                case,
+                rate(*success(case, "gmr-bic")),
+                rate(*success(case, "bic")),
+                f"{spread(results.values(case, 'gmr-bic', 'n_components', 'learning'), '{:g}')}"
+                f" / {spread(results.values(case, 'bic', 'n_components', 'learning'), '{:g}')}"
+                f" ({close}/{len(k_pairs)} within 2)",
+                rate(*success(case, "promp")),
+                ", ".join(f"{r} {c}" for r, c in sorted(fails.items())) or "-",
+                f"{spread(results.values(case, 'promp', 'path_path_length_m'), '{:.2f}')} / "
+                f"{spread(results.values(case, 'dmp', 'path_path_length_m'), '{:.2f}')}",
+            ]
+        )
+    header = [
+        "case",
+        "gmr-bic",
+        "bic",
+        "K gmr-bic / bic",
+        "promp",
+        "promp failures",
+        "path length promp / dmp [m]",
+    ]
+    return [
+        "### Third-party baselines: ProMP and the gmr package's GMM/GMR",
+        "",
+        "`gmr-bic` fits the gmr package's GMM (its own EM, k-means++ start) for every K of "
+        "the case's range and keeps the least BIC, then the same cut-in; it checks the "
+        "project's EM and `bic` method against an independent implementation. `promp` is "
+        "movement_primitives' ProMP, its weight distribution learned from the 5 "
+        "demonstrations and conditioned on the grasp point at phase 0. The test start lies "
+        "5 cm from the demonstrated pick (the demos' own starts scatter by 1.5 cm), and a "
+        "weight covariance estimated from 5 demonstrations carries spurious correlations "
+        "between the start and the rest of the path, which the condition extrapolates: "
+        "the commanded path is longer than the DMP's, and the carry fails. From the "
+        "held-out demonstrations' own starts, inside the demonstrated spread, its "
+        "reproductions stay within a few mm of the others' (next section): what fails is "
+        "the extrapolation, not the fit.",
+        "",
+        *md_table(header, rows),
+    ]
+
+
+def heldout_section(results: Results) -> list[str]:
+    """Each method's errors against the held-out demonstrations, per case."""
+    if not any(
+        results.values(c, m, "heldout_dtw_mm").size for c in results.cases for m in results.methods
+    ):
+        return []
+    rows = []
+    for m in results.methods:
+        cells = []
+        for case in results.cases:
+            dtw = results.values(case, m, "heldout_dtw_mm")
+            fre = results.values(case, m, "heldout_frechet_mm")
+            cells.append(f"{median_of(dtw):.1f} / {median_of(fre):.1f}" if dtw.size else "-")
+        rows.append([m, *cells])
+    return [
+        "### Shape errors against held-out demonstrations",
+        "",
+        "Per (case, seed) the demonstrator records 2 demonstrations no method sees (their own "
+        "seed stream); each method reproduces each from its first point, as it adapts to "
+        "the test grasp, and is compared with it (`docs/DEFINITIONS.md`). Median over seeds "
+        "of DTW per point / discrete Fréchet distance, in mm:",
+        "",
+        *md_table(["method", *results.cases], rows),
+    ]
+
+
+def constrained_section(results: Results, success: Success) -> list[str]:
+    case = "case3_narrow_passage"
+    if case not in results.cases:
+        return []
+    rows = []
+    for m in ("ibe", "ibe-constrained"):
+        k, n = success(case, m)
+        fails = Counter(r.reason for r in results.get(case, m) if not r.success)
+        rows.append(
+            [
+                m,
+                rate(k, n),
+                ", ".join(f"{r} {c}" for r, c in sorted(fails.items())) or "-",
+                spread(results.values(case, m, "n_components", "learning"), "{:g}"),
+                spread(results.values(case, m, "min_clearance_m"), "{:.1f}", 1000.0),
+            ]
+        )
+    return [
+        "### The constrained criterion on the narrow passage (§5.3)",
+        "",
+        "IBE subject to a least path clearance theta (case file) against plain IBE, both "
+        "with noise on every axis of the case's grid:",
+        "",
+        *md_table(["method", "success", "failures", "K", "min clearance [mm]"], rows),
+    ]
+
+
+def dmp_weights_text(results: Results) -> str:
+    weights = {
+        r.learning.get("n_weights_per_dim")
+        for rows in results.cells.values()
+        for r in rows.get("dmp", [])
+    }
+    return " / ".join(str(w) for w in sorted(w for w in weights if w is not None)) or "-"

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable
 
-from lfd_sim.cli import commands, video_commands
+from lfd_sim.cli import commands, recording_commands, video_commands
 from lfd_sim.cli.arguments import (
     CASE_HELP,
     COUNT,
@@ -165,6 +165,15 @@ def build_parser() -> argparse.ArgumentParser:
         default="npz",
         help="npz (default) or a robomimic-style HDF5 file (needs h5py)",
     )
+
+    p = command(
+        "recordings",
+        "measure demonstration recordings (tremor and wander per band, speed, pace, idle "
+        "time), and a case's simulated demonstrations beside them",
+        "lfd-sim recordings demos.npz --case case1_conveyor",
+        recording_commands.cmd_recordings,
+    )
+    recording_commands.add_recordings_arguments(p)
 
     p = command(
         "run",

@@ -1,0 +1,158 @@
+"""Statistics of timed demonstration recordings: what a real kinesthetic recording and the
+simulated demonstrator are compared on (``docs/DEFINITIONS.md``, "Recording statistics").
+
+Per recording, resampled to a uniform rate (the median of its sample steps, by linear
+interpolation: real recorders leave gaps):
+
+- the **smoothing**: a Savitzky-Golay filter over :data:`SMOOTHING_S` (cubic), which keeps
+  the intended motion and leaves the hand's tremor and wander in the deviation from it;
+- per frequency band (:data:`BANDS`), the **3-D RMS of the deviation** band-passed (a
+  4th-order Butterworth, zero-phase), over the motion and over the whole recording;
+- the **motion**: from the first to the last sample whose smoothed speed exceeds
+  :data:`MOVING_M_S`; the **idle time** before and after it;
+- the **peak speed** (smoothed), the **mean / peak speed** over the motion, and the
+  motion's **duration per metre** of smoothed path.
+
+The filters are scipy.signal's; nothing here is a hand-made filter.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from lfd_sim.errors import InvalidInputError
+
+#: Frequency bands of the deviation, [Hz].
+BANDS: tuple[tuple[float, float], ...] = (
+    (0.5, 1.0),
+    (1.0, 4.0),
+    (4.0, 8.0),
+    (8.0, 12.0),
+    (12.0, 30.0),
+)
+#: The smoothing window, [s].
+SMOOTHING_S = 0.5
+#: Speed above which the arm is moving, [m/s] (1 cm/s).
+MOVING_M_S = 0.01
+
+
+@dataclass(frozen=True)
+class RecordingStatistics:
+    """One recording's statistics (units in the names).
+
+    Attributes:
+        rate_hz: The uniform rate it was resampled to.
+        band_rms_mm: Per band of :data:`BANDS`, the deviation's 3-D RMS over the motion.
+        band_rms_whole_mm: The same over the whole recording, idle time included.
+        peak_speed_m_s: Largest smoothed tcp speed.
+        mean_to_peak_speed: Mean over the motion / peak speed.
+        duration_per_m_s: The motion's duration per metre of smoothed path, [s/m].
+        idle_before_s, idle_after_s: Time before the motion starts and after it ends.
+        motion_share: The motion's share of the recorded time.
+    """
+
+    rate_hz: float
+    band_rms_mm: tuple[float, ...]
+    band_rms_whole_mm: tuple[float, ...]
+    peak_speed_m_s: float
+    mean_to_peak_speed: float
+    duration_per_m_s: float
+    idle_before_s: float
+    idle_after_s: float
+    motion_share: float
+
+
+def _band_rms(deviation: np.ndarray, rate_hz: float, band: tuple[float, float]) -> np.ndarray:
+    from scipy import signal
+
+    sos = signal.butter(4, list(band), btype="bandpass", fs=rate_hz, output="sos")
+    return signal.sosfiltfilt(sos, deviation, axis=0)
+
+
+def measure_recording(times_s: np.ndarray, xyz_m: np.ndarray) -> RecordingStatistics:
+    """The statistics of one recording.
+
+    Args:
+        times_s: Sample times, (n,), increasing, [s].
+        xyz_m: Tcp positions, (n, 3), [m].
+
+    Raises:
+        InvalidInputError: shapes disagree, times do not increase, the recording is shorter
+            than twice the smoothing window, its rate cannot resolve the highest band, or it
+            never moves faster than :data:`MOVING_M_S`.
+    """
+    from scipy import signal
+
+    t = np.asarray(times_s, dtype=float)
+    x = np.asarray(xyz_m, dtype=float)
+    if t.ndim != 1 or x.shape != (len(t), 3):
+        raise InvalidInputError(
+            f"times (n,) and positions (n, 3) expected, got {t.shape}, {x.shape}"
+        )
+    steps = np.diff(t)
+    if len(t) < 2 or np.any(steps <= 0) or not np.all(np.isfinite(x)):
+        raise InvalidInputError("a recording needs increasing times and finite positions")
+    rate = 1.0 / float(np.median(steps))
+    if rate <= 2 * BANDS[-1][1]:
+        raise InvalidInputError(
+            f"a recording at {rate:.0f} Hz cannot resolve the {BANDS[-1][0]:g}-{BANDS[-1][1]:g} "
+            f"Hz band (it needs more than {2 * BANDS[-1][1]:g} Hz)"
+        )
+    uniform = np.arange(t[0], t[-1], 1.0 / rate)
+    xu = np.stack([np.interp(uniform, t, x[:, i]) for i in range(3)], axis=1)
+    window = int(round(SMOOTHING_S * rate)) | 1  # odd
+    if len(uniform) < 2 * window:
+        raise InvalidInputError(
+            f"a recording of {t[-1] - t[0]:.2f} s is shorter than twice the {SMOOTHING_S} s "
+            "smoothing"
+        )
+    smooth = signal.savgol_filter(xu, window, 3, axis=0)
+    deviation = xu - smooth
+    speed = np.linalg.norm(np.gradient(smooth, 1.0 / rate, axis=0), axis=1)
+    moving = np.flatnonzero(speed > MOVING_M_S)
+    if moving.size == 0:
+        raise InvalidInputError(f"the recording never moves faster than {MOVING_M_S} m/s")
+    first, last = int(moving[0]), int(moving[-1])
+    motion = slice(first, last + 1)
+    whole, during = [], []
+    for band in BANDS:
+        d = _band_rms(deviation, rate, band)
+        whole.append(float(np.sqrt(np.mean(np.sum(d**2, axis=1)))) * 1000.0)
+        during.append(float(np.sqrt(np.mean(np.sum(d[motion] ** 2, axis=1)))) * 1000.0)
+    length = float(np.sum(np.linalg.norm(np.diff(smooth[motion], axis=0), axis=1)))
+    duration = (last - first) / rate
+    return RecordingStatistics(
+        rate_hz=rate,
+        band_rms_mm=tuple(during),
+        band_rms_whole_mm=tuple(whole),
+        peak_speed_m_s=float(speed.max()),
+        mean_to_peak_speed=float(speed[motion].mean() / speed.max()),
+        duration_per_m_s=duration / length if length > 0 else float("inf"),
+        idle_before_s=first / rate,
+        idle_after_s=(len(uniform) - 1 - last) / rate,
+        motion_share=duration / ((len(uniform) - 1) / rate),
+    )
+
+
+def medians(stats: Sequence[RecordingStatistics]) -> dict[str, tuple[float, float, float]]:
+    """Per statistic (band RMS as ``band_LO_HI_mm``), (median, min, max) over recordings."""
+    if not stats:
+        raise InvalidInputError("no recordings to summarise")
+    columns: dict[str, list[float]] = {}
+    for s in stats:
+        for (lo, hi), v, w in zip(BANDS, s.band_rms_mm, s.band_rms_whole_mm, strict=True):
+            columns.setdefault(f"band_{lo:g}_{hi:g}_mm", []).append(v)
+            columns.setdefault(f"band_{lo:g}_{hi:g}_whole_mm", []).append(w)
+        for name in (
+            "peak_speed_m_s",
+            "mean_to_peak_speed",
+            "duration_per_m_s",
+            "idle_before_s",
+            "idle_after_s",
+            "motion_share",
+        ):
+            columns.setdefault(name, []).append(getattr(s, name))
+    return {k: (float(np.median(v)), float(min(v)), float(max(v))) for k, v in columns.items()}

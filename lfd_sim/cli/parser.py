@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Callable
 
-from lfd_sim.cli import commands, recording_commands, video_commands
+from lfd_sim.cli import commands, comparison_commands, video_commands
 from lfd_sim.cli.arguments import (
     CASE_HELP,
     COUNT,
@@ -167,13 +167,23 @@ def build_parser() -> argparse.ArgumentParser:
     )
 
     p = command(
+        "verdicts",
+        "do two results directories of the same cells conclude the same? the equal-verdicts "
+        "table (chosen K, flips, rates, paired cycle-time and DTW shifts, ranks)",
+        "lfd-sim verdicts benchmarks/reproduction results/new",
+        comparison_commands.cmd_verdicts,
+    )
+    p.add_argument("old", help="the reference results directory")
+    p.add_argument("new", help="the results directory to compare with it")
+
+    p = command(
         "recordings",
         "measure demonstration recordings (tremor and wander per band, speed, pace, idle "
         "time), and a case's simulated demonstrations beside them",
         "lfd-sim recordings demos.npz --case case1_conveyor",
-        recording_commands.cmd_recordings,
+        comparison_commands.cmd_recordings,
     )
-    recording_commands.add_recordings_arguments(p)
+    comparison_commands.add_recordings_arguments(p)
 
     p = command(
         "run",

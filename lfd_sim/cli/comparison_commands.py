@@ -1,5 +1,7 @@
-"""``lfd-sim recordings``: the recording statistics of demonstration files, and of a
-case's simulated demonstrations beside them (``docs/DEFINITIONS.md``)."""
+"""Two comparison commands: ``lfd-sim recordings`` (the recording statistics of
+demonstration files, and of a case's simulated demonstrations beside them) and ``lfd-sim
+verdicts`` (the equal-verdicts table of two results directories); ``docs/DEFINITIONS.md``
+defines both."""
 
 from __future__ import annotations
 
@@ -80,3 +82,12 @@ def check_files(files: list[str]) -> None:
     missing = [f for f in files if not Path(f).is_file()]
     if missing:
         raise InvalidInputError(f"no such recording file: {', '.join(missing)}")
+
+
+def cmd_verdicts(args: argparse.Namespace) -> int:
+    """Print the equal-verdicts table; exit 1 when a rule breaks (as ``check`` does)."""
+    from lfd_sim.report.equivalence import compare_directories
+
+    table = compare_directories(Path(args.old), Path(args.new))
+    print(table.markdown(), end="")
+    return 0 if table.holds else 1

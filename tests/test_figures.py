@@ -241,3 +241,16 @@ def test_method_styles_differ_in_colour_dashes_and_marker_and_in_lightness():
 
     values = sorted(lightness(s.colour) for s in styles)
     assert min(b - a for a, b in itertools.pairwise(values)) > 5.0
+
+
+def test_the_success_figure_pools_a_suite_of_many_layouts_into_one_panel(tmp_path):
+    from lfd_sim.viz.figures import MAX_SUCCESS_PANELS, _success_panels, success_figure
+
+    cell = {"successes": 1, "episodes": 2, "rate": 0.5, "ci95": [0.1, 0.9]}
+    many = {"cases": {f"layout-{i}": {"a": dict(cell), "b": dict(cell)} for i in range(9)}}
+    assert len(many["cases"]) > MAX_SUCCESS_PANELS
+    (panel,) = _success_panels(many).values()
+    assert panel["a"]["rate"] == 0.5 and panel["a"]["ci95"][0] > 0.25  # 9/18, not 1/2
+    few = {"cases": dict(list(many["cases"].items())[:3])}
+    assert list(_success_panels(few)) == ["layout-0", "layout-1", "layout-2"]
+    assert success_figure(many, tmp_path / "s.png").stat().st_size > 1000

@@ -51,6 +51,7 @@ from lfd_sim.report.figure_data import (
 from lfd_sim.results.episodes import write_atomic
 from lfd_sim.results.gate import read_results
 from lfd_sim.results.summary import summarise, summary_markdown
+from lfd_sim.statistics import wilson_interval
 
 
 @dataclass(frozen=True)
@@ -155,13 +156,38 @@ def _zero_markers(ax: Any, xs: list[float], rates: list[float], colour: Any, mar
         )
 
 
+#: Cases a success figure draws one panel each for; more are pooled into one panel.
+MAX_SUCCESS_PANELS = 8
+
+
+def _success_panels(summary: dict) -> dict[str, dict[str, dict]]:
+    """The panels of the success figure: one per case, or, for more than
+    :data:`MAX_SUCCESS_PANELS` cases (a suite of generated layouts), one of every case's
+    cells pooled, with its Wilson interval."""
+    cases = summary["cases"]
+    if len(cases) <= MAX_SUCCESS_PANELS:
+        return dict(cases)
+    totals: dict[str, list[int]] = {}
+    for methods in cases.values():
+        for m, s in methods.items():
+            k_n = totals.setdefault(m, [0, 0])
+            k_n[0] += s["successes"]
+            k_n[1] += s["episodes"]
+    pooled = {
+        m: {"rate": k / n if n else 0.0, "ci95": list(wilson_interval(k, n))}
+        for m, (k, n) in totals.items()
+    }
+    return {f"all {len(cases)} cases pooled": pooled}
+
+
 def success_figure(summary: dict, path: Path) -> Path:
     """Success rate per case and method: one panel per case, one row per method (a point
     and its Wilson 95 % interval as a line), so that neither the labels nor the intervals
     overlap. Methods keep one order in every panel (the pooled paired rank where the
     summary has one); trivial baselines are drawn hollow and marked as references."""
-    cases = list(summary["cases"])
-    methods = sorted({m for c in cases for m in summary["cases"][c]})
+    panels = _success_panels(summary)
+    cases = list(panels)
+    methods = sorted({m for c in cases for m in panels[c]})
     pooled = summary.get("paired_all_cases") or (
         summary.get("paired", {}).get(cases[0]) if len(cases) == 1 else None
     )
@@ -173,13 +199,13 @@ def success_figure(summary: dict, path: Path) -> Path:
     fig, axes = plt.subplots(
         1,
         max(1, len(cases)),
-        figsize=(1.9 * max(1, len(cases)) + 2.2, 0.28 * len(methods) + 1.4),
+        figsize=(max(6.5, 1.9 * len(cases) + 2.2), 0.28 * len(methods) + 1.6),
         sharey=True,
         squeeze=False,
     )
     for ax, case in zip(axes[0], cases, strict=False):
         for y, method in zip(rows, methods, strict=True):
-            s = summary["cases"][case].get(method)
+            s = panels[case].get(method)
             if s is None:
                 continue
             style = method_style(method)
@@ -201,7 +227,7 @@ def success_figure(summary: dict, path: Path) -> Path:
     axes[0][0].invert_yaxis()
     fig.supxlabel("task success rate: point, and its Wilson 95 % interval", fontsize=9)
     order = "ordered by the paired rank over all cases" if pooled else "by name"
-    fig.suptitle(f"Task success per case and method ({order}; hollow: reference)", fontsize=10)
+    fig.suptitle(f"Task success per case and method\n({order}; hollow: reference)", fontsize=10)
     return _save(fig, path)
 
 

@@ -313,6 +313,13 @@ def paired_difference(a: Sequence[float], b: Sequence[float]) -> PairedDifferenc
     )
 
 
+def holm_of_present(diffs: Sequence[PairedDifference | None]) -> list[float | None]:
+    """:func:`holm` over the sign tests of the differences that exist (one family), in
+    order; None where a difference is None (no pairs)."""
+    adjusted = iter(holm([d.p for d in diffs if d is not None]))
+    return [None if d is None else next(adjusted) for d in diffs]
+
+
 def holm(pvalues: Sequence[float]) -> list[float]:
     """Holm's step-down adjusted p-values of one family of tests (statsmodels'
     ``multipletests``, ``method="holm"``), in the order given; [] for no tests."""

@@ -119,11 +119,14 @@ class Results:
         order = [*GMR_METHODS, "dmp", "promp", "gmr-bic", "mean-demo", "nearest-demo", "straight"]
         self.methods = [m for m in order if m in methods] + sorted(methods - set(order))
         self.k_max = _k_bounds(results_dir, self.cases)
+        # The trivial baselines, found once (every table's label reads them).
+        self.references = {
+            m for m in self.methods if is_reference(r for c in self.cases for r in self.get(c, m))
+        }
 
     def label(self, method: str) -> str:
         """The method's name in a table: ``(reference)`` after a trivial baseline's."""
-        cells = [r for case in self.cases for r in self.get(case, method)]
-        return f"{method} (reference)" if is_reference(cells) else method
+        return f"{method} (reference)" if method in self.references else method
 
     def get(self, case: str, method: str) -> list[EpisodeResult]:
         """The cell results of a case and method, by seed (empty if absent)."""

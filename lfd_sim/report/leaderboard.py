@@ -30,7 +30,7 @@ from lfd_sim.report.markdown import md_table
 from lfd_sim.results.episodes import EpisodeResult, load_results
 from lfd_sim.results.paired import RANKING_RULE, REFERENCE_LEARNERS, Comparison, compare
 from lfd_sim.results.summary import comparison_dict
-from lfd_sim.statistics import PAIRED_ALPHA, median_interval, wilson_interval
+from lfd_sim.statistics import median_interval, wilson_interval
 
 SUITE_RULE = (
     "Suites are ranked by the paired rule: " + RANKING_RULE + " Success is over every cell "
@@ -350,7 +350,7 @@ def pair_matrix_markdown(pairs: dict[str, Any], order: Sequence[str]) -> list[st
             if p["better"] is None:
                 mark = "="
             else:
-                how = "S" if p["success_p_holm"] < PAIRED_ALPHA else "T"
+                how = "S" if p["decided_by"] == "success" else "T"
                 mark = ("▲" if p["better"] == row else "▼") + f" ({how})"
             cells.append(f"{diff} {mark}")
         rows.append(cells)

@@ -29,6 +29,7 @@ from lfd_sim.statistics import (
     PAIRED_ALPHA,
     PairedDifference,
     holm,
+    holm_of_present,
     mcnemar_two_sided,
     paired_difference,
 )
@@ -91,6 +92,16 @@ class PairVerdict:
     def cycle_differs(self) -> bool:
         """The sign test, Holm-corrected, separates the two cycle times."""
         return self.cycle_p_holm is not None and self.cycle_p_holm < PAIRED_ALPHA
+
+    @property
+    def decided_by(self) -> str | None:
+        """What the rule decided the pair by: ``"success"``, ``"cycle time"`` or None (a
+        tie)."""
+        if self.success_differs:
+            return "success"
+        if self.cycle_differs and self.cycle is not None:
+            return "cycle time"
+        return None
 
     @property
     def better(self) -> str | None:
@@ -186,8 +197,8 @@ def compare(results: Iterable[EpisodeResult]) -> Comparison:
             raw.append((a, b, len(shared), a_only, b_only, cycle, dtw))
     success_p = [mcnemar_two_sided(t[3], t[4]) for t in raw]
     success_holm = holm(success_p)
-    cycle_holm = _holm_of([t[5] for t in raw])
-    dtw_holm = _holm_of([t[6] for t in raw])
+    cycle_holm = holm_of_present([t[5] for t in raw])
+    dtw_holm = holm_of_present([t[6] for t in raw])
     pairs = tuple(
         PairVerdict(a, b, n, ao, bo, sp, sh, cy, ch, dt, dh)
         for (a, b, n, ao, bo, cy, dt), sp, sh, ch, dh in zip(
@@ -206,10 +217,3 @@ def compare(results: Iterable[EpisodeResult]) -> Comparison:
         references=references,
         pairs=pairs,
     )
-
-
-def _holm_of(diffs: Sequence[PairedDifference | None]) -> list[float | None]:
-    """Holm over the pairs that have a difference; None where a pair has none."""
-    present = [d.p for d in diffs if d is not None]
-    adjusted = iter(holm(present))
-    return [None if d is None else next(adjusted) for d in diffs]

@@ -174,6 +174,7 @@ def comparison_dict(c: Comparison) -> dict[str, Any]:
                 "cycle_time_s": _difference_dict(p.cycle, p.cycle_p_holm),
                 "heldout_dtw_mm": _difference_dict(p.dtw, p.dtw_p_holm),
                 "better": p.better,
+                "decided_by": p.decided_by,
             }
             for p in c.pairs
         ],

@@ -255,7 +255,7 @@ def pair_matrix_figure(pairs: dict, order: list[str], path: Path, title: str) ->
             diff[i, j] = p["cycle_time_s"]["median"]
             diff[j, i] = -p["cycle_time_s"]["median"]
         if p["better"] is not None:
-            how = "S" if p["success_p_holm"] < 0.05 else "T"
+            how = "S" if p["decided_by"] == "success" else "T"
             text[i][j] = ("+" if p["better"] == p["a"] else "-") + how
             text[j][i] = ("+" if p["better"] == p["b"] else "-") + how
     fig, ax = plt.subplots(figsize=(0.55 * n + 2.5, 0.5 * n + 1.5))

@@ -65,7 +65,7 @@ class RecordingStatistics:
     motion_share: float
 
 
-def _band_rms(deviation: np.ndarray, rate_hz: float, band: tuple[float, float]) -> np.ndarray:
+def _band_pass(deviation: np.ndarray, rate_hz: float, band: tuple[float, float]) -> np.ndarray:
     from scipy import signal
 
     sos = signal.butter(4, list(band), btype="bandpass", fs=rate_hz, output="sos")
@@ -119,7 +119,7 @@ def measure_recording(times_s: np.ndarray, xyz_m: np.ndarray) -> RecordingStatis
     motion = slice(first, last + 1)
     whole, during = [], []
     for band in BANDS:
-        d = _band_rms(deviation, rate, band)
+        d = _band_pass(deviation, rate, band)
         whole.append(float(np.sqrt(np.mean(np.sum(d**2, axis=1)))) * 1000.0)
         during.append(float(np.sqrt(np.mean(np.sum(d[motion] ** 2, axis=1)))) * 1000.0)
     length = float(np.sum(np.linalg.norm(np.diff(smooth[motion], axis=0), axis=1)))

@@ -16,7 +16,7 @@ import numpy as np
 from lfd_sim.report.claims.pairs import CLAIM_ALPHA, metric_difference
 from lfd_sim.report.claims.paper import claim
 from lfd_sim.report.markdown import md_table, median_ci
-from lfd_sim.statistics import PairedDifference, holm
+from lfd_sim.statistics import PairedDifference, holm_of_present
 
 if TYPE_CHECKING:
     from lfd_sim.report.data import Results
@@ -96,11 +96,9 @@ def _part(
         metric_difference(_cells(rows, case, a), _cells(rows, case, b), key, successes_only=True)
         for a, b in PAIRS
     ]
-    present = [d.p for d in diffs if d is not None]
-    if not present:
-        return diffs, [None] * len(diffs), None
-    adjusted = iter(holm(present))
-    p_holm = [None if d is None else next(adjusted) for d in diffs]
+    p_holm = holm_of_present(diffs)
+    if all(p is None for p in p_holm):
+        return diffs, p_holm, None
     held = sum(
         d is not None and p is not None and p < CLAIM_ALPHA and d.b_lower > d.a_lower
         for d, p in zip(diffs, p_holm, strict=True)

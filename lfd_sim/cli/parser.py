@@ -506,9 +506,10 @@ def build_parser() -> argparse.ArgumentParser:
         "which",
         nargs="*",
         default=["learning", "sim", "work"],
-        choices=["learning", "sim", "work", "video", "profile"],
+        choices=["learning", "sim", "work", "video", "profile", "scale"],
         help="which benchmarks (default: learning sim work; video needs an OpenGL platform; "
-        "profile: where one (case, seed) group's time goes, stage by stage and by function)",
+        "profile: where one (case, seed) group's time goes, stage by stage and by function; "
+        "scale: 10,000 stand-in cells through Dask, the result files and a killed client)",
     )
     p.add_argument("--out", default="benchmarks/results")
     p.add_argument("--quick", action="store_true", help="fewer repeats")

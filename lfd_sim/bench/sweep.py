@@ -46,7 +46,14 @@ from lfd_sim.errors import (
     SweepLockedError,
 )
 from lfd_sim.numerics import describe, fingerprint, same_numerics
-from lfd_sim.results.episodes import EpisodeResult, append_result, load_results, record_platforms
+from lfd_sim.results.episodes import (
+    EPISODES_FILE,
+    EpisodeResult,
+    add_sweep_time,
+    append_result,
+    load_results,
+    record_platforms,
+)
 from lfd_sim.results.summary import write_summaries
 from lfd_sim.task.spec import CaseSpec, demonstration_hash
 from lfd_sim.versions import versions
@@ -56,7 +63,7 @@ try:  # POSIX; elsewhere sweeps run without the lock
 except ImportError:  # pragma: no cover
     fcntl = None  # type: ignore[assignment]
 
-EPISODES = "episodes.jsonl"
+EPISODES = EPISODES_FILE
 LOCK = ".lock"
 #: Seconds to wait for a Dask scheduler before giving up.
 SCHEDULER_TIMEOUT_S = 5
@@ -507,6 +514,7 @@ def run_sweep(
         # Local workers are this process's children: its platform is theirs. Dask's
         # workers report their own.
         platforms = [fingerprint()] if scheduler is None and tasks else []
+        started = time.perf_counter()
         try:
             with _interrupts():
                 if scheduler is None:
@@ -544,6 +552,9 @@ def run_sweep(
                 bar.close()
             if report.ran:
                 record_platforms(out_dir, platforms, had_cells=bool(on_file or problems))
+                # What this call cost, added to the directory's own record: a stage's
+                # time is then its files', whoever ran it (interrupted calls count too).
+                add_sweep_time(out_dir, time.perf_counter() - started, report.ran, workers)
         results, more = load_results(path) if path.exists() else ([], [])
         report.problems += [p for p in more if p not in report.problems]
         report.summary = write_summaries(out_dir, [r for r in results if r.key in wanted])

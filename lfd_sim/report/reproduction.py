@@ -47,6 +47,7 @@ from lfd_sim.report.sections import (
     heldout_section,
     third_party_section,
 )
+from lfd_sim.report.stage_times import recorded_stage_times, stage_times_line
 from lfd_sim.report.tables import (
     TRACKING_MAX_DROPPED,
     curvature_key,
@@ -127,14 +128,7 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         "",
     ]
     if run.get("stages"):
-        stages = run["stages"]
-        total = sum(s["wall_s"] for s in stages.values())
-        lines += [
-            f"Wall time on {run.get('cores', '?')} cores ({run.get('workers', '?')} workers): "
-            + ", ".join(f"{k} {s['wall_s'] / 60:.1f} min" for k, s in stages.items())
-            + f"; total {total / 60:.1f} min.",
-            "",
-        ]
+        lines += [stage_times_line(run, recorded_stage_times(results.dir)), ""]
     lines += [
         "Case mapping: the paper's case study 1 (barrier-free) is `case1_conveyor`, case "
         "study 2 (S-shape between obstacles) is `case2_obstacles`; `case3_narrow_passage` "

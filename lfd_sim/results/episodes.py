@@ -272,3 +272,47 @@ def record_platforms(out_dir: Path, made: list[dict[str, Any]], had_cells: bool)
             platforms.append(fp)
     body = {"version": 1, "platforms": platforms}
     write_atomic(path, json.dumps(body, indent=2, sort_keys=True) + "\n")
+
+
+#: A results directory's cells, one JSON line each.
+EPISODES_FILE = "episodes.jsonl"
+
+#: The file of a results directory that sums the wall time of every sweep that ran cells
+#: into it (``bench``, ``reproduce``, the difficulty study, resumed or not).
+SWEEP_TIME = "sweep_time.json"
+
+
+def add_sweep_time(out_dir: Path, wall_s: float, cells: int, workers: int) -> None:
+    """Add one sweep call's wall time and cells to ``out_dir``'s :data:`SWEEP_TIME` file
+    (atomically): the directory's compute, whichever command made it.
+
+    Args:
+        out_dir: The results directory.
+        wall_s: Wall time this call spent running cells, in [s].
+        cells: Cells this call ran.
+        workers: Its worker processes (Dask: the workers requested).
+    """
+    before = read_sweep_time(out_dir) or {"wall_s": 0.0, "worker_s": 0.0, "cells": 0, "calls": 0}
+    body = {
+        "version": 1,
+        "wall_s": before["wall_s"] + wall_s,
+        "worker_s": before["worker_s"] + wall_s * workers,
+        "cells": before["cells"] + cells,
+        "calls": before["calls"] + 1,
+    }
+    write_atomic(Path(out_dir) / SWEEP_TIME, json.dumps(body, indent=2, sort_keys=True) + "\n")
+
+
+def read_sweep_time(out_dir: Path) -> dict[str, Any] | None:
+    """``out_dir``'s :data:`SWEEP_TIME` record (``wall_s``, ``worker_s`` in [s], ``cells``,
+    ``calls``), or None where no sweep recorded one (results made before it existed)."""
+    path = Path(out_dir) / SWEEP_TIME
+    try:
+        body = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(body, dict) or not all(
+        isinstance(body.get(k), int | float) for k in ("wall_s", "worker_s", "cells", "calls")
+    ):
+        return None
+    return body

@@ -7,8 +7,9 @@ method on the generated layouts of :mod:`lfd_sim.task.families`), the LASA proto
 (:mod:`lfd_sim.studies.evaluate`) and each case's figure data
 (:mod:`lfd_sim.studies.figure_data`, skipped when current); a caller adds its own
 stages after them (the CLI adds the figures, which live in :mod:`lfd_sim.viz`). Every
-stage resumes: the sweeps per cell, the studies as a whole (a study file on disk at the
-requested size is not redone). ``run.json`` in the output directory records each
+stage resumes: the sweeps per cell, the studies as a whole (a study file on disk is not
+redone while its key, :mod:`lfd_sim.studies.staleness`, says this code made it at the
+requested size). ``run.json`` in the output directory records each
 stage's wall time, summed over resumed invocations, so it stays the cost of the whole
 run. One cache serves every stage, so the studies reuse the fits and demonstrations of
 the sweep.
@@ -31,6 +32,7 @@ from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import make_optimiser
 from lfd_sim.report.data import FAMILIES_FILE, GENERALISATION_DIR, MIN_JERK_DIR, UNITS_FILE
 from lfd_sim.report.evaluation import DATASETS_DIR
+from lfd_sim.report.stage_times import stage_has_work_on_file
 from lfd_sim.results.episodes import write_atomic
 from lfd_sim.studies.datasets import LASA, lasa_shapes
 from lfd_sim.studies.difficulty import DIFFICULTY_CASES, difficulty_study
@@ -39,6 +41,7 @@ from lfd_sim.studies.figure_data import write_figure_data
 from lfd_sim.studies.generate import generation_file
 from lfd_sim.studies.optimisers import run_study
 from lfd_sim.studies.sf import sf_study
+from lfd_sim.studies.staleness import is_fresh, stamp, study_key
 from lfd_sim.studies.units import unit_study
 from lfd_sim.task.axes import load_case
 from lfd_sim.task.families import FAMILIES, generated_layouts, layout_seed
@@ -95,22 +98,11 @@ class ReproductionPlan:
     command: str = ""
 
 
-def _study_done(path: Path, size: Callable[[dict], int], expected: int) -> bool:
-    """Whether a study file exists at the requested size (then it is not redone)."""
-    if not path.exists():
-        return False
-    rows = json.loads(path.read_text())["cases"].values()
-    return {size(case_rows) for case_rows in rows} == {expected}
-
-
-def _runs(case_rows: dict) -> int:
-    return max(r["runs"] for r in case_rows.values())
-
-
-def _optimisers_done(path: Path, runs: int) -> bool:
-    """The optimiser study is on file at this size and by the optimisers' current
-    versions (a study of an older optimiser is redone, not reported as today's)."""
-    if not _study_done(path, _runs, runs):
+def _optimisers_done(path: Path, key: dict[str, Any]) -> bool:
+    """The optimiser study is on file for this code and size, and every row by the
+    optimisers' current versions (a study of an older optimiser is redone, not reported
+    as today's)."""
+    if not is_fresh(path, key):
         return False
     rows = json.loads(path.read_text())["cases"].values()
     return all(
@@ -118,6 +110,16 @@ def _optimisers_done(path: Path, runs: int) -> bool:
         for case_rows in rows
         for name, r in case_rows.items()
     )
+
+
+def _stamped(path: Path, key: dict[str, Any], work: Callable[[], object]) -> Callable[[], None]:
+    """``work``, then ``key`` stamped into the study file it wrote."""
+
+    def run() -> None:
+        work()
+        stamp(path, key)
+
+    return run
 
 
 def stages(
@@ -143,28 +145,35 @@ def stages(
         ("sweep", sweep(full, out)),
         ("min-jerk", sweep(comparison, out / MIN_JERK_DIR)),
     ]
-    if not _optimisers_done(out / "optimisers.json", plan.runs):
-        out_stages.append(
-            ("optimisers", lambda: run_study(cases, plan.runs, out, plan.workers, cache, note))
+    # A study on file is reused only if its key says this code made it at this size.
+    key = study_key(cases, plan.runs)
+    if not _optimisers_done(out / "optimisers.json", key):
+        work = _stamped(
+            out / "optimisers.json",
+            key,
+            lambda: run_study(cases, plan.runs, out, plan.workers, cache, note),
         )
-    if not _study_done(out / "sf.json", len, plan.sf_seeds):
-        out_stages.append(
-            (
-                "sf",
-                lambda: sf_study(
-                    cases, plan.sf_seeds, out, n_jobs=plan.workers, cache=cache, note=note
-                ),
-            )
+        out_stages.append(("optimisers", work))
+    key = study_key(cases, plan.sf_seeds)
+    if not is_fresh(out / "sf.json", key):
+        work = _stamped(
+            out / "sf.json",
+            key,
+            lambda: sf_study(
+                cases, plan.sf_seeds, out, n_jobs=plan.workers, cache=cache, note=note
+            ),
         )
-    if not _study_done(out / UNITS_FILE, len, plan.unit_seeds):
-        out_stages.append(
-            (
-                "units",
-                lambda: unit_study(
-                    cases, plan.unit_seeds, out, n_jobs=plan.workers, cache=cache, note=note
-                ),
-            )
+        out_stages.append(("sf", work))
+    key = study_key(cases, plan.unit_seeds)
+    if not is_fresh(out / UNITS_FILE, key):
+        work = _stamped(
+            out / UNITS_FILE,
+            key,
+            lambda: unit_study(
+                cases, plan.unit_seeds, out, n_jobs=plan.workers, cache=cache, note=note
+            ),
         )
+        out_stages.append(("units", work))
     # The paper's two cases, every method along each axis (a resumable sweep).
     paper = tuple(c for c in plan.cases if c.id in DIFFICULTY_CASES)
     if plan.difficulty_seeds and paper:
@@ -291,7 +300,8 @@ def reproduce(
         note: Called with a line as each study table or figure-data case starts.
 
     Returns:
-        ``{"command", "cores", "workers", "stages": {name: {"wall_s", "invocations"}}}``.
+        ``{"command", "cores", "workers", "stages": {name: {"wall_s", "invocations",
+        "resumed"}}}``: ``resumed`` when an invocation found the stage's work on file.
     """
     run_file = plan.out / "run.json"
     run = json.loads(run_file.read_text()) if run_file.exists() else {}
@@ -299,11 +309,15 @@ def reproduce(
     timings = run.setdefault("stages", {})
     for name, work in [*stages(plan, progress, note), *extra]:
         announce(name)
+        resumed = stage_has_work_on_file(plan.out, name)
         t0 = time.perf_counter()
         work()
         entry = timings.setdefault(name, {"wall_s": 0.0, "invocations": 0})
         entry["wall_s"] += time.perf_counter() - t0
         entry["invocations"] += 1
+        # Which stages found work on file: the report then reads their time from the
+        # files (every call that made them), not from these invocations alone.
+        entry["resumed"] = bool(entry.get("resumed")) or resumed
         plan.out.mkdir(parents=True, exist_ok=True)
         write_atomic(run_file, json.dumps(run, indent=2))
     return run

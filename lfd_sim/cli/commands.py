@@ -115,6 +115,17 @@ def cmd_scene(args: argparse.Namespace) -> int:
 
 
 def cmd_demos(args: argparse.Namespace) -> int:
+    if args.action == "calibrate":
+        from lfd_sim.cli.comparison_commands import cmd_calibrate
+
+        return cmd_calibrate(args)
+    if args.files:
+        raise InvalidInputError(
+            f"lfd-sim demos takes no files ({' '.join(args.files)}) unless it calibrates: "
+            "lfd-sim demos calibrate FILE... --out MODEL.toml"
+        )
+    if args.case is None:
+        raise InvalidInputError("lfd-sim demos needs --case (or: lfd-sim demos calibrate FILE...)")
     from lfd_sim.sim import build_cell, generate_demonstrations, load_case
 
     cell = build_cell(load_case(args.case))

@@ -65,6 +65,58 @@ def cmd_recordings(args: argparse.Namespace) -> int:
     return 0
 
 
+#: The case whose hand model and via-points a calibration starts from, unless told.
+CALIBRATION_CASE = "case1_conveyor"
+
+
+def cmd_calibrate(args: argparse.Namespace) -> int:
+    """``lfd-sim demos calibrate FILE... --out MODEL.toml``: fit the hand model to the
+    recordings' deviation spectrum, write the hand file, print target against fit."""
+    import numpy as np
+
+    from lfd_sim.learning.data.calibration import FITTED, calibrate
+    from lfd_sim.learning.data.recording_stats import BANDS, measure_recording, medians
+    from lfd_sim.learning.data.recordings import read_recordings
+    from lfd_sim.results.episodes import write_atomic
+    from lfd_sim.task.case import load_case_file
+    from lfd_sim.task.hands import hand_file_text
+
+    if not args.files:
+        raise InvalidInputError("lfd-sim demos calibrate needs recording files (.npz or .csv)")
+    check_files(args.files)
+    out = Path(args.out)
+    if out.suffix != ".toml":
+        raise InvalidInputError(f"--out {out} must end in .toml (a hand file a case names)")
+    case = load_case_file(args.case or CALIBRATION_CASE)
+    recordings = [r for path in args.files for r in read_recordings(Path(path))]
+    stats = medians([measure_recording(t, x) for _, t, x in recordings])
+    target = [stats[f"band_{lo:g}_{hi:g}_mm"][0] for lo, hi in BANDS]
+    fit = calibrate(target, case.demos.motion, np.array(case.demos.via))
+    names = ", ".join(Path(f).name for f in args.files)
+    comments = [
+        f"Hand model calibrated by `lfd-sim demos calibrate` on {len(recordings)} recordings "
+        f"({names}).",
+        f"Base: the [demos.motion] of {case.id}; fitted: {', '.join(FITTED)}, wander_band_hz.",
+        "Per band, the deviation's RMS over the motion [mm]: recordings' median, this model:",
+        *(
+            f"  {lo:g}-{hi:g} Hz: {t:.4g} -> {f:.4g}"
+            for (lo, hi), t, f in zip(BANDS, fit.target_mm, fit.fitted_mm, strict=True)
+        ),
+        f"Misfit (RMS over the bands of ln(model / recordings)): {fit.misfit:.3f}.",
+        f"Recordings' peak tcp speed {stats['peak_speed_m_s'][0]:.3g} m/s, motion duration "
+        f"per metre {stats['duration_per_m_s'][0]:.3g} s/m (not fitted: the case sets its pace).",
+    ]
+    out.parent.mkdir(parents=True, exist_ok=True)
+    write_atomic(out, hand_file_text(fit.model, comments))
+    print("| band | recordings: median [mm] | calibrated model [mm] |\n|---|---|---|")
+    for (lo, hi), t, f in zip(BANDS, fit.target_mm, fit.fitted_mm, strict=True):
+        print(f"| {lo:g}-{hi:g} Hz | {t:.3g} | {f:.3g} |")
+    fitted = ", ".join(f"{k} {v * 1e3:.3g} mm" for k, v in fit.amplitudes().items())
+    lo, hi = fit.model.wander_band_hz
+    print(f"fitted: {fitted}; wander band {lo:g}-{hi:g} Hz; misfit {fit.misfit:.3f} -> {out}")
+    return 0
+
+
 def add_recordings_arguments(p: argparse.ArgumentParser) -> None:
     """The arguments of ``lfd-sim recordings``."""
     p.add_argument("files", nargs="+", help="recording files (.npz or .csv: demo, t, x, y, z)")

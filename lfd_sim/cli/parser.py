@@ -144,11 +144,30 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="the .xml file (default: scenes/CASE.xml)")
     p = command(
         "demos",
-        "generate and save trembling demonstrations",
+        "generate and save trembling demonstrations, or calibrate the hand model on "
+        "recordings (demos calibrate)",
         "lfd-sim demos --case case2_obstacles --seed 0 --out demos",
         commands.cmd_demos,
     )
-    p.add_argument("--case", required=True, help=CASE_HELP)
+    p.add_argument(
+        "action",
+        nargs="?",
+        choices=["calibrate"],
+        default=None,
+        help="calibrate: fit the hand model's wander, tremor, jerks and sensor noise to "
+        "recordings' deviation spectrum and write a hand file a case can name",
+    )
+    p.add_argument(
+        "files",
+        nargs="*",
+        help="with calibrate: recording files (.npz or .csv: demo, t, x, y, z)",
+    )
+    p.add_argument(
+        "--case",
+        default=None,
+        help=CASE_HELP + "; with calibrate, the case whose hand model and via-points are the "
+        "base (default case1_conveyor)",
+    )
     p.add_argument("--seed", type=SEED, default=0, help="seed (>= 0)")
     p.add_argument(
         "--n",
@@ -157,7 +176,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="number of demos (default: the case's)",
     )
     p.add_argument(
-        "--out", required=True, help="output path (npz: writes .npz and .json; hdf5: .hdf5)"
+        "--out",
+        required=True,
+        help="output path (npz: writes .npz and .json; hdf5: .hdf5; calibrate: the hand file)",
     )
     p.add_argument(
         "--format",

@@ -31,6 +31,7 @@ import numpy as np
 
 from lfd_sim.errors import CaseFileError, CaseWarning, did_you_mean
 from lfd_sim.learning.data.synthetic import HandMotionModel
+from lfd_sim.task.hands import resolve_hand
 from lfd_sim.task.spec import (
     PRESENTATION_KEYS,
     BoxSpec,
@@ -212,7 +213,8 @@ def generated_case_path(case_id: str) -> Path | None:
 
 def read_case_table(case: str | Path) -> tuple[dict[str, Any], str]:
     """The parsed TOML table of a shipped case (by id) or a case file, unchecked, and its
-    source (``shipped:ID`` or the path).
+    source (``shipped:ID`` or the path); a hand the case names (``[demos] hand``,
+    :mod:`lfd_sim.task.hands`) is read into its ``[demos.motion]``.
 
     Raises:
         CaseFileError: unknown id, missing, unreadable or malformed file.
@@ -239,9 +241,11 @@ def read_case_table(case: str | Path) -> tuple[dict[str, Any], str]:
             raise CaseFileError(f"cannot read case file {str(path)!r}: {reason}") from None
         source = str(path)
     try:
-        return tomllib.loads(text), source
+        raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise CaseFileError(f"case file {source} is not valid TOML: {exc}") from None
+    # A named hand file's [demos.motion] becomes the case's, before the content hash.
+    return resolve_hand(raw, source), source
 
 
 def content_hash(raw: dict[str, Any]) -> str:
@@ -406,6 +410,7 @@ def _demos(table: Any, where: _Where) -> DemoSpec:
             sample_rate_hz=lambda v, k: _number(v, k, where, positive=True, maximum=10_000),
             jerk_duration_s=pos,
             tremor_band_hz=lambda v, k: _vec(v, 2, k, where, positive=True),
+            wander_band_hz=lambda v, k: _vec(v, 2, k, where, positive=True),
         )
         return _take(value, HandMotionModel, key, where, convert)
 

@@ -3,7 +3,9 @@
 A person dragging a cobot (kinesthetic teaching) moves along a smooth path through a
 few via-points with a bell-shaped speed profile (minimum jerk), plus:
 
-- physiological tremor: band-limited noise, about 8-12 Hz, a few mm RMS;
+- physiological tremor: band-limited noise, about 8-12 Hz;
+- wander: a slow band-limited drift (by default none; 0.5-4 Hz when calibrated), the
+  deviation that real kinesthetic recordings carry most (``lfd-sim demos calibrate``);
 - occasional jerks: fast corrective deviations (a smooth bump of ~0.1 s, several mm);
 - sensor noise: white, sub-millimetre.
 
@@ -34,6 +36,9 @@ class HandMotionModel:
         via_jitter_m: Standard deviation of each via-point's displacement per demo.
         tremor_rms_m: RMS of the tremor per axis.
         tremor_band_hz: Pass band of the tremor.
+        wander_rms_m: RMS of the low-frequency wander per axis (0: none, and no draw, so
+            a model without it gives the bits it gave before wander existed).
+        wander_band_hz: Pass band of the wander.
         jerk_rate_hz: Mean rate of sudden corrective jerks (Poisson).
         jerk_amplitude_m: Typical peak deviation of a jerk.
         jerk_duration_s: Width of a jerk bump.
@@ -52,14 +57,17 @@ class HandMotionModel:
     jerk_duration_s: float = 0.12
     sensor_noise_m: float = 0.0002
     sample_rate_hz: float = 100.0
+    wander_rms_m: float = 0.0
+    wander_band_hz: tuple[float, float] = (0.5, 4.0)
 
     def __post_init__(self) -> None:
-        lo, hi = self.tremor_band_hz
-        if not 0 < lo < hi < self.sample_rate_hz / 2:
-            raise InvalidInputError(
-                f"tremor_band_hz must satisfy 0 < low < high < sample_rate/2 = "
-                f"{self.sample_rate_hz / 2}, got {self.tremor_band_hz}"
-            )
+        for name in ("tremor_band_hz", "wander_band_hz"):
+            lo, hi = getattr(self, name)
+            if not 0 < lo < hi < self.sample_rate_hz / 2:
+                raise InvalidInputError(
+                    f"{name} must satisfy 0 < low < high < sample_rate/2 = "
+                    f"{self.sample_rate_hz / 2}, got {getattr(self, name)}"
+                )
         for name in ("duration_s", "sample_rate_hz", "jerk_duration_s"):
             if not getattr(self, name) > 0:
                 raise InvalidInputError(f"{name} must be positive, got {getattr(self, name)}")
@@ -71,6 +79,7 @@ class HandMotionModel:
             "jerk_rate_hz",
             "jerk_amplitude_m",
             "sensor_noise_m",
+            "wander_rms_m",
         ):
             if getattr(self, name) < 0:
                 raise InvalidInputError(f"{name} must be >= 0, got {getattr(self, name)}")
@@ -120,18 +129,45 @@ def smooth_path(via_points: np.ndarray, n_samples: int, warp: float = 1.0) -> np
     return spline(np.interp(s, arc, dense_u))
 
 
-def tremor(n_samples: int, model: HandMotionModel, rng: np.random.Generator) -> np.ndarray:
-    """Band-limited tremor, shape (n_samples, 3), RMS ``model.tremor_rms_m`` per axis."""
+def band_noise(
+    n_samples: int,
+    rms_m: float,
+    band_hz: tuple[float, float],
+    rate_hz: float,
+    rng: np.random.Generator,
+    pad: int = 64,
+) -> np.ndarray:
+    """Band-limited Gaussian noise, shape (n_samples, 3), RMS ``rms_m`` per axis: white
+    noise through a 4th-order Butterworth band-pass (zero-phase), ``pad`` samples
+    discarded at each end past the filter's transient."""
     from scipy.signal import butter, sosfiltfilt  # lazily, see smooth_path
 
-    if model.tremor_rms_m == 0 or n_samples < 16:
-        return np.zeros((n_samples, 3))
-    sos = butter(4, model.tremor_band_hz, btype="bandpass", fs=model.sample_rate_hz, output="sos")
-    pad = 64  # samples discarded at each end, past the filter's transient
+    sos = butter(4, band_hz, btype="bandpass", fs=rate_hz, output="sos")
     white = rng.standard_normal((n_samples + 2 * pad, 3))
     band = sosfiltfilt(sos, white, axis=0)[pad:-pad]
     rms = np.sqrt((band**2).mean(axis=0))
-    return band * (model.tremor_rms_m / np.maximum(rms, 1e-12))
+    return band * (rms_m / np.maximum(rms, 1e-12))
+
+
+def tremor(n_samples: int, model: HandMotionModel, rng: np.random.Generator) -> np.ndarray:
+    """Band-limited tremor, shape (n_samples, 3), RMS ``model.tremor_rms_m`` per axis."""
+    if model.tremor_rms_m == 0 or n_samples < 16:
+        return np.zeros((n_samples, 3))
+    return band_noise(
+        n_samples, model.tremor_rms_m, model.tremor_band_hz, model.sample_rate_hz, rng
+    )
+
+
+def wander(n_samples: int, model: HandMotionModel, rng: np.random.Generator) -> np.ndarray:
+    """The slow drift, shape (n_samples, 3), RMS ``model.wander_rms_m`` per axis (zeros,
+    without a draw, when it is 0). Its padding is a full period of the band's low edge,
+    so that the slowest component is past the filter's transient too."""
+    if model.wander_rms_m == 0 or n_samples < 16:
+        return np.zeros((n_samples, 3))
+    pad = max(64, int(np.ceil(model.sample_rate_hz / model.wander_band_hz[0])))
+    return band_noise(
+        n_samples, model.wander_rms_m, model.wander_band_hz, model.sample_rate_hz, rng, pad
+    )
 
 
 def jerks(times: np.ndarray, model: HandMotionModel, rng: np.random.Generator) -> np.ndarray:
@@ -169,7 +205,9 @@ def hand_path(
     warp = 1.0 + rng.uniform(-model.speed_warp, model.speed_warp)
     smooth = smooth_path(via, n, warp)
     envelope = np.clip(np.minimum(times, times[-1] - times) / (0.05 * times[-1]), 0.0, 1.0)
-    disturbance = (tremor(n, model, rng) + jerks(times, model, rng)) * envelope[:, None]
+    # Wander is drawn last: a model without it draws exactly what it drew before.
+    disturbance = tremor(n, model, rng) + jerks(times, model, rng) + wander(n, model, rng)
+    disturbance *= envelope[:, None]
     return times, smooth + disturbance, smooth
 
 

@@ -1,0 +1,191 @@
+"""Calibrating the hand model on recordings: the amplitudes of its sources of deviation
+that reproduce the recordings' deviation spectrum (``docs/DEFINITIONS.md``, "Calibrated
+hand").
+
+The hand model (:class:`~lfd_sim.learning.data.synthetic.HandMotionModel`) deviates from
+its smooth path by four independent zero-mean sources, each scaled by one parameter:
+the wander (``wander_rms_m``), the tremor (``tremor_rms_m``), the jerks
+(``jerk_amplitude_m``) and the sensor noise (``sensor_noise_m``). Independent sources add
+their variances, and each source's variance in a band grows with the square of its
+amplitude. So the deviation's variance in band i, measured as the recordings are measured
+(:func:`~lfd_sim.learning.data.recording_stats.measure_recording`, over the motion), is
+
+    v_i = b_i + sum_j G_ij a_j^2,
+
+with b_i what the smooth path alone leaves (its deviation from the smoothing) and G_ij the
+variance source j gives band i at unit amplitude, both estimated by drawing the model's
+own paths (:func:`band_response`). The calibration solves for a_j^2 >= 0 by non-negative
+least squares (``scipy.optimize.nnls``) on the relative misfit (each band's equation
+divided by its target variance, so a 0.02 mm band counts as much as a 1 mm one). Every
+other parameter (duration, via-point jitter, the tremor's band, the jerks' rate and
+width) is the base model's: the data do not constrain them through the spectrum. The
+wander's band is chosen among :data:`WANDER_BANDS` by the least misfit.
+
+What the spectrum cannot tell apart it does not pretend to: where the wander fills the
+bands the jerks would (as on the 2020 UR5e recordings), the jerks' amplitude comes out 0.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+import numpy as np
+
+from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning.data.recording_stats import BANDS, measure_recording
+from lfd_sim.learning.data.synthetic import HandMotionModel, hand_path
+
+#: The parameters the calibration fits, one per source of deviation, in [m].
+FITTED: tuple[str, ...] = ("wander_rms_m", "tremor_rms_m", "jerk_amplitude_m", "sensor_noise_m")
+#: The amplitude at which a source's response is drawn, [m] (1 mm; the response is
+#: quadratic in it, so the choice does not matter beyond numerical noise).
+UNIT_M = 1e-3
+#: Default paths drawn per source for the response (each ~5 s; the jerks' Poisson count
+#: is what needs the draws).
+DRAWS = 24
+#: The wander's pass bands the calibration chooses among, [Hz]: the spectrum's shape is
+#: the one free choice beside the amplitudes (a real hand's drift, seen through the
+#: 0.5 s smoothing, sits in 1-4 Hz and falls off steeply above it). The band of least
+#: misfit is kept; a tie keeps the earlier, wider one.
+WANDER_BANDS: tuple[tuple[float, float], ...] = tuple(
+    (lo, hi) for lo in (0.5, 1.0, 1.5, 2.0, 2.5) for hi in (3.0, 3.5, 4.0, 5.0) if lo < hi
+)
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """A calibrated hand model and how well it reproduces its target.
+
+    Attributes:
+        model: The base model with the :data:`FITTED` amplitudes and the wander band
+            replaced.
+        target_mm: Per band of :data:`~lfd_sim.learning.data.recording_stats.BANDS`, the
+            deviation RMS it was fitted to, [mm].
+        fitted_mm: The same, predicted for the calibrated model, [mm].
+        floor_mm: What the smooth path alone leaves in each band, [mm].
+        response_mm2: (sources, bands): each source's band variance at 1 mm, [mm^2].
+        misfit: RMS over bands of ln(fitted / target): 0.1 is ~10 % per band.
+    """
+
+    model: HandMotionModel
+    target_mm: tuple[float, ...]
+    fitted_mm: tuple[float, ...]
+    floor_mm: tuple[float, ...]
+    response_mm2: np.ndarray
+    misfit: float
+
+    def amplitudes(self) -> dict[str, float]:
+        """The fitted parameters, [m]."""
+        return {name: float(getattr(self.model, name)) for name in FITTED}
+
+
+def _only(base: HandMotionModel, source: str | None) -> HandMotionModel:
+    """``base`` with every fitted source off but ``source`` (at :data:`UNIT_M`)."""
+    amplitudes: dict[str, Any] = {name: (UNIT_M if name == source else 0.0) for name in FITTED}
+    return replace(base, **amplitudes)
+
+
+def _band_variance(
+    model: HandMotionModel, via: np.ndarray, draws: int, rng: np.random.Generator
+) -> np.ndarray:
+    """Mean over ``draws`` paths of each band's deviation variance, [mm^2] (bands,)."""
+    total = np.zeros(len(BANDS))
+    for _ in range(draws):
+        times, path, _ = hand_path(via, model, rng)
+        if model.sensor_noise_m > 0:  # as synthetic_demonstrations adds it
+            path = path + rng.normal(0.0, model.sensor_noise_m, size=path.shape)
+        total += np.square(measure_recording(times, path).band_rms_mm)
+    return total / draws
+
+
+def band_response(
+    base: HandMotionModel,
+    via_points: np.ndarray,
+    draws: int = DRAWS,
+    seed: int = 0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The floor b (bands,) and the response G (sources, bands), both in [mm^2]: what the
+    smooth path leaves, and each :data:`FITTED` source's band variance per mm^2 of its
+    amplitude squared, from ``draws`` of the model's own paths through ``via_points``
+    ((V, 3), [m]). Every source and the floor use the same draws (common random numbers),
+    so their difference is the source's alone."""
+    via = np.asarray(via_points, dtype=float)
+    floor = _band_variance(_only(base, None), via, draws, np.random.default_rng(seed))
+    rows = []
+    for source in FITTED:
+        rng = np.random.default_rng(seed)
+        measured = _band_variance(_only(base, source), via, draws, rng)
+        rows.append(np.maximum(measured - floor, 0.0) / (UNIT_M * 1e3) ** 2)
+    return floor, np.array(rows)
+
+
+def calibrate(
+    target_band_rms_mm: Sequence[float],
+    base: HandMotionModel,
+    via_points: np.ndarray,
+    draws: int = DRAWS,
+    seed: int = 0,
+    wander_bands: Sequence[tuple[float, float]] = WANDER_BANDS,
+) -> Calibration:
+    """The :data:`FITTED` amplitudes and the wander band (among ``wander_bands``) that
+    reproduce ``target_band_rms_mm``.
+
+    Args:
+        target_band_rms_mm: Per band of ``BANDS``, the deviation RMS to reproduce (the
+            recordings' medians over the motion), [mm].
+        base: The model whose other parameters are kept.
+        via_points: The path the response is drawn on, (V, 3), [m] (a case's via-points).
+        draws: Paths per source for the response.
+        seed: Seed of those draws.
+        wander_bands: The wander bands to choose among, [Hz] (one: that band is kept).
+
+    Raises:
+        InvalidInputError: a target that is not one positive finite number per band, or
+            no wander band.
+    """
+    target = np.asarray(target_band_rms_mm, dtype=float)
+    if target.shape != (len(BANDS),) or not np.all(np.isfinite(target)) or np.any(target <= 0):
+        raise InvalidInputError(
+            f"a calibration target is {len(BANDS)} positive band RMS values in mm, got "
+            f"{target_band_rms_mm!r}"
+        )
+    if not wander_bands:
+        raise InvalidInputError("a calibration needs at least one wander band to choose from")
+    best: Calibration | None = None
+    for band in wander_bands:
+        candidate = _fit(target, replace(base, wander_band_hz=band), via_points, draws, seed)
+        if best is None or candidate.misfit < best.misfit - 1e-12:
+            best = candidate
+    assert best is not None
+    return best
+
+
+def _fit(
+    target: np.ndarray,
+    base: HandMotionModel,
+    via_points: np.ndarray,
+    draws: int,
+    seed: int,
+) -> Calibration:
+    """The non-negative least-squares fit of the amplitudes for ``base``'s bands."""
+    from scipy.optimize import nnls
+
+    floor, response = band_response(base, via_points, draws, seed)
+    variance = target**2
+    # Relative misfit per band: (b_i + sum_j G_ij x_j - v_i) / v_i, with x_j = a_j^2 >= 0.
+    squares, _ = nnls(response.T / variance[:, None], (variance - floor) / variance)
+    fitted_amplitudes: dict[str, Any] = {
+        name: float(np.sqrt(x)) * 1e-3 for name, x in zip(FITTED, squares, strict=True)
+    }
+    model = replace(base, **fitted_amplitudes)
+    fitted = np.sqrt(floor + response.T @ squares)
+    return Calibration(
+        model=model,
+        target_mm=tuple(float(v) for v in target),
+        fitted_mm=tuple(float(v) for v in fitted),
+        floor_mm=tuple(float(v) for v in np.sqrt(floor)),
+        response_mm2=response,
+        misfit=float(np.sqrt(np.mean(np.log(fitted / target) ** 2))),
+    )

@@ -1,0 +1,118 @@
+"""Hand-model files: a demonstrator's parameters in a file of their own, which a case file
+names (``[demos] hand = "..."``) instead of spelling out ``[demos.motion]``.
+
+``lfd-sim demos calibrate`` writes one (its comments say what it was fitted to). A case
+names it by a path ending in ``.toml`` (relative to the case file) or by the name of a
+hand shipped in ``lfd_sim/cases/hands/``. Its ``[demos.motion]`` table becomes the case's,
+and keys the case's own ``[demos.motion]`` sets replace the file's. The case's content
+hash is taken after that, so a changed hand file is a changed case.
+"""
+
+from __future__ import annotations
+
+import copy
+import tomllib
+from dataclasses import fields
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from lfd_sim.errors import CaseFileError, did_you_mean
+from lfd_sim.learning.data.synthetic import HandMotionModel
+
+#: The package folder of the shipped hand models, ``NAME.toml``.
+HANDS_DIR = "hands"
+
+
+def shipped_hands() -> tuple[str, ...]:
+    """The names of the hand models shipped with lfd-sim."""
+    root = resources.files("lfd_sim.cases").joinpath(HANDS_DIR)
+    if not root.is_dir():
+        return ()
+    return tuple(
+        sorted(p.name.removesuffix(".toml") for p in root.iterdir() if p.name.endswith(".toml"))
+    )
+
+
+def _hand_text(name: str, source: str) -> tuple[str, str]:
+    """(text, where it came from) of the hand file a case at ``source`` names."""
+    if name.endswith(".toml"):
+        path = Path(name)
+        if not path.is_absolute() and not source.startswith("shipped:") and source:
+            path = Path(source).parent / path
+        try:
+            return path.read_text(encoding="utf-8"), str(path)
+        except (OSError, UnicodeDecodeError) as exc:
+            reason = exc.strerror if isinstance(exc, OSError) else "not UTF-8 text"
+            raise CaseFileError(
+                f"case file {source}: cannot read hand file {name!r}: {reason}"
+            ) from None
+    if name not in shipped_hands():
+        raise CaseFileError(
+            f"case file {source}: unknown hand {name!r}; {did_you_mean(name, shipped_hands())}"
+            f"shipped hands: {', '.join(shipped_hands()) or 'none'} (or a path ending in .toml)"
+        )
+    text = resources.files("lfd_sim.cases").joinpath(HANDS_DIR, f"{name}.toml").read_text()
+    return text, f"shipped hand {name}"
+
+
+def hand_motion_table(text: str, where: str) -> dict[str, Any]:
+    """The ``[demos.motion]`` table of a hand file's text (unchecked values; the case's
+    parser checks them as its own).
+
+    Raises:
+        CaseFileError: not TOML, or no ``[demos.motion]`` table, or keys the hand model
+            does not have.
+    """
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseFileError(f"hand file {where} is not valid TOML: {exc}") from None
+    motion = raw.get("demos", {}).get("motion") if isinstance(raw.get("demos"), dict) else None
+    if not isinstance(motion, dict):
+        raise CaseFileError(f"hand file {where} has no [demos.motion] table")
+    unknown = sorted(set(motion) - {f.name for f in fields(HandMotionModel)})
+    if unknown:
+        raise CaseFileError(f"hand file {where}: unknown key(s) {unknown} in [demos.motion]")
+    return motion
+
+
+def resolve_hand(raw: dict[str, Any], source: str) -> dict[str, Any]:
+    """``raw`` with ``[demos] hand`` replaced by the named file's ``[demos.motion]`` (the
+    case's own motion keys on top); ``raw`` itself when it names no hand.
+
+    Raises:
+        CaseFileError: ``hand`` is not a string, or its file is missing or malformed.
+    """
+    demos = raw.get("demos")
+    if not isinstance(demos, dict) or "hand" not in demos:
+        return raw
+    name = demos["hand"]
+    if not isinstance(name, str) or not name:
+        raise CaseFileError(
+            f"case file {source}: demos.hand must be a hand's name or a path ending in .toml, "
+            f"got {name!r}"
+        )
+    text, where = _hand_text(name, source)
+    out = copy.deepcopy(raw)
+    del out["demos"]["hand"]
+    own = out["demos"].get("motion", {})
+    if not isinstance(own, dict):
+        raise CaseFileError(f"case file {source}: [demos.motion] must be a table")
+    out["demos"]["motion"] = {**hand_motion_table(text, where), **own}
+    return out
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, tuple | list):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return repr(float(value))
+
+
+def hand_file_text(model: HandMotionModel, comments: list[str]) -> str:
+    """A hand file for ``model``: ``comments`` (each a line, ``#`` added), then its
+    ``[demos.motion]`` table with every parameter."""
+    lines = [f"# {c}".rstrip() for c in comments]
+    lines += ["", "[demos.motion]"]
+    lines += [f"{f.name} = {_toml_value(getattr(model, f.name))}" for f in fields(HandMotionModel)]
+    return "\n".join(lines) + "\n"

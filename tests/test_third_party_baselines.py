@@ -80,6 +80,28 @@ def test_gmr_bic_chooses_the_least_bic_and_does_not_depend_on_the_unit(trembling
         fit_gmr_bic(trembling_demos, (), seed=0)
 
 
+@pytest.mark.parametrize("patience", [1, 2, 3])
+def test_a_stopped_scan_is_the_full_scan_s_prefix_and_keeps_its_least_bic(
+    trembling_demos, patience
+):
+    ks = range(2, 12)
+    full = fit_gmr_bic(trembling_demos, ks, seed=5)
+    stopped = fit_gmr_bic(trembling_demos, ks, seed=5, patience=patience)
+    fitted = list(stopped.bic_by_k)
+    assert fitted == list(ks)[: len(fitted)]  # a prefix, in order
+    assert all(stopped.bic_by_k[k] == full.bic_by_k[k] for k in fitted)  # bit for bit
+    # It stopped only after `patience` Ks in a row without a new least BIC, or at the end.
+    best_at = fitted.index(stopped.n_components)
+    assert len(fitted) == len(ks) or len(fitted) - 1 - best_at == patience
+    prefix = {k: v for k, v in stopped.bic_by_k.items() if v is not None}
+    assert stopped.n_components == min(prefix, key=lambda k: prefix[k])
+    if full.n_components in fitted:
+        assert stopped.n_components == full.n_components
+        np.testing.assert_array_equal(stopped.path_m, full.path_m)
+    with pytest.raises(InvalidInputError, match="patience must be an integer >= 1"):
+        fit_gmr_bic(trembling_demos, ks, seed=5, patience=0)
+
+
 @pytest.fixture(scope="module")
 def case1_traced():
     case = narrow_k(load_case("case1_conveyor"))

@@ -81,15 +81,21 @@ def _fit(data: np.ndarray, n_components: int, seed: int) -> tuple[GMM, float] | 
 
 
 def fit_gmr_bic(
-    demos: DemonstrationSet, k_values: range | tuple[int, ...], seed: int
+    demos: DemonstrationSet,
+    k_values: range | tuple[int, ...],
+    seed: int,
+    patience: int | None = None,
 ) -> GMRBICPolicy:
-    """Fit every K of ``k_values``, keep the least BIC, regress position on phase.
+    """Fit the Ks of ``k_values`` in order, keep the least BIC, regress position on phase.
 
     Args:
         demos: Demonstrations resampled to T points, shape (n, T, 3), in [m].
         k_values: The Ks to fit (the case's ``k_min`` to ``k_max``).
         seed: Seed of every K's EM start (the same for each K, so a K's fit does not
             depend on which other Ks are fitted).
+        patience: Stop after this many Ks in a row (failed fits included) that do not
+            lower the least BIC so far; None fits every K. Each K's fit is independent
+            of the others, so a stopped scan is the full scan's prefix, bit for bit.
 
     Raises:
         InvalidInputError: no K given, a K above the number of points, or no K's fit
@@ -118,9 +124,15 @@ def fit_gmr_bic(
         if varying.all()
         else (data[:, columns] - centre[columns]) / scale[columns]
     )
+    if patience is not None and (isinstance(patience, bool) or patience < 1):
+        raise InvalidInputError(f"patience must be an integer >= 1 or None, got {patience!r}")
     best: tuple[float, int, GMM] | None = None
     bic_by_k: dict[int, float | None] = {}
+    since_best = 0
     for k in ks:
+        if patience is not None and best is not None and since_best >= patience:
+            break
+        since_best += 1
         fitted = _fit(standard, k, seed)
         if fitted is None:
             bic_by_k[k] = None
@@ -129,7 +141,7 @@ def fit_gmr_bic(
         bic = -2.0 * log_likelihood + gmm_parameters(k, len(columns)) * math.log(n_points)
         bic_by_k[k] = bic
         if best is None or bic < best[0]:
-            best = (bic, k, gmm)
+            best, since_best = (bic, k, gmm), 0
     if best is None:
         raise InvalidInputError(f"the gmr package's EM failed for every K of {ks}")
     bic, k, gmm = best

@@ -682,12 +682,14 @@ def cmd_perf(args: argparse.Namespace) -> int:
 
     out = Path(args.out)
     for name in args.which:
-        script = BENCHMARKS / f"bench_{name}.py"
+        script = BENCHMARKS / f"bench_{name.replace('-', '_')}.py"
         if not script.exists():
             raise LfdSimError(f"benchmark script {script} not found: run perf from a checkout")
-        spec = importlib.util.spec_from_file_location(f"bench_{name}", script)
+        spec = importlib.util.spec_from_file_location(script.stem, script)
         assert spec and spec.loader
         module = importlib.util.module_from_spec(spec)
+        # Registered, so that a benchmark's worker processes can unpickle its functions.
+        sys.modules[spec.name] = module
         spec.loader.exec_module(module)
         result = module.main(quick=args.quick)
         out.mkdir(parents=True, exist_ok=True)

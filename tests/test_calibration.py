@@ -166,40 +166,21 @@ def test_the_command_writes_a_hand_file_that_recovers_a_synthesised_hand(tmp_pat
         arrays[f"raw_{i}"], arrays[f"times_{i}"] = r, np.arange(len(r)) / true.sample_rate_hz
     np.savez(tmp_path / "rec.npz", **arrays)
     out = tmp_path / "hand.toml"
-    done = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "lfd_sim.cli",
-            "demos",
-            "calibrate",
-            str(tmp_path / "rec.npz"),
-            "--out",
-            str(out),
-        ],
-        capture_output=True,
-        text=True,
-    )
+
+    def calibrate_command(target: Path) -> subprocess.CompletedProcess:
+        argv = ["demos", "calibrate", str(tmp_path / "rec.npz"), "--out", str(target)]
+        return subprocess.run(
+            [sys.executable, "-m", "lfd_sim.cli", *argv], capture_output=True, text=True
+        )
+
+    done = calibrate_command(out)
     assert done.returncode == 0, done.stderr
     assert "| 8-12 Hz |" in done.stdout and "misfit" in done.stdout
     motion = tomllib.loads(out.read_text())["demos"]["motion"]
     assert motion["wander_rms_m"] == pytest.approx(8e-4, rel=0.2)
     assert motion["tremor_rms_m"] == pytest.approx(4e-5, rel=0.2)
     assert HandMotionModel(**{k: tuple(v) if isinstance(v, list) else v for k, v in motion.items()})
-    bad = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "lfd_sim.cli",
-            "demos",
-            "calibrate",
-            str(tmp_path / "rec.npz"),
-            "--out",
-            str(tmp_path / "hand.json"),
-        ],
-        capture_output=True,
-        text=True,
-    )
+    bad = calibrate_command(tmp_path / "hand.json")
     assert bad.returncode == 2 and "must end in .toml" in bad.stderr
 
 

@@ -113,9 +113,10 @@ def test_many_stand_in_cells_through_dask_are_each_on_file_once_in_flat_memory(t
         cell_fn=StandInCell(),
     )
     (trace,) = traces
-    assert report.ran == len(spec.cells()) == 2015
+    cells = len(spec.cells())
+    assert report.ran == cells >= 2000
     counts = _line_keys(tmp_path / "dask" / "episodes.jsonl")
-    assert len(counts) == 2015 and set(counts.values()) == {1}
+    assert len(counts) == cells and set(counts.values()) == {1}
     # Flat: after the first 10 %, the client holds nothing per cell (a few MiB of noise).
     assert trace.growth_mib() < 16, trace.samples
     assert trace.cells_per_s() > 20

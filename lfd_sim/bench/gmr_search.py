@@ -60,20 +60,24 @@ def search(
     seeds: CellSeeds,
     criterion: str | None = None,
 ) -> tuple[SearchResult, float | None]:
-    """The method's lazy search within its budget (optionally with another criterion).
+    """The method's search: lazy within its budget, its reference statistics from a
+    sample; or, for a method whose ``sf_scope`` is the table, the whole table evaluated
+    first and its statistics over it (optionally with another criterion).
 
     Returns:
         The search result and the objective's sf (None for criteria without one).
     """
     space = evaluator.space
+    whole_table = method.sf_scope == "table"
     objective = make_objective(
         evaluator,
         criterion or method.criterion,
-        mode="lazy",
+        mode="eager" if whole_table else "lazy",
         rng=np.random.default_rng(seeds.sample),
         sf_sample=min(SF_SAMPLE, space.size),
         theta=case.search.theta_m if method.constrained else None,
-        max_evaluations=budget(space.size),
+        # The whole table is evaluated before the search: no budget bounds it.
+        max_evaluations=None if whole_table else budget(space.size),
     )
     result = make_optimiser(method.optimiser).minimise(
         objective, rng=np.random.default_rng(seeds.optimiser)

@@ -47,6 +47,10 @@ class Method:
             the grasp) or ``"gmr-bic"`` (the gmr package's GMM/GMR, K by BIC).
         plugin: For a plug-in, its ``module:attr`` path; for given paths, their file or
             directory.
+        sf_scope: Where a criterion's reference statistics (sf, the z-scores) come from:
+            ``"sample"``, a random sample of 15 indices charged to the 15 % budget (the
+            sweep's search), or ``"table"``, the whole index table evaluated first, as the
+            paper's pseudo-code computes sf (then no budget bounds the method).
     """
 
     name: str
@@ -57,6 +61,7 @@ class Method:
     description: str = ""
     learner: str = "gmr"
     plugin: str = ""
+    sf_scope: str = "sample"
 
     @property
     def searches(self) -> bool:
@@ -88,7 +93,20 @@ METHODS: dict[str, Method] = {
         ),
         Method("eudis", "eudis", noise=True, description="Eudis (eq. 21) over the noise grid"),
         Method("lnk-bic", "lnk-bic", noise=True, description="ln K * BIC over the noise grid"),
-        Method("ibe", "ibe", noise=True, description="noise + IBE (eq. 22), the paper's method"),
+        Method(
+            "ibe",
+            "ibe",
+            noise=True,
+            description="noise + IBE (eq. 22), the paper's method, sf from a 15-index sample",
+        ),
+        Method(
+            "ibe-paper",
+            "ibe",
+            noise=True,
+            sf_scope="table",
+            description="noise + IBE with sf over the whole index table, as the paper's "
+            "pseudo-code computes it (no budget)",
+        ),
         Method(
             "ibe-z",
             "ibe-z",
@@ -147,7 +165,9 @@ METHODS: dict[str, Method] = {
 #: responsibilities is not met) at ~12.5 ms x K a fit: over K 2 to 60, 22 s of CPU a
 #: cell, against 9 s for the other 12 methods of the group together (case 2, seed 1).
 #: In the gate it alone would add ~9 min to a 5 min budget.
-FULL_SUITE_ONLY: tuple[str, ...] = ("gmr-bic",)
+#: ibe-paper evaluates the whole index table of its case (1475 indices over K 2 to 60)
+#: before its search, where the sampled methods of the group fit ~25 % of it.
+FULL_SUITE_ONLY: tuple[str, ...] = ("gmr-bic", "ibe-paper")
 
 
 def suite_methods(full: bool = False) -> tuple[Method, ...]:

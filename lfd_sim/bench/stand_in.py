@@ -77,7 +77,7 @@ class StandInCell:
 
 def stand_in_spec(cells: int) -> SweepSpec:
     """At least ``cells`` cells: every shipped case x every method x as many seeds as
-    that takes (10,000 cells: 5 x 13 x 154 = 10,010)."""
+    that takes (10,000 cells: 5 x 14 x 143 = 10,010)."""
     cases = tuple(load_case_file(c) for c in shipped_cases())
     methods = tuple(METHODS.values())
     seeds = max(1, math.ceil(cells / (len(cases) * len(methods))))

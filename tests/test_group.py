@@ -28,6 +28,13 @@ REPRODUCTION = Path(__file__).resolve().parents[1] / "benchmarks" / "reproductio
 COMMITTED = REPRODUCTION / "episodes.jsonl"
 
 
+def committed_methods() -> set[str]:
+    """The methods the committed results hold (a method added since has no golden cell
+    until the next regeneration)."""
+    with open(COMMITTED, encoding="utf-8") as fh:
+        return {json.loads(line)["method"] for line in fh}
+
+
 def committed(keys: set[tuple[str, str, int]]) -> dict[tuple[str, str, int], EpisodeResult]:
     out = {}
     with open(COMMITTED, encoding="utf-8") as fh:
@@ -51,7 +58,10 @@ def committed(keys: set[tuple[str, str, int]]) -> dict[tuple[str, str, int], Epi
 def test_a_group_reproduces_the_committed_cells_bit_for_bit(case_id, seed):
     # gmr-bic fits every K with its own EM and shares nothing with the group, at ~25 s a
     # group over K 2-60: one group checks its bits.
-    labels = [m for m in METHODS if m != "gmr-bic" or case_id == "case2_obstacles"]
+    on_file = committed_methods()
+    labels = [
+        m for m in METHODS if m in on_file and (m != "gmr-bic" or case_id == "case2_obstacles")
+    ]
     results = run_group(load_case(case_id), seed, [METHODS[m] for m in labels])
     assert [r.method for r in results] == labels
     golden = committed({r.key for r in results})

@@ -130,7 +130,8 @@ def test_the_generalisation_stage_records_its_families_and_the_report_reads_them
     text = "\n".join(lines)
     assert "| slalom |" in text and "shipped cases" in text
     # The full suite's own methods are named as not run, not tabled as empty cells.
-    assert "(gmr-bic: not run in this suite)" in text and "| gmr-bic |" not in text
+    # The full suite's own methods are named as left out, not shown as failing.
+    assert "(gmr-bic, ibe-paper: not run in this suite)" in text and "| gmr-bic |" not in text
     straight = next(line for line in lines if line.startswith("| straight |"))
     k = sum(r.success for r in results if r.method == "straight")
     assert f"| {k}/1 = " in straight

@@ -16,6 +16,8 @@ from lfd_sim.results.records import AxisValues, LearningRecord, PathCurvature, S
 from lfd_sim.task.spec import SearchSpec
 
 RESULTS = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduction"
+#: Registered after benchmarks/reproduction was made; empty again after the regeneration.
+ADDED_SINCE_COMMITTED = ("ibe-paper",)
 
 
 def _committed():
@@ -55,7 +57,10 @@ def test_every_committed_learning_record_round_trips_exactly():
     # level, seed) groups) and the generalisation suite (100 layouts x 2 seeds), these two
     # of every method but the full suite's own (methods.FULL_SUITE_ONLY).
     others = len(suite_methods())
-    assert n == 50 * 5 * len(METHODS) + 10 * 5 * 5 + 400 * others + 200 * others
+    # Methods registered after the committed results were made run from the next
+    # regeneration on (ibe-paper: full suite only, so `others` is unchanged).
+    since = len(ADDED_SINCE_COMMITTED)
+    assert n == 50 * 5 * (len(METHODS) - since) + 10 * 5 * 5 + 400 * others + 200 * others
 
 
 def test_a_record_of_a_failure_before_learning_writes_nothing():

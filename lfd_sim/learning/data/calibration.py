@@ -39,6 +39,8 @@ from lfd_sim.learning.data.synthetic import HandMotionModel, hand_path
 
 #: The parameters the calibration fits, one per source of deviation, in [m].
 FITTED: tuple[str, ...] = ("wander_rms_m", "tremor_rms_m", "jerk_amplitude_m", "sensor_noise_m")
+#: The source whose band the calibration chooses.
+WANDER = "wander_rms_m"
 #: The amplitude at which a source's response is drawn, [m] (1 mm; the response is
 #: quadratic in it, so the choice does not matter beyond numerical noise).
 UNIT_M = 1e-3
@@ -100,6 +102,25 @@ def _band_variance(
     return total / draws
 
 
+def _floor(base: HandMotionModel, via: np.ndarray, draws: int, seed: int) -> np.ndarray:
+    """What the smooth path alone leaves in each band, [mm^2] (bands,)."""
+    return _band_variance(_only(base, None), via, draws, np.random.default_rng(seed))
+
+
+def _source_response(
+    base: HandMotionModel,
+    source: str,
+    via: np.ndarray,
+    draws: int,
+    seed: int,
+    floor: np.ndarray,
+) -> np.ndarray:
+    """One source's band variance per mm^2 of its amplitude squared, [mm^2] (bands,),
+    drawn with the floor's random numbers so that the difference is the source's alone."""
+    measured = _band_variance(_only(base, source), via, draws, np.random.default_rng(seed))
+    return np.maximum(measured - floor, 0.0) / (UNIT_M * 1e3) ** 2
+
+
 def band_response(
     base: HandMotionModel,
     via_points: np.ndarray,
@@ -112,12 +133,8 @@ def band_response(
     ((V, 3), [m]). Every source and the floor use the same draws (common random numbers),
     so their difference is the source's alone."""
     via = np.asarray(via_points, dtype=float)
-    floor = _band_variance(_only(base, None), via, draws, np.random.default_rng(seed))
-    rows = []
-    for source in FITTED:
-        rng = np.random.default_rng(seed)
-        measured = _band_variance(_only(base, source), via, draws, rng)
-        rows.append(np.maximum(measured - floor, 0.0) / (UNIT_M * 1e3) ** 2)
+    floor = _floor(base, via, draws, seed)
+    rows = [_source_response(base, source, via, draws, seed, floor) for source in FITTED]
     return floor, np.array(rows)
 
 
@@ -153,9 +170,21 @@ def calibrate(
         )
     if not wander_bands:
         raise InvalidInputError("a calibration needs at least one wander band to choose from")
+    # Only the wander's row depends on the wander's band: the floor and the other
+    # sources' rows (drawn with the wander off) are drawn once for every band.
+    via = np.asarray(via_points, dtype=float)
+    floor = _floor(base, via, draws, seed)
+    others = {
+        source: _source_response(base, source, via, draws, seed, floor)
+        for source in FITTED
+        if source != WANDER
+    }
     best: Calibration | None = None
     for band in wander_bands:
-        candidate = _fit(target, replace(base, wander_band_hz=band), via_points, draws, seed)
+        model = replace(base, wander_band_hz=band)
+        wander = _source_response(model, WANDER, via, draws, seed, floor)
+        response = np.array([wander if s == WANDER else others[s] for s in FITTED])
+        candidate = _fit(target, model, floor, response)
         if best is None or candidate.misfit < best.misfit - 1e-12:
             best = candidate
     assert best is not None
@@ -163,16 +192,12 @@ def calibrate(
 
 
 def _fit(
-    target: np.ndarray,
-    base: HandMotionModel,
-    via_points: np.ndarray,
-    draws: int,
-    seed: int,
+    target: np.ndarray, base: HandMotionModel, floor: np.ndarray, response: np.ndarray
 ) -> Calibration:
-    """The non-negative least-squares fit of the amplitudes for ``base``'s bands."""
+    """The non-negative least-squares fit of the amplitudes, given the floor and the
+    response drawn for ``base``'s bands."""
     from scipy.optimize import nnls
 
-    floor, response = band_response(base, via_points, draws, seed)
     variance = target**2
     # Relative misfit per band: (b_i + sum_j G_ij x_j - v_i) / v_i, with x_j = a_j^2 >= 0.
     squares, _ = nnls(response.T / variance[:, None], (variance - floor) / variance)

@@ -14,8 +14,6 @@ Run: ``lfd-sim perf scale`` (writes ``OUT/scale.json``). It measures, in one run
 
 from __future__ import annotations
 
-import collections
-import json
 import os
 import signal
 import subprocess
@@ -24,9 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from lfd_sim.bench.stand_in import MemoryTrace, StandInCell, stand_in_spec
+from lfd_sim.bench.stand_in import MemoryTrace, StandInCell, cells_on_file, stand_in_spec
 from lfd_sim.bench.sweep import run_sweep
-from lfd_sim.results.episodes import EpisodeResult
 
 
 def _sweep(out: Path, cells: int, scheduler: str | None) -> dict:
@@ -55,16 +52,6 @@ def _sweep(out: Path, cells: int, scheduler: str | None) -> dict:
     }
 
 
-def _readable_keys(path: Path) -> collections.Counter:
-    counts: collections.Counter = collections.Counter()
-    for line in path.read_text().splitlines():
-        try:
-            counts[EpisodeResult.from_dict(json.loads(line)).key] += 1
-        except ValueError:  # the torn line a kill may leave: not a cell
-            continue
-    return counts
-
-
 def _killed_and_resumed(out: Path, cells: int) -> dict:
     """Kill the client at half the cells, resume, count what was lost or duplicated."""
     spec_cells = len(stand_in_spec(cells).cells())
@@ -82,7 +69,7 @@ def _killed_and_resumed(out: Path, cells: int) -> dict:
         on_file = len(episodes.read_text().splitlines()) if episodes.exists() else 0
     os.killpg(child.pid, signal.SIGKILL)
     child.wait(timeout=30)
-    before = len(_readable_keys(episodes))
+    before = len(cells_on_file(episodes))
     t0 = time.perf_counter()
     report = run_sweep(
         stand_in_spec(cells),
@@ -92,7 +79,7 @@ def _killed_and_resumed(out: Path, cells: int) -> dict:
         resume=True,
         cell_fn=StandInCell(),
     )
-    counts = _readable_keys(episodes)
+    counts = cells_on_file(episodes)
     return {
         "cells_on_file_at_kill": before,
         "resumed_cells": report.ran,

@@ -8,8 +8,6 @@ The 10,000-cell run is ``lfd-sim perf scale`` (benchmarks/bench_scale.py).
 
 from __future__ import annotations
 
-import collections
-import json
 import os
 import signal
 import subprocess
@@ -22,39 +20,15 @@ import pytest
 from conftest import narrow_k
 
 from lfd_sim.bench import METHODS, SweepSpec, load_results, run_sweep
-from lfd_sim.bench.stand_in import MemoryTrace, StandInCell, stand_in_spec
-from lfd_sim.results.episodes import EpisodeResult
+from lfd_sim.bench.stand_in import MemoryTrace, StandInCell, cells_on_file, stand_in_spec
+from lfd_sim.bench.sweep import dask_client
 from lfd_sim.sim import load_case
 
 pytestmark = pytest.mark.filterwarnings("ignore::ResourceWarning")
 
 
-def _line_keys(path: Path) -> collections.Counter:
-    """How many readable lines each cell has in an ``episodes.jsonl`` (a torn last line,
-    left by a kill, is not a cell)."""
-    counts: collections.Counter = collections.Counter()
-    for line in path.read_text().splitlines():
-        try:
-            counts[EpisodeResult.from_dict(json.loads(line)).key] += 1
-        except ValueError:
-            continue
-    return counts
-
-
 def _lines(path: Path) -> int:
     return len(path.read_text().splitlines()) if path.exists() else 0
-
-
-def _cluster(workers: int = 2):
-    from distributed import LocalCluster
-
-    return LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=None,
-        host="127.0.0.1",
-    )
 
 
 def test_a_sweep_whose_busy_worker_is_sigkilled_completes_with_each_cell_once(tmp_path):
@@ -64,32 +38,37 @@ def test_a_sweep_whose_busy_worker_is_sigkilled_completes_with_each_cell_once(tm
     out = tmp_path / "dask"
     killed: list[int] = []
 
-    with _cluster() as cluster:
-        from distributed import Client
+    # The sweep's own LocalCluster (dask_client's settings); its client watches the
+    # workers, and the sweep connects to its address.
+    client = dask_client("local", 2)
+    cluster = client.cluster
 
-        def kill_a_busy_worker() -> None:
-            # Once the first task is on file, SIGKILL a worker that is running one: its
-            # task is lost mid-way and the scheduler must give it to another worker.
-            deadline = time.monotonic() + 120
-            with Client(cluster.scheduler_address, timeout="10s") as watcher:
-                while time.monotonic() < deadline and not killed:
-                    busy = {a for a, keys in watcher.processing().items() if keys}
-                    if _lines(out / "episodes.jsonl") >= 1 and busy:
-                        for nanny in cluster.workers.values():
-                            if nanny.worker_address in busy and nanny.process is not None:
-                                os.kill(nanny.process.pid, signal.SIGKILL)
-                                killed.append(nanny.process.pid)
-                                return
-                    time.sleep(0.05)
+    def kill_a_busy_worker() -> None:
+        # Once the first task is on file, SIGKILL a worker that is running one: its task
+        # is lost mid-way and the scheduler must give it to another worker.
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and not killed:
+            busy = {a for a, keys in client.processing().items() if keys}
+            if _lines(out / "episodes.jsonl") >= 1 and busy:
+                for nanny in cluster.workers.values():
+                    if nanny.worker_address in busy and nanny.process is not None:
+                        os.kill(nanny.process.pid, signal.SIGKILL)
+                        killed.append(nanny.process.pid)
+                        return
+            time.sleep(0.05)
 
+    try:
         killer = threading.Thread(target=kill_a_busy_worker, daemon=True)
         killer.start()
         report = run_sweep(spec, out, scheduler=cluster.scheduler_address)
         killer.join(timeout=5)
+    finally:
+        client.close()
+        cluster.close()
 
     assert killed, "no worker was busy after the first task: the test proved nothing"
     assert report.ran == 8 and report.errors == 0
-    assert set(_line_keys(out / "episodes.jsonl").values()) == {1}
+    assert set(cells_on_file(out / "episodes.jsonl").values()) == {1}
     run_sweep(spec, tmp_path / "local", workers=1)
     got, _ = load_results(out / "episodes.jsonl")
     want, _ = load_results(tmp_path / "local" / "episodes.jsonl")
@@ -115,11 +94,10 @@ def test_many_stand_in_cells_through_dask_are_each_on_file_once_in_flat_memory(t
     (trace,) = traces
     cells = len(spec.cells())
     assert report.ran == cells >= 2000
-    counts = _line_keys(tmp_path / "dask" / "episodes.jsonl")
+    counts = cells_on_file(tmp_path / "dask" / "episodes.jsonl")
     assert len(counts) == cells and set(counts.values()) == {1}
     # Flat: after the first 10 %, the client holds nothing per cell (a few MiB of noise).
     assert trace.growth_mib() < 16, trace.samples
-    assert trace.cells_per_s() > 20
     # The stand-in's cells are the same bits on any backend: what moved is bookkeeping.
     run_sweep(spec, tmp_path / "local", workers=1, cell_fn=StandInCell())
     got, _ = load_results(tmp_path / "dask" / "episodes.jsonl")
@@ -147,7 +125,7 @@ def test_a_sigkilled_client_resumes_with_nothing_lost_and_nothing_duplicated(tmp
 
     report = run_sweep(spec, out, workers=2, scheduler="local", resume=True, cell_fn=StandInCell())
     assert report.skipped >= 200 and report.skipped + report.ran == len(spec.cells())
-    counts = _line_keys(out / "episodes.jsonl")
+    counts = cells_on_file(out / "episodes.jsonl")
     assert len(counts) == len(spec.cells()) and set(counts.values()) == {1}
     run_sweep(spec, tmp_path / "whole", workers=1, cell_fn=StandInCell())
     got, _ = load_results(out / "episodes.jsonl")

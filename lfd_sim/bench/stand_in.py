@@ -13,10 +13,13 @@ nothing; no verdict may be read from its results.
 
 from __future__ import annotations
 
+import collections
+import json
 import math
 import time
 import zlib
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -126,6 +129,19 @@ class MemoryTrace:
     def cells_per_s(self) -> float:
         """Cells per second of wall time, from start to close."""
         return self.done / max(self.end_s - self.start_s, 1e-9)
+
+
+def cells_on_file(path: Path) -> collections.Counter:
+    """How many readable lines each cell (case, method, seed) has in an ``episodes.jsonl``:
+    1 for each, if nothing was lost or duplicated (a torn last line, left by a kill, is no
+    cell)."""
+    counts: collections.Counter = collections.Counter()
+    for line in Path(path).read_text().splitlines():
+        try:
+            counts[EpisodeResult.from_dict(json.loads(line)).key] += 1
+        except ValueError:
+            continue
+    return counts
 
 
 def _rss_mib() -> float:

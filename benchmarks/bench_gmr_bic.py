@@ -20,7 +20,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from lfd_sim.baselines.gmr_bic import fit_gmr_bic
+from lfd_sim.baselines.gmr_bic import fit_gmr_bic, stopped_scan
 from lfd_sim.bench.cell_demos import record_demos
 from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.learning import single_threaded
@@ -42,22 +42,6 @@ def _curve(case_id: str, seed: int) -> tuple[str, int, int, dict[int, float | No
     return case_id, seed, policy.n_components, policy.bic_by_k, time.process_time() - t0
 
 
-def stopped_choice(curve: dict[int, float | None], patience: int) -> tuple[int, list[int]]:
-    """The K a scan with ``patience`` keeps, and the Ks it fits, read off a full curve."""
-    best: tuple[float, int] | None = None
-    since, fitted = 0, []
-    for k in sorted(curve):
-        if best is not None and since >= patience:
-            break
-        since += 1
-        fitted.append(k)
-        value = curve[k]
-        if value is not None and (best is None or value < best[0]):
-            best, since = (value, k), 0
-    assert best is not None
-    return best[1], fitted
-
-
 def main(quick: bool = False) -> dict:
     seeds = range(2 if quick else 10)
     cells = [(c, s) for s in seeds for c in shipped_cases()]
@@ -74,7 +58,7 @@ def main(quick: bool = False) -> dict:
     for patience in PATIENCES:
         same = cost = 0
         for _, _, k, curve, _ in curves:
-            chosen, fitted = stopped_choice(curve, patience)
+            chosen, fitted = stopped_scan(curve, patience)
             same += chosen == k
             cost += sum(fitted)
         rules[str(patience)] = {

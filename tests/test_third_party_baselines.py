@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from conftest import narrow_k
 
-from lfd_sim.baselines.gmr_bic import fit_gmr_bic, gmm_parameters
+from lfd_sim.baselines.gmr_bic import fit_gmr_bic, gmm_parameters, stopped_scan
 from lfd_sim.baselines.promp import fit_promp
 from lfd_sim.bench import METHODS, run_group
 from lfd_sim.bench.runner import trace_group
@@ -95,6 +95,8 @@ def test_a_stopped_scan_is_the_full_scan_s_prefix_and_keeps_its_least_bic(
     assert len(fitted) == len(ks) or len(fitted) - 1 - best_at == patience
     prefix = {k: v for k, v in stopped.bic_by_k.items() if v is not None}
     assert stopped.n_components == min(prefix, key=lambda k: prefix[k])
+    # The rule read off the full scan (lfd-sim perf gmr-bic) is the fit's own.
+    assert stopped_scan(full.bic_by_k, patience) == (stopped.n_components, fitted)
     if full.n_components in fitted:
         assert stopped.n_components == full.n_components
         np.testing.assert_array_equal(stopped.path_m, full.path_m)

@@ -80,6 +80,30 @@ def _fit(data: np.ndarray, n_components: int, seed: int) -> tuple[GMM, float] | 
     return gmm, log_likelihood
 
 
+def stopped_scan(bic_by_k: dict[int, float | None], patience: int) -> tuple[int, list[int]]:
+    """The K a scan with ``patience`` keeps and the Ks it fits, read off a full scan's BICs
+    (``GMRBICPolicy.bic_by_k``; None where a fit failed): the rule of
+    :func:`fit_gmr_bic`, for measuring it without refitting (each K's fit is independent,
+    so the stopped scan is the full scan's prefix).
+
+    Raises:
+        InvalidInputError: no K's fit succeeded within the scan.
+    """
+    best: tuple[float, int] | None = None
+    since_best, fitted = 0, []
+    for k in sorted(bic_by_k):
+        if best is not None and since_best >= patience:
+            break
+        since_best += 1
+        fitted.append(k)
+        value = bic_by_k[k]
+        if value is not None and (best is None or value < best[0]):
+            best, since_best = (value, k), 0
+    if best is None:
+        raise InvalidInputError("no K's fit succeeded in the scan")
+    return best[1], fitted
+
+
 def fit_gmr_bic(
     demos: DemonstrationSet,
     k_values: range | tuple[int, ...],

@@ -24,6 +24,7 @@ import os
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -37,7 +38,9 @@ from lfd_sim.versions import versions
 FORMAT = 1
 
 
-def _digest(parts: dict) -> str:
+def digest(parts: Any) -> str:
+    """SHA-256 of ``parts`` as canonical JSON (sorted keys; other objects by ``str``): the
+    cache's keys, and the studies' staleness keys."""
     text = json.dumps(parts, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(text.encode()).hexdigest()
 
@@ -87,7 +90,7 @@ class Cache:
         return self.root / kind / f"{key}.npz"
 
     def _key(self, kind: str, parts: dict) -> str:
-        return _digest({"kind": kind, "format": FORMAT, "versions": self.versions, **parts})
+        return digest({"kind": kind, "format": FORMAT, "versions": self.versions, **parts})
 
     def _read(self, kind: str, key: str) -> dict[str, np.ndarray] | None:
         path = self._path(kind, key)

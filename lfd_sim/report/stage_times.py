@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from lfd_sim.report.data import DIFFICULTY_DIR, GENERALISATION_DIR, MIN_JERK_DIR
-from lfd_sim.report.evaluation import DATASETS_DIR, SUMMARY_FILE
+from lfd_sim.report.evaluation import DATASETS_DIR, ROWS_FILE, SUMMARY_FILE
 from lfd_sim.results.episodes import EPISODES_FILE, read_sweep_time
 
 #: Where each sweep stage of the reproduction writes its cells (relative to OUT).
@@ -38,9 +38,8 @@ def stage_has_work_on_file(results_dir: Path, stage: str) -> bool:
     if stage in SWEEP_STAGE_DIRS:
         return (out / SWEEP_STAGE_DIRS[stage] / EPISODES_FILE).exists()
     if stage == "lasa":
-        return (out / LASA_SUMMARY).exists() or (out / LASA_SUMMARY).with_name(
-            "rows.jsonl"
-        ).exists()
+        summary = out / LASA_SUMMARY
+        return summary.exists() or summary.with_name(ROWS_FILE).exists()
     return False
 
 

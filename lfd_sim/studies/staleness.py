@@ -17,7 +17,6 @@ method's parameters) left the old study in the report. The key holds:
 
 from __future__ import annotations
 
-import hashlib
 import inspect
 import json
 from collections.abc import Callable, Sequence
@@ -25,6 +24,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from lfd_sim.bench.cache import digest
 from lfd_sim.bench.methods import METHODS
 from lfd_sim.learning import IndexEvaluator, fit_gmm, make_optimiser
 from lfd_sim.learning.mixture.gmm import FIT_VERSION
@@ -65,10 +65,6 @@ def code_defaults() -> dict[str, Any]:
     }
 
 
-def _digest(value: Any) -> str:
-    return hashlib.sha256(json.dumps(value, sort_keys=True, default=repr).encode()).hexdigest()
-
-
 def study_key(cases: Sequence[CaseSpec], size: int) -> dict[str, Any]:
     """The key of a study of ``cases`` at ``size`` (seeds or runs) made by this code.
 
@@ -77,8 +73,8 @@ def study_key(cases: Sequence[CaseSpec], size: int) -> dict[str, Any]:
     """
     return {
         "versions": versions(),
-        "cases": {case.id: _digest(asdict(case)) for case in cases},
-        "defaults": _digest(code_defaults()),
+        "cases": {case.id: digest(asdict(case)) for case in cases},
+        "defaults": digest(code_defaults()),
         "size": size,
     }
 

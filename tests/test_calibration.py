@@ -16,7 +16,12 @@ import pytest
 
 from lfd_sim.errors import CaseFileError, InvalidInputError
 from lfd_sim.learning.data.calibration import FITTED, WANDER_BANDS, band_response, calibrate
-from lfd_sim.learning.data.recording_stats import BANDS, measure_recording, medians
+from lfd_sim.learning.data.recording_stats import (
+    BANDS,
+    measure_recording,
+    median_band_rms,
+    medians,
+)
 from lfd_sim.learning.data.synthetic import HandMotionModel, hand_path, synthetic_demonstrations
 from lfd_sim.sim import load_case
 from lfd_sim.task.hands import shipped_hands
@@ -32,8 +37,7 @@ def _targets(model: HandMotionModel, n: int = 30, seed: int = 11) -> list[float]
     draws, not the calibration's), as the command measures files."""
     _, raw = synthetic_demonstrations(VIA, n, seed, model=model)
     stats = [measure_recording(np.arange(len(r)) / model.sample_rate_hz, r) for r in raw]
-    med = medians(stats)
-    return [med[f"band_{lo:g}_{hi:g}_mm"][0] for lo, hi in BANDS]
+    return median_band_rms(medians(stats))
 
 
 @pytest.mark.parametrize(

@@ -75,7 +75,12 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     import numpy as np
 
     from lfd_sim.learning.data.calibration import FITTED, calibrate
-    from lfd_sim.learning.data.recording_stats import BANDS, measure_recording, medians
+    from lfd_sim.learning.data.recording_stats import (
+        BANDS,
+        measure_recording,
+        median_band_rms,
+        medians,
+    )
     from lfd_sim.learning.data.recordings import read_recordings
     from lfd_sim.results.episodes import write_atomic
     from lfd_sim.task.case import load_case_file
@@ -90,7 +95,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     case = load_case_file(args.case or CALIBRATION_CASE)
     recordings = [r for path in args.files for r in read_recordings(Path(path))]
     stats = medians([measure_recording(t, x) for _, t, x in recordings])
-    target = [stats[f"band_{lo:g}_{hi:g}_mm"][0] for lo, hi in BANDS]
+    target = median_band_rms(stats)
     fit = calibrate(target, case.demos.motion, np.array(case.demos.via))
     names = ", ".join(Path(f).name for f in args.files)
     comments = [

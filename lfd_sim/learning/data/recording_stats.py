@@ -137,15 +137,28 @@ def measure_recording(times_s: np.ndarray, xyz_m: np.ndarray) -> RecordingStatis
     )
 
 
+def band_key(band: tuple[float, float], whole: bool = False) -> str:
+    """The name :func:`medians` gives a band's RMS, e.g. ``band_8_12_mm``."""
+    return f"band_{band[0]:g}_{band[1]:g}{'_whole' if whole else ''}_mm"
+
+
+def median_band_rms(
+    summary: dict[str, tuple[float, float, float]],
+) -> list[float]:
+    """Per band of :data:`BANDS`, the median deviation RMS over the motion, [mm], from a
+    :func:`medians` summary: what a calibration fits."""
+    return [summary[band_key(band)][0] for band in BANDS]
+
+
 def medians(stats: Sequence[RecordingStatistics]) -> dict[str, tuple[float, float, float]]:
     """Per statistic (band RMS as ``band_LO_HI_mm``), (median, min, max) over recordings."""
     if not stats:
         raise InvalidInputError("no recordings to summarise")
     columns: dict[str, list[float]] = {}
     for s in stats:
-        for (lo, hi), v, w in zip(BANDS, s.band_rms_mm, s.band_rms_whole_mm, strict=True):
-            columns.setdefault(f"band_{lo:g}_{hi:g}_mm", []).append(v)
-            columns.setdefault(f"band_{lo:g}_{hi:g}_whole_mm", []).append(w)
+        for band, v, w in zip(BANDS, s.band_rms_mm, s.band_rms_whole_mm, strict=True):
+            columns.setdefault(band_key(band), []).append(v)
+            columns.setdefault(band_key(band, whole=True), []).append(w)
         for name in (
             "peak_speed_m_s",
             "mean_to_peak_speed",

@@ -146,34 +146,37 @@ def stages(
         ("min-jerk", sweep(comparison, out / MIN_JERK_DIR)),
     ]
     # A study on file is reused only if its key says this code made it at this size.
-    key = study_key(cases, plan.runs)
-    if not _optimisers_done(out / "optimisers.json", key):
-        work = _stamped(
+    studies: list[tuple[str, Path, int, Callable[[], object], Callable[..., bool]]] = [
+        (
+            "optimisers",
             out / "optimisers.json",
-            key,
+            plan.runs,
             lambda: run_study(cases, plan.runs, out, plan.workers, cache, note),
-        )
-        out_stages.append(("optimisers", work))
-    key = study_key(cases, plan.sf_seeds)
-    if not is_fresh(out / "sf.json", key):
-        work = _stamped(
+            _optimisers_done,
+        ),
+        (
+            "sf",
             out / "sf.json",
-            key,
+            plan.sf_seeds,
             lambda: sf_study(
                 cases, plan.sf_seeds, out, n_jobs=plan.workers, cache=cache, note=note
             ),
-        )
-        out_stages.append(("sf", work))
-    key = study_key(cases, plan.unit_seeds)
-    if not is_fresh(out / UNITS_FILE, key):
-        work = _stamped(
+            is_fresh,
+        ),
+        (
+            "units",
             out / UNITS_FILE,
-            key,
+            plan.unit_seeds,
             lambda: unit_study(
                 cases, plan.unit_seeds, out, n_jobs=plan.workers, cache=cache, note=note
             ),
-        )
-        out_stages.append(("units", work))
+            is_fresh,
+        ),
+    ]
+    for name, path, size, work, fresh in studies:
+        key = study_key(cases, size)
+        if not fresh(path, key):
+            out_stages.append((name, _stamped(path, key, work)))
     # The paper's two cases, every method along each axis (a resumable sweep).
     paper = tuple(c for c in plan.cases if c.id in DIFFICULTY_CASES)
     if plan.difficulty_seeds and paper:

@@ -27,7 +27,7 @@ from lfd_sim.errors import (  # noqa: E402  (after the pin: nothing below may lo
     SimulationError,
 )
 
-__version__ = "0.2.0"
+__version__ = "0.3.0"
 
 __all__ = [
     "BudgetExhausted",

@@ -2,10 +2,11 @@
 project's own GMM/GMR.
 
 The paper's pipeline without its additions: a GMM over (t, x, y, z) fitted by the
-package's EM (k-means++ start) for every K of the case's range, the K of least BIC
+package's EM (k-means++ start) for the Ks of the case's range in order (the benchmark stops
+the scan :data:`BENCHMARK_PATIENCE` Ks past the least BIC so far), the K of least BIC
 (eq. 20), Gaussian mixture regression of (x, y, z) on t (the package's ``predict``), and
 the same B-spline cut-in at the grasp as the GMR methods. No noise, no IBE, no search
-budget: every K is fitted. Where this and the project's ``bic`` method differ, the
+budget. Where this and the project's ``bic`` method differ, the
 difference is the EM implementation (start, stopping rule, no covariance floor) and the
 search: ``bic`` runs SA-RL within the 15 % budget, which over the default K range (59
 values) evaluates 25 of them (all of them when the range had 20).
@@ -34,6 +35,12 @@ from lfd_sim.learning import DemonstrationSet
 
 #: Dimensions of the fitted data: phase and three positions.
 N_COLUMNS = 4
+#: The scan's stopping rule in the benchmark: stop after this many Ks in a row that do not
+#: lower the least BIC. Chosen on the full scans of 50 cells (5 cases x seeds 0-9: the
+#: stopped scan keeps the full scan's K in 49) and checked on 50 others (seeds 10-19: 50
+#: of 50), at 0.66 of the full scan's fits (``lfd-sim perf gmr-bic`` measures it); 10
+#: kept 84 %, 15 kept 97 %, short of the 95 % the rule asks on the first half.
+BENCHMARK_PATIENCE = 20
 
 
 def gmm_parameters(n_components: int, n_dims: int = N_COLUMNS) -> int:

@@ -23,7 +23,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from lfd_sim.baselines import fit_dmp
-from lfd_sim.baselines.gmr_bic import GMRBICPolicy, fit_gmr_bic
+from lfd_sim.baselines.gmr_bic import BENCHMARK_PATIENCE, GMRBICPolicy, fit_gmr_bic
 from lfd_sim.baselines.promp import fit_promp
 from lfd_sim.baselines.trivial import (
     TRIVIAL_LEARNERS,
@@ -199,12 +199,18 @@ def _learn_promp(demos: DemonstrationSet, sink: LearningSink) -> Adapt:
 
 
 def _learn_gmr_bic(demos: DemonstrationSet, sink: LearningSink, setting: LearnerSetting) -> Adapt:
-    """Fit the gmr package's GMM for every K of the range, keep the least BIC; the cut-in
-    adapts its GMR path at the grasp, as for the project's GMR methods."""
+    """Fit the gmr package's GMM over the K range (stopped by :data:`BENCHMARK_PATIENCE`),
+    keep the least BIC; the cut-in adapts its GMR path at the grasp, as for the project's
+    GMR methods."""
     ks = setting.k_range
     policy = setting.gmr_bic_fits.get(ks)
     if policy is None:
-        policy = fit_gmr_bic(demos, range(ks[0], ks[1] + 1), seed=setting.gmr_bic_seed)
+        policy = fit_gmr_bic(
+            demos,
+            range(ks[0], ks[1] + 1),
+            seed=setting.gmr_bic_seed,
+            patience=BENCHMARK_PATIENCE,
+        )
         setting.gmr_bic_fits[ks] = policy
     path_m = policy.reproduce()
     _baseline_record(sink, "gmr-bic", path_m, demos, n_components=policy.n_components)

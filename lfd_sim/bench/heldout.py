@@ -16,7 +16,12 @@ compare with that demo):
 * the speed: the test episode's timed carry (from the grasp) against each held-out
   demonstration's velocity at equal normalised time.
 
-The errors are averaged over the held-out demonstrations.
+The errors are averaged over the held-out demonstrations. Where the demonstrator knows
+what each held-out demonstration means (its intended path: the smooth path through the
+case's via-points from that demonstration's start, without tremor, wander, jerks or its
+own via-point jitter), the same reproduction is also compared with that: the direct test
+of the paper's aim, remove the tremor and keep the shape, without the floor that the
+held-out recording's own variation sets.
 
 Keys (``EpisodeResult.metrics``), units in the names:
 
@@ -29,7 +34,9 @@ Keys (``EpisodeResult.metrics``), units in the names:
   speed-up of a carry timed at the UR5e's limits over a human's pace);
 * ``heldout_velocity_angle_error``: mean 1 - cos of the angle between those velocities
   (timing-free), dimensionless in [0, 2];
-* ``heldout_demos``: how many held-out demonstrations were compared.
+* ``heldout_demos``: how many held-out demonstrations were compared;
+* ``intended_dtw_mm``, ``intended_frechet_mm``: DTW and Fréchet distance, as above, of
+  the same reproductions against the held-out demonstrations' intended paths, [mm].
 """
 
 from __future__ import annotations
@@ -86,6 +93,7 @@ def heldout_errors(
     reproductions: list[np.ndarray],
     references: list[tuple[np.ndarray, np.ndarray]],
     carry: tuple[np.ndarray, np.ndarray] | None,
+    intended: list[np.ndarray] | None = None,
 ) -> dict[str, float]:
     """The mean errors over the held-out demonstrations.
 
@@ -95,6 +103,8 @@ def heldout_errors(
             in the order of ``reproductions``.
         carry: The test episode's timed carry as (times (K,) [s], commanded tcp (K, 3)
             [m]), or None if the carry did not run (then no velocity errors).
+        intended: Each held-out demonstration's intended path (M, 3) [m], in the same
+            order, or None when unknown (then no ``intended_*`` keys).
 
     Returns:
         The keys of this module's docstring; empty without references.
@@ -102,17 +112,24 @@ def heldout_errors(
     Raises:
         InvalidInputError: as many reproductions as references are needed.
     """
-    if len(reproductions) != len(references):
+    if len(reproductions) != len(references) or (
+        intended is not None and len(intended) != len(references)
+    ):
         raise InvalidInputError(
             f"{len(reproductions)} reproductions for {len(references)} held-out demos"
+            + ("" if intended is None else f" and {len(intended)} intended paths")
         )
     if not references:
         return {}
     per_demo = []
-    for path, (times, points) in zip(reproductions, references, strict=True):
+    for i, (path, (times, points)) in enumerate(zip(reproductions, references, strict=True)):
         errors = shape_errors(path, points)
         if carry is not None:
             errors.update(timing_errors(carry[0], carry[1], times, points))
+        if intended is not None:
+            truth = shape_errors(path, intended[i])
+            errors["intended_dtw_mm"] = truth["heldout_dtw_mm"]
+            errors["intended_frechet_mm"] = truth["heldout_frechet_mm"]
         per_demo.append(errors)
     keys = [k for k in per_demo[0] if all(k in e for e in per_demo)]
     out: dict[str, float] = {k: float(np.mean([e[k] for e in per_demo])) for k in keys}

@@ -51,6 +51,8 @@ class Method:
             ``"sample"``, a random sample of 15 indices charged to the 15 % budget (the
             sweep's search), or ``"table"``, the whole index table evaluated first, as the
             paper's pseudo-code computes sf (then no budget bounds the method).
+        max_seeds: A sweep runs the method on the seeds below this only (None: on all),
+            for its cost; the report says so where it tables the method.
     """
 
     name: str
@@ -62,6 +64,7 @@ class Method:
     learner: str = "gmr"
     plugin: str = ""
     sf_scope: str = "sample"
+    max_seeds: int | None = None
 
     @property
     def searches(self) -> bool:
@@ -104,8 +107,11 @@ METHODS: dict[str, Method] = {
             "ibe",
             noise=True,
             sf_scope="table",
+            # Seeds 0-9: the sf study's seeds, whose whole tables it shares in the cache;
+            # on all 50 seeds it alone would cost ~2.4 h of CPU in the full suite.
+            max_seeds=10,
             description="noise + IBE with sf over the whole index table, as the paper's "
-            "pseudo-code computes it (no budget)",
+            "pseudo-code computes it (no budget; seeds 0-9)",
         ),
         Method(
             "ibe-z",

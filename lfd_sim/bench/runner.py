@@ -437,8 +437,9 @@ def _execute_group(
                     _episodes(case, cell, seeds, plans, traced, timing)
                     if case.test.takt_s is None:
                         untimed = (start, {plan.method: plan for plan in plans})
+                truths = None if heldout is None or heldout.intended is None else heldout.intended
                 for plan in plans:
-                    _heldout_errors(plan, references)
+                    _heldout_errors(plan, references, truths)
             shared["group_s"] = (
                 time.perf_counter() - t_group + (demos_s + heldout_s if position == 0 else 0.0)
             )
@@ -469,9 +470,14 @@ def _reproduce_heldout(plan: _Plan, references: list[tuple[np.ndarray, np.ndarra
         trace.cut, trace.adapted = kept
 
 
-def _heldout_errors(plan: _Plan, references: list[tuple[np.ndarray, np.ndarray]]) -> None:
-    """The reproductions against their held-out demos, and the timed carry (if it ran)
-    against the demos' velocity profiles (:func:`lfd_sim.bench.heldout.heldout_errors`)."""
+def _heldout_errors(
+    plan: _Plan,
+    references: list[tuple[np.ndarray, np.ndarray]],
+    intended: tuple[np.ndarray, ...] | None = None,
+) -> None:
+    """The reproductions against their held-out demos (and their intended paths, where
+    known), and the timed carry (if it ran) against the demos' velocity profiles
+    (:func:`lfd_sim.bench.heldout.heldout_errors`)."""
     if len(plan.reproductions) != len(references) or not references:
         return
     carry = None
@@ -481,7 +487,9 @@ def _heldout_errors(plan: _Plan, references: list[tuple[np.ndarray, np.ndarray]]
         if np.count_nonzero(mask) >= 2:
             carry = (outcome.times[mask], outcome.target[mask])
     try:
-        plan.heldout = heldout_errors(plan.reproductions, references, carry)
+        plan.heldout = heldout_errors(
+            plan.reproductions, references, carry, None if intended is None else list(intended)
+        )
     except LfdSimError:
         plan.heldout = {}  # a degenerate reproduction (one point): no shape to compare
 

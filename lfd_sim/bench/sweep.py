@@ -80,8 +80,15 @@ class SweepSpec:
     timing: str = "topp"
 
     def cells(self) -> list[tuple[CaseSpec, int, Method]]:
-        """Every cell, in a stable order (case, method, seed)."""
-        return [(c, s, m) for c in self.cases for m in self.methods for s in self.seeds]
+        """Every cell, in a stable order (case, method, seed); a method with ``max_seeds``
+        only on the seeds below it."""
+        return [
+            (c, s, m)
+            for c in self.cases
+            for m in self.methods
+            for s in self.seeds
+            if m.max_seeds is None or s < m.max_seeds
+        ]
 
 
 Group = tuple[CaseSpec, int, tuple[Method, ...]]

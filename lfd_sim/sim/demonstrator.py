@@ -27,7 +27,7 @@ from lfd_sim import __version__
 from lfd_sim.errors import InvalidInputError, SimulationError
 from lfd_sim.learning.checks import as_rng
 from lfd_sim.learning.data.demos import DemonstrationSet
-from lfd_sim.learning.data.synthetic import hand_path
+from lfd_sim.learning.data.synthetic import hand_path, smooth_path
 from lfd_sim.sim.physics import GRIPPER_OPEN, CellSim
 from lfd_sim.sim.scene import HOME_Q, Cell
 from lfd_sim.sim.tracker import IKSolver, min_jerk_profile
@@ -55,6 +55,11 @@ class Demonstrations:
             control step, each (N_i, mj_stateSize(INTEGRATION)): with ``ctrls`` it
             replays the demonstration bit for bit (``mj_setState``).
         ctrls: The actuator controls applied at each sample, each (N_i, nu).
+        intended: The path each demonstration means, the smooth path through the case's
+            via-points from that demonstration's own start: without its tremor, wander,
+            jerks and its own via-point jitter, which no learner can know from the others.
+            Each (N_i, 3), in [m]: the ground truth of "remove the tremor, keep the
+            shape". None where it is not known (demonstrations read from a file).
     """
 
     demos: DemonstrationSet
@@ -65,13 +70,17 @@ class Demonstrations:
     metadata: dict
     states: tuple[np.ndarray, ...] | None = None
     ctrls: tuple[np.ndarray, ...] | None = None
+    intended: tuple[np.ndarray, ...] | None = None
 
     def to_arrays(self) -> dict[str, np.ndarray]:
         """The arrays of the ``.npz`` layout: ``resampled``, ``durations``, and
-        ``raw_i``, ``times_i``, ``hand_i`` per demonstration."""
+        ``raw_i``, ``times_i``, ``hand_i`` (and ``intended_i`` where known) per
+        demonstration."""
         arrays = {"resampled": self.demos.positions, "durations": self.demos.durations}
         for i, (r, t, h) in enumerate(zip(self.raw, self.times, self.hands, strict=True)):
             arrays[f"raw_{i}"], arrays[f"times_{i}"], arrays[f"hand_{i}"] = r, t, h
+        for i, path in enumerate(self.intended or ()):
+            arrays[f"intended_{i}"] = path
         return arrays
 
     @classmethod
@@ -82,6 +91,9 @@ class Demonstrations:
             KeyError, ValueError: arrays or metadata of another layout.
         """
         n = int(metadata["n_demos"])
+        intended = (
+            tuple(arrays[f"intended_{i}"] for i in range(n)) if "intended_0" in arrays else None
+        )
         return cls(
             DemonstrationSet(arrays["resampled"], arrays["durations"]),
             tuple(arrays[f"raw_{i}"] for i in range(n)),
@@ -89,6 +101,7 @@ class Demonstrations:
             tuple(arrays[f"hand_{i}"] for i in range(n)),
             int(metadata["rejected"]),
             metadata,
+            intended=intended,
         )
 
     def save(self, path: str | Path) -> None:
@@ -192,6 +205,7 @@ def generate_demonstrations(
     raw: list[np.ndarray] = []
     times: list[np.ndarray] = []
     hands: list[np.ndarray] = []
+    intended: list[np.ndarray] = []
     physics: list[tuple[np.ndarray, np.ndarray]] | None = [] if record_states else None
     rejected = 0
     while len(raw) < n:
@@ -213,6 +227,7 @@ def generate_demonstrations(
         raw.append(recorded)
         times.append(t)
         hands.append(hand)
+        intended.append(smooth_path(via, len(t)))
     demos = DemonstrationSet.from_recordings(raw, n_points=spec.n_points, times=times)
     metadata = {
         "case": cell.case.id,
@@ -235,4 +250,5 @@ def generate_demonstrations(
         metadata,
         states=None if physics is None else tuple(s for s, _ in physics),
         ctrls=None if physics is None else tuple(c for _, c in physics),
+        intended=tuple(intended),
     )

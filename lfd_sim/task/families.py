@@ -367,9 +367,9 @@ def _draw_passage(raw: dict[str, Any], rng: np.random.Generator) -> None:
     above = np.array([box[0], box[1], z])
     raw["demos"] = {
         "via": [_vec(v) for v in (pick, lift, *line, above, [box[0], box[1], RELEASE_Z_M])],
-        # Case 3's careful demonstrator: through a slot a person slows and steadies.
+        # Case 3's demonstrator: the default hand, its routes held tighter through a slot.
         "start_jitter_m": 0.005,
-        "motion": {"via_jitter_m": 0.002, "jerk_amplitude_m": 0.002, "tremor_rms_m": 0.001},
+        "motion": {"via_jitter_m": 0.002},
     }
     raw["test"] = {"start_offset": [0.0, _r(rng.uniform(0.02, 0.05))], "start_jitter_m": 0.005}
     # The direct route (from above the pick to above the release) must meet the

@@ -3,9 +3,19 @@ names (``[demos] hand = "..."``) instead of spelling out ``[demos.motion]``.
 
 ``lfd-sim demos calibrate`` writes one (its comments say what it was fitted to). A case
 names it by a path ending in ``.toml`` (relative to the case file) or by the name of a
-hand shipped in ``lfd_sim/cases/hands/``. Its ``[demos.motion]`` table becomes the case's,
-and keys the case's own ``[demos.motion]`` sets replace the file's. The case's content
-hash is taken after that, so a changed hand file is a changed case.
+hand shipped in ``lfd_sim/cases/hands/``; a case that names none has :data:`DEFAULT_HAND`,
+the hand calibrated on ten kinesthetic recordings of a real UR5e. Its ``[demos.motion]``
+table becomes the case's, and keys the case's own ``[demos.motion]`` sets replace the
+file's. The case's content hash is taken after that, so a changed hand file is a changed
+case.
+
+Shipped hands:
+
+- ``ur5e-kinesthetic-2020``: fitted by ``lfd-sim demos calibrate`` to the per-band RMS of
+  ten demonstrations given by dragging a real UR5e (the default);
+- ``legacy-synthetic``: lfd-sim 0.2's hand, set by eye before any recording was compared
+  (8-12 Hz tremor ~90x, 1-4 Hz wander ~0.5x what the real arm records); it is the paper's
+  "trembling" regime and reproduces lfd-sim 0.2's demonstrations.
 """
 
 from __future__ import annotations
@@ -22,6 +32,8 @@ from lfd_sim.learning.data.synthetic import HandMotionModel
 
 #: The package folder of the shipped hand models, ``NAME.toml``.
 HANDS_DIR = "hands"
+#: The hand of a case that names none: calibrated on real kinesthetic recordings.
+DEFAULT_HAND = "ur5e-kinesthetic-2020"
 
 
 def shipped_hands() -> tuple[str, ...]:
@@ -78,16 +90,16 @@ def hand_motion_table(text: str, where: str) -> dict[str, Any]:
 
 
 def resolve_hand(raw: dict[str, Any], source: str) -> dict[str, Any]:
-    """``raw`` with ``[demos] hand`` replaced by the named file's ``[demos.motion]`` (the
-    case's own motion keys on top); ``raw`` itself when it names no hand.
+    """``raw`` with ``[demos] hand`` (:data:`DEFAULT_HAND` when it names none) replaced by
+    that file's ``[demos.motion]``, the case's own motion keys on top.
 
     Raises:
         CaseFileError: ``hand`` is not a string, or its file is missing or malformed.
     """
-    demos = raw.get("demos")
-    if not isinstance(demos, dict) or "hand" not in demos:
-        return raw
-    name = demos["hand"]
+    demos = raw.get("demos", {})
+    if not isinstance(demos, dict):
+        return raw  # the case's parser says what is wrong with it
+    name = demos.get("hand", DEFAULT_HAND)
     if not isinstance(name, str) or not name:
         raise CaseFileError(
             f"case file {source}: demos.hand must be a hand's name or a path ending in .toml, "
@@ -95,7 +107,7 @@ def resolve_hand(raw: dict[str, Any], source: str) -> dict[str, Any]:
         )
     text, where = _hand_text(name, source)
     out = copy.deepcopy(raw)
-    del out["demos"]["hand"]
+    out.setdefault("demos", {}).pop("hand", None)
     own = out["demos"].get("motion", {})
     if not isinstance(own, dict):
         raise CaseFileError(f"case file {source}: [demos.motion] must be a table")

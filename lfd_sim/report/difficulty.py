@@ -29,7 +29,15 @@ DEMOS_CLAIM_COUNTS = ("4", "7")
 TOO_MANY = "10"
 
 #: How each axis's values read: a factor (x the case's own), a count, or a unit.
-AXIS_UNITS = {"tremor": "x", "demos": "demos", "offset": "m", "gap": "x", "takt": "s"}
+AXIS_UNITS = {
+    "tremor": "x",
+    "wander": "x",
+    "spread": "m",
+    "demos": "demos",
+    "offset": "m",
+    "gap": "x",
+    "takt": "s",
+}
 
 
 def _level(value: float | None, axis: str) -> str:
@@ -39,7 +47,9 @@ def _level(value: float | None, axis: str) -> str:
 def axis_label(axis: str) -> str:
     """An axis as a table header or a figure's axis label."""
     return {
-        "tremor": "tremor (x the case's)",
+        "tremor": "8-12 Hz tremor (x the case's)",
+        "wander": "wander (x the case's)",
+        "spread": "via-point spread [m]",
         "demos": "demonstrations",
         "offset": "start offset [m]",
         "gap": "obstacle gap (x the case's)",
@@ -69,7 +79,7 @@ def breaking_point_table(study: dict[str, Any], case: str) -> list[str]:
 
 #: Axes whose levels are cells of their own (a takt level re-judges the case's own cells
 #: against the takt, so its pairs are those of the case: no paired rank of its own).
-PAIRED_AXES = ("tremor", "demos", "offset", "gap")
+PAIRED_AXES = ("tremor", "wander", "spread", "demos", "offset", "gap")
 
 
 def level_cells(

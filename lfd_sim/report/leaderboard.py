@@ -47,6 +47,8 @@ DATASET_RULE = (
 MIN_RANKED_SHAPES = 2
 #: The held-out error a suite table shows (median over cells), [mm].
 SUITE_ERROR = "heldout_dtw_mm"
+#: The shape error against the demonstrator's intended path (:mod:`lfd_sim.bench.heldout`).
+INTENDED_ERROR = "intended_dtw_mm"
 
 
 @dataclass(frozen=True)
@@ -103,9 +105,13 @@ def suite_rows(
             for r in rs
             if r.metrics.get("heldout_frechet_mm") is not None
         ]
+        intended = [
+            r.metrics[INTENDED_ERROR] for r in rs if r.metrics.get(INTENDED_ERROR) is not None
+        ]
         cycle, cycle_ci = _median_with_ci(cycles)
         dtw, dtw_ci = _median_with_ci(errors)
         fre, fre_ci = _median_with_ci(frechet)
+        ide, ide_ci = _median_with_ci(intended)
         rows.append(
             {
                 "method": method,
@@ -124,6 +130,8 @@ def suite_rows(
                 "median_heldout_dtw_mm_ci95": dtw_ci,
                 "median_heldout_frechet_mm": fre,
                 "median_heldout_frechet_mm_ci95": fre_ci,
+                "median_intended_dtw_mm": ide,
+                "median_intended_dtw_mm_ci95": ide_ci,
             }
         )
     rows.sort(
@@ -311,6 +319,9 @@ def suite_markdown(suite: dict[str, Any]) -> list[str]:
                     r.get("median_heldout_frechet_mm_ci95"),
                     "{:.1f}",
                 ),
+                _with_ci(
+                    r.get("median_intended_dtw_mm"), r.get("median_intended_dtw_mm_ci95"), "{:.1f}"
+                ),
             ]
         )
     header = (
@@ -320,6 +331,7 @@ def suite_markdown(suite: dict[str, Any]) -> list[str]:
         "median cycle time, successes only [s] [95 %]",
         "held-out DTW [mm] [95 %]",
         "held-out Fréchet [mm] [95 %]",
+        "intended-path DTW [mm] [95 %]",
     )
     return md_table(header, rows)
 

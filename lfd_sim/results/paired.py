@@ -51,6 +51,7 @@ REFERENCE_LEARNERS = ("mean-demo", "nearest-demo", "straight")
 
 CYCLE = "cycle_time_s"
 DTW = "heldout_dtw_mm"
+INTENDED = "intended_dtw_mm"
 
 
 def is_reference(results: Iterable[EpisodeResult]) -> bool:
@@ -69,6 +70,8 @@ class PairVerdict:
         cycle, cycle_p_holm: The paired cycle-time difference a - b [s] over the cells
             both succeeded (None without such a cell), and its Holm-corrected sign test.
         dtw, dtw_p_holm: The same for held-out DTW [mm], over cells where both have one.
+        intended, intended_p_holm: The same for the intended-path DTW [mm] (None where
+            the cells have none: demonstrations read from files).
     """
 
     a: str
@@ -82,6 +85,8 @@ class PairVerdict:
     cycle_p_holm: float | None
     dtw: PairedDifference | None
     dtw_p_holm: float | None
+    intended: PairedDifference | None = None
+    intended_p_holm: float | None = None
 
     @property
     def success_differs(self) -> bool:
@@ -194,15 +199,17 @@ def compare(results: Iterable[EpisodeResult]) -> Comparison:
             b_only = sum(y.success and not x.success for x, y in zip(xs, ys, strict=True))
             cycle = paired_difference(*_pair_values(xs, ys, CYCLE, successes_only=True))
             dtw = paired_difference(*_pair_values(xs, ys, DTW, successes_only=False))
-            raw.append((a, b, len(shared), a_only, b_only, cycle, dtw))
+            intended = paired_difference(*_pair_values(xs, ys, INTENDED, successes_only=False))
+            raw.append((a, b, len(shared), a_only, b_only, cycle, dtw, intended))
     success_p = [mcnemar_two_sided(t[3], t[4]) for t in raw]
     success_holm = holm(success_p)
     cycle_holm = holm_of_present([t[5] for t in raw])
     dtw_holm = holm_of_present([t[6] for t in raw])
+    intended_holm = holm_of_present([t[7] for t in raw])
     pairs = tuple(
-        PairVerdict(a, b, n, ao, bo, sp, sh, cy, ch, dt, dh)
-        for (a, b, n, ao, bo, cy, dt), sp, sh, ch, dh in zip(
-            raw, success_p, success_holm, cycle_holm, dtw_holm, strict=True
+        PairVerdict(a, b, n, ao, bo, sp, sh, cy, ch, dt, dh, it, ih)
+        for (a, b, n, ao, bo, cy, dt, it), sp, sh, ch, dh, ih in zip(
+            raw, success_p, success_holm, cycle_holm, dtw_holm, intended_holm, strict=True
         )
     )
     better_count = dict.fromkeys(ranked, 0)

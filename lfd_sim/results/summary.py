@@ -173,6 +173,7 @@ def comparison_dict(c: Comparison) -> dict[str, Any]:
                 "success_p_holm": p.success_p_holm,
                 "cycle_time_s": _difference_dict(p.cycle, p.cycle_p_holm),
                 "heldout_dtw_mm": _difference_dict(p.dtw, p.dtw_p_holm),
+                "intended_dtw_mm": _difference_dict(p.intended, p.intended_p_holm),
                 "better": p.better,
                 "decided_by": p.decided_by,
             }
@@ -208,6 +209,17 @@ LEGEND = (
         "cycle time [s], peak tcp acc. [m/s²]",
         "over the successful episodes only (a failed episode's time is no cycle): the "
         "median, then its distribution-free 95 % confidence interval",
+    ),
+    (
+        "held-out DTW [mm]",
+        "median over the cells of the learned path's DTW (mean aligned distance) from each "
+        "held-out demonstration's start against that demonstration's recorded path",
+    ),
+    (
+        "intended DTW [mm]",
+        "the same reproductions against what the held-out demonstrations meant: the smooth "
+        "path through the case's via-points from their start, without tremor, wander, jerks "
+        "or via-point jitter (the ground truth of 'remove the tremor, keep the shape')",
     ),
     ("wall [s]", "median wall-clock time per cell on the machine that ran it"),
 )
@@ -312,8 +324,8 @@ def summary_markdown(summary: dict[str, Any]) -> str:
             "",
             "| rank | method | episodes | successes | rate | 95 % CI | failures | K | "
             "tracking rms [mm] | clearance [mm] | cycle time [s] | peak tcp acc. [m/s²] | "
-            "wall [s] |",
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+            "held-out DTW [mm] | intended DTW [mm] | wall [s] |",
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         ]
         order = sorted(methods, key=lambda m: (c["ranks"].get(m, math.inf), m))
         for method in order:
@@ -334,6 +346,9 @@ def summary_markdown(summary: dict[str, Any]) -> str:
                 ci = f" [{q[key][0]:.2f}, {q[key][1]:.2f}]" if key in q else ""
                 return f"{m[key]:.2f}{ci}"
 
+            def plain(key: str, m: dict[str, float] = m) -> str:
+                return f"{m[key]:.1f}" if key in m else "-"
+
             k_val = m.get("learning_n_components")
             label = f"{method} (reference)" if method in c["references"] else method
             raised = s["failures"].get("error", 0)
@@ -346,6 +361,7 @@ def summary_markdown(summary: dict[str, Any]) -> str:
                 f"{'-' if k_val is None else f'{k_val:g}'} | {mm('tracking_error_rms_m', 2)} | "
                 f"{mm('min_clearance_m')} | {with_ci('cycle_time_s')} | "
                 f"{with_ci('tcp_acceleration_peak_m_s2')} | "
+                f"{plain('heldout_dtw_mm')} | {plain('intended_dtw_mm')} | "
                 f"{s['wall_times'].get('total_s', float('nan')):.1f} |"
             )
         lines.append("")

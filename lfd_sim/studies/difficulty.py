@@ -41,16 +41,26 @@ from lfd_sim.task.axes import derive
 from lfd_sim.task.case import load_case_file
 from lfd_sim.task.spec import CaseSpec
 
+#: The ``tremor`` level of the paper's trembling regime on the calibrated hand, rounded to
+#: the level's text (``tests/test_difficulty.py`` checks it against ``axes.paper_tremor``).
+PAPER_TREMOR_LEVEL = 62.5
 #: The paper's two cases.
 DIFFICULTY_CASES = ("case1_conveyor", "case2_obstacles")
 #: Levels per axis, from easy to hard.
 DIFFICULTY_LEVELS: dict[str, tuple[float, ...]] = {
-    # Tremor RMS 0.75 to 18 mm and jerks 2.5 to 60 mm (the cases' hand: 1.5 and 5 mm):
-    # from a steady hand to a severe pathological tremor (essential and Parkinsonian
-    # tremor reach centimetres). The free-driven arm records whatever it followed, so the
-    # range is the hand's, not the recording's (it used to stop at 6x, where the earlier
-    # demonstrator could no longer record).
-    "tremor": (0.5, 1.0, 2.0, 4.0, 6.0, 8.0, 12.0),
+    # 8-12 Hz tremor RMS from the calibrated hand's 0.024 mm (what a real UR5e records
+    # under a steady hand) to 12 mm, a severe pathological tremor (essential and
+    # Parkinsonian tremor reach centimetres). 62.5 x (1.50 mm) is the paper's trembling
+    # regime: lfd-sim 0.2's hand, made to look like the paper's demonstrations
+    # (axes.paper_tremor, ~90 x the real arm's 8-12 Hz band as recorded).
+    "tremor": (1.0, 4.0, 16.0, PAPER_TREMOR_LEVEL, 125.0, 250.0, 500.0),
+    # The low-frequency wander (2.5-3.5 Hz, 0.58 mm RMS in the calibrated hand) from none
+    # to 16 x (9.3 mm): the ten real recordings' 1-4 Hz band spans 0.24-1.28 mm, so 2 x
+    # covers the wanderers among them and beyond 4 x is a hand that drifts its route.
+    "wander": (0.0, 1.0, 2.0, 4.0, 8.0, 16.0),
+    # The via-point spread between demonstrations from none to 64 mm (the cases': 8 mm):
+    # a person repeating a carry takes routes a hand's width apart.
+    "spread": (0.0, 0.008, 0.016, 0.032, 0.048, 0.064),
     # From ten demonstrations down to the two a GMM over time needs at least.
     "demos": (10.0, 7.0, 5.0, 4.0, 3.0, 2.0),
     # The test start's distance from the demonstrated pick along the case's offset
@@ -66,7 +76,10 @@ DIFFICULTY_LEVELS: dict[str, tuple[float, ...]] = {
 #: Why each axis's hardest level is where its range stops (the report gives it for an axis
 #: along which some method does not break): a physical limit, not a choice for a method.
 HARDEST_LEVEL_LIMITS: dict[str, str] = {
-    "tremor": "18 mm RMS tremor with 60 mm jerks, a severe pathological tremor",
+    "tremor": "12 mm RMS of 8-12 Hz tremor (500 x the calibrated hand's), a severe "
+    "pathological tremor",
+    "wander": "a 9.3 mm RMS wander, 7 x the most wandering of the ten real recordings",
+    "spread": "routes 64 mm apart (8 x the cases' spread)",
     "demos": "the fewest a GMM over time needs",
     "offset": "five times the shipped offset; the belt would hold the object to ~40 cm, a "
     "range not studied",
@@ -83,6 +96,8 @@ def own_value(case: CaseSpec, axis: str) -> float | None:
     """The case's own value on an axis (None for takt: a case has none by default)."""
     return {
         "tremor": 1.0,
+        "wander": 1.0,
+        "spread": float(case.demos.motion.via_jitter_m),
         "demos": float(case.demos.n),
         "offset": float(np.linalg.norm(case.test.start_offset)),
         "gap": 1.0,
@@ -91,8 +106,13 @@ def own_value(case: CaseSpec, axis: str) -> float | None:
 
 
 def applies(case: CaseSpec, axis: str) -> bool:
-    """Whether an axis applies to a case (``gap`` needs obstacles)."""
-    return axis != "gap" or bool(case.obstacles)
+    """Whether an axis applies to a case (``gap`` needs obstacles, ``wander`` a hand that
+    wanders)."""
+    if axis == "gap":
+        return bool(case.obstacles)
+    if axis == "wander":
+        return case.demos.motion.wander_rms_m > 0
+    return True
 
 
 def _reference(case: CaseSpec) -> str:

@@ -10,7 +10,10 @@ axis. Every result of a derived case records the axis values.
 
 The axes (:data:`AXES`):
 
-- ``tremor``: scales the demonstrator's tremor RMS and jerk amplitude (1 = the case's own);
+- ``tremor``: scales the demonstrator's 8-12 Hz tremor RMS (1 = the case's own hand);
+  :func:`paper_tremor` is the level of the paper's trembling regime;
+- ``wander``: scales the demonstrator's low-frequency wander RMS (1 = the case's own);
+- ``spread``: the via-point spread between demonstrations (``via_jitter_m``), in [m];
 - ``demos``: the number of demonstrations;
 - ``offset``: the test start's distance from the demonstrated pick, in [m], along the
   case's own offset direction (+y when the case has none);
@@ -78,10 +81,36 @@ def _table(raw: dict[str, Any], key: str) -> dict[str, Any]:
     return table
 
 
+def _motion(raw: dict[str, Any]) -> dict[str, Any]:
+    return _table(_table(raw, "demos"), "motion")
+
+
 def _tremor(raw: dict[str, Any], factor: float, case: CaseSpec) -> None:
-    motion = _table(_table(raw, "demos"), "motion")
-    motion["tremor_rms_m"] = case.demos.motion.tremor_rms_m * factor
-    motion["jerk_amplitude_m"] = case.demos.motion.jerk_amplitude_m * factor
+    _motion(raw)["tremor_rms_m"] = case.demos.motion.tremor_rms_m * factor
+
+
+def _wander(raw: dict[str, Any], factor: float, case: CaseSpec) -> None:
+    if case.demos.motion.wander_rms_m <= 0:
+        raise CaseFileError(
+            f"case {case.id}'s hand has no wander (wander_rms_m = 0): the wander axis scales it"
+        )
+    _motion(raw)["wander_rms_m"] = case.demos.motion.wander_rms_m * factor
+
+
+def _spread(raw: dict[str, Any], metres: float, case: CaseSpec) -> None:
+    _motion(raw)["via_jitter_m"] = float(metres)
+
+
+def paper_tremor(case: CaseSpec) -> float:
+    """The ``tremor`` level of the paper's trembling regime on ``case``: lfd-sim 0.2's hand
+    (``legacy-synthetic``, made to look like the paper's trembling demonstrations) over
+    the case's own 8-12 Hz tremor RMS."""
+    from lfd_sim.task.hands import LEGACY_HAND, shipped_motion
+
+    own = case.demos.motion.tremor_rms_m
+    if own <= 0:
+        raise CaseFileError(f"case {case.id}'s hand has no tremor: no level reaches the paper's")
+    return shipped_motion(LEGACY_HAND).tremor_rms_m / own
 
 
 def _demos(raw: dict[str, Any], n: float, case: CaseSpec) -> None:
@@ -174,11 +203,29 @@ AXES: dict[str, Axis] = {
         Axis(
             "tremor",
             "",
-            "scales the hand's tremor and jerks (1 = the case's)",
+            "scales the hand's 8-12 Hz tremor (1 = the case's)",
             0,
-            20,
+            1000,
             False,
             _tremor,
+        ),
+        Axis(
+            "wander",
+            "",
+            "scales the hand's low-frequency wander (1 = the case's)",
+            0,
+            100,
+            False,
+            _wander,
+        ),
+        Axis(
+            "spread",
+            "m",
+            "via-point spread between demonstrations (the case's via_jitter_m)",
+            0,
+            0.1,
+            False,
+            _spread,
         ),
         Axis("demos", "", "number of demonstrations", 2, 50, True, _demos),
         Axis(

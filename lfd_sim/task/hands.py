@@ -34,6 +34,8 @@ from lfd_sim.learning.data.synthetic import HandMotionModel
 HANDS_DIR = "hands"
 #: The hand of a case that names none: calibrated on real kinesthetic recordings.
 DEFAULT_HAND = "ur5e-kinesthetic-2020"
+#: lfd-sim 0.2's hand (the hand model's own defaults): the paper's trembling regime.
+LEGACY_HAND = "legacy-synthetic"
 
 
 def shipped_hands() -> tuple[str, ...]:
@@ -66,6 +68,20 @@ def _hand_text(name: str, source: str) -> tuple[str, str]:
         )
     text = resources.files("lfd_sim.cases").joinpath(HANDS_DIR, f"{name}.toml").read_text()
     return text, f"shipped hand {name}"
+
+
+def shipped_motion(name: str) -> HandMotionModel:
+    """The hand model of the shipped hand ``name``.
+
+    Raises:
+        CaseFileError: no shipped hand of that name, or its file is malformed.
+    """
+    return HandMotionModel(**_hand_motion_values(*_hand_text(name, "shipped:")))
+
+
+def _hand_motion_values(text: str, where: str) -> dict[str, Any]:
+    motion = hand_motion_table(text, where)
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in motion.items()}
 
 
 def hand_motion_table(text: str, where: str) -> dict[str, Any]:

@@ -23,6 +23,8 @@ from typing import Any, Protocol
 import numpy as np
 
 from lfd_sim.baselines import fit_dmp
+from lfd_sim.baselines.cv_likelihood import CVLikelihoodPolicy, fit_cv_likelihood
+from lfd_sim.baselines.dp_gmm import DPGMMPolicy, fit_dp_gmm
 from lfd_sim.baselines.gmr_bic import BENCHMARK_PATIENCE, GMRBICPolicy, fit_gmr_bic
 from lfd_sim.baselines.promp import fit_promp
 from lfd_sim.baselines.trivial import (
@@ -126,6 +128,8 @@ def adapt_for(
         return _learn_promp(demos, sink), None
     if method.learner == "gmr-bic":
         return _learn_gmr_bic(demos, sink, setting), None
+    if method.learner in ("dp-gmm", "cv-ll"):
+        return _learn_model_selection(method.learner, demos, sink, setting), None
     if method.learner == "dmp":
         return _learn_dmp(demos, sink), None
     raise InvalidInputError(f"method {method.label!r} has no learner")
@@ -214,6 +218,27 @@ def _learn_gmr_bic(demos: DemonstrationSet, sink: LearningSink, setting: Learner
         setting.gmr_bic_fits[ks] = policy
     path_m = policy.reproduce()
     _baseline_record(sink, "gmr-bic", path_m, demos, n_components=policy.n_components)
+
+    def adapt(grasp: np.ndarray) -> np.ndarray:
+        cut = cut_in(path_m, grasp)
+        return _traced(sink, cut.points, cut)
+
+    return adapt
+
+
+def _learn_model_selection(
+    learner: str, demos: DemonstrationSet, sink: LearningSink, setting: LearnerSetting
+) -> Adapt:
+    """A model-selection baseline (the Dirichlet-process GMM, or K by cross-validated
+    likelihood) over the case's K range; the cut-in adapts its GMR path at the grasp."""
+    k_min, k_max = setting.k_range
+    policy: DPGMMPolicy | CVLikelihoodPolicy
+    if learner == "dp-gmm":
+        policy = fit_dp_gmm(demos, k_max, seed=setting.gmr_bic_seed)
+    else:
+        policy = fit_cv_likelihood(demos, range(k_min, k_max + 1), seed=setting.gmr_bic_seed)
+    path_m = policy.reproduce()
+    _baseline_record(sink, learner, path_m, demos, n_components=policy.n_components)
 
     def adapt(grasp: np.ndarray) -> np.ndarray:
         cut = cut_in(path_m, grasp)

@@ -44,7 +44,9 @@ class Method:
             ``"path"`` (given carry paths, see :mod:`lfd_sim.bench.given_paths`) or a
             trivial baseline's name (``"mean-demo"``, ``"nearest-demo"``, ``"straight"``,
             see :mod:`lfd_sim.baselines.trivial`), ``"promp"`` (a ProMP conditioned on
-            the grasp) or ``"gmr-bic"`` (the gmr package's GMM/GMR, K by BIC).
+            the grasp), ``"gmr-bic"`` (the gmr package's GMM/GMR, K by BIC), ``"dp-gmm"``
+            (a Dirichlet-process GMM, :mod:`lfd_sim.baselines.dp_gmm`) or ``"cv-ll"`` (K by
+            cross-validated likelihood, :mod:`lfd_sim.baselines.cv_likelihood`).
         plugin: For a plug-in, its ``module:attr`` path; for given paths, their file or
             directory.
         sf_scope: Where a criterion's reference statistics (sf, the z-scores) come from:
@@ -53,6 +55,10 @@ class Method:
             paper's pseudo-code computes sf (then no budget bounds the method).
         max_seeds: A sweep runs the method on the seeds below this only (None: on all),
             for its cost; the report says so where it tables the method.
+        adaptation: How a GMR method's path starts at the grasp: ``"cut-in"`` (the
+            paper's B-spline cut-in), or the ablations ``"join"`` (a straight segment to
+            the path's start) and ``"blend"`` (the start's offset faded out linearly),
+            :mod:`lfd_sim.learning.path.start_adaptation`.
     """
 
     name: str
@@ -65,6 +71,7 @@ class Method:
     plugin: str = ""
     sf_scope: str = "sample"
     max_seeds: int | None = None
+    adaptation: str = "cut-in"
 
     @property
     def searches(self) -> bool:
@@ -153,6 +160,60 @@ METHODS: dict[str, Method] = {
             description="ProMP (movement_primitives) conditioned on the grasp point",
         ),
         Method(
+            "aic",
+            "aic",
+            noise=False,
+            description="AIC only, no noise: bic's search with Akaike's penalty 2 p",
+        ),
+        Method(
+            "dp-gmm",
+            "none",
+            noise=False,
+            optimiser="none",
+            learner="dp-gmm",
+            description="Dirichlet-process GMM (scikit-learn's variational mixture) over "
+            "k_max components, K = weights > 0.01, GMR, cut-in",
+        ),
+        Method(
+            "cv-ll",
+            "none",
+            noise=False,
+            optimiser="none",
+            learner="cv-ll",
+            description="K by leave-one-demonstration-out likelihood over the budget's Ks "
+            "of the range, GMR, cut-in",
+        ),
+        Method(
+            "bic-join",
+            "bic",
+            noise=False,
+            adaptation="join",
+            description="bic without the cut-in: a straight segment from the grasp to the "
+            "path's start (ablation)",
+        ),
+        Method(
+            "bic-blend",
+            "bic",
+            noise=False,
+            adaptation="blend",
+            description="bic without the cut-in: the grasp's offset faded out linearly (ablation)",
+        ),
+        Method(
+            "ibe-z-join",
+            "ibe-z",
+            noise=True,
+            adaptation="join",
+            description="ibe-z without the cut-in: a straight segment from the grasp (ablation)",
+        ),
+        Method(
+            "ibe-z-blend",
+            "ibe-z",
+            noise=True,
+            adaptation="blend",
+            description="ibe-z without the cut-in: the grasp's offset faded out linearly "
+            "(ablation)",
+        ),
+        Method(
             "gmr-bic",
             "none",
             noise=False,
@@ -173,7 +234,19 @@ METHODS: dict[str, Method] = {
 #: In the gate it alone would add ~9 min to a 5 min budget.
 #: ibe-paper evaluates the whole index table of its case (1475 indices over K 2 to 60)
 #: before its search, where the sampled methods of the group fit ~25 % of it.
-FULL_SUITE_ONLY: tuple[str, ...] = ("gmr-bic", "ibe-paper")
+#: dp-gmm (~6 s a cell) and cv-ll (five fits per K: ~15 s) likewise. The cut-in
+#: ablations are claim 6's, which reads the full suite: four more methods in the quick
+#: suite would add a third to the gate's time.
+FULL_SUITE_ONLY: tuple[str, ...] = (
+    "gmr-bic",
+    "ibe-paper",
+    "dp-gmm",
+    "cv-ll",
+    "bic-join",
+    "bic-blend",
+    "ibe-z-join",
+    "ibe-z-blend",
+)
 
 
 def suite_methods(full: bool = False) -> tuple[Method, ...]:

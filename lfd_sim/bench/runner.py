@@ -41,8 +41,10 @@ from lfd_sim.learning import (
     IndexEvaluator,
     SearchResult,
     cut_in,
+    linear_blend,
     reproduction_variance,
     single_threaded,
+    straight_join,
 )
 from lfd_sim.results.episodes import EpisodeResult
 from lfd_sim.results.records import AxisValues, LearningRecord
@@ -130,6 +132,19 @@ def _learn_gmr(
                 other_found, _ = search(case, method, evaluator, seeds, other)
                 trace.choices[other] = evaluator.evaluate(other_found.best_index)
         trace.comparison_s = time.perf_counter() - t0
+
+    if method.adaptation != "cut-in":
+        start_at = straight_join if method.adaptation == "join" else linear_blend
+
+        def ablated(grasp: np.ndarray) -> np.ndarray:
+            points = start_at(path_m, grasp)
+            if trace is not None:
+                trace.adapted = points
+            return points
+
+        # The key names the adaptation: the same chosen path started otherwise is another
+        # carry path, never the cut-in's episode.
+        return ablated, chosen.path_mm.tobytes() + method.adaptation.encode()
 
     def adapt(grasp: np.ndarray) -> np.ndarray:
         cut = cut_in(path_m, grasp)

@@ -44,6 +44,11 @@ if TYPE_CHECKING:
         reproduction_variance,
         summarise_path,
     )
+    from lfd_sim.learning.path.start_adaptation import (
+        START_ADAPTATIONS,
+        linear_blend,
+        straight_join,
+    )
     from lfd_sim.learning.search.budget import budget
     from lfd_sim.learning.search.criteria import (
         BUILTIN_CRITERIA,
@@ -87,6 +92,7 @@ __all__ = [
     "DEFAULT_REG_COVAR",
     "OPTIMISERS",
     "SARL",
+    "START_ADAPTATIONS",
     "Box",
     "ClearanceFunction",
     "Criterion",
@@ -128,6 +134,7 @@ __all__ = [
     "gmr",
     "integrated_squared_jerk",
     "learn_path",
+    "linear_blend",
     "make_objective",
     "make_optimiser",
     "min_clearance",
@@ -140,6 +147,7 @@ __all__ = [
     "scaling_factor",
     "single_threaded",
     "stack_time_position",
+    "straight_join",
     "summarise_path",
     "synthetic_demonstrations",
 ]

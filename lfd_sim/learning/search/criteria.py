@@ -1,4 +1,4 @@
-"""Selection criteria, registered by name: BIC, Eudis (eq. 21), ln K * BIC, the literal
+"""Selection criteria, registered by name: BIC, AIC, Eudis (eq. 21), ln K * BIC, the literal
 IBE (eq. 22, with sf of eq. 23) and the scale-free ``ibe-z``; users add their own.
 
 A criterion maps one evaluated index (K, BIC, Eudis, clearance) and the statistics of the
@@ -12,7 +12,8 @@ so. Fits are equivariant (:mod:`.gmm`): with positions scaled by s and time by s
 BIC shifts by the constant 2 m (3 ln s + ln s_t) (m fitted points; 41,447 for mm -> m at
 m = 1000) and Eudis scales by s. Hence:
 
-- ``bic`` and ``eudis`` pick the same index in any unit;
+- ``bic``, ``aic`` and ``eudis`` pick the same index in any unit (AIC = -2 ln L + 2 p
+  shifts by the same constant as BIC);
 - ``ibe-z`` = z(BIC) + z(ln K) + z(Eudis), each term standardised over the reference
   sample, is invariant too (a z-score ignores shifts and scales);
 - ``lnk-bic`` and the literal ``ibe`` are not: the shift c becomes a penalty c ln K
@@ -33,6 +34,7 @@ from typing import Protocol
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError, did_you_mean
+from lfd_sim.learning.mixture.gmm import n_free_parameters
 
 
 class Scored(Protocol):
@@ -46,6 +48,8 @@ class Scored(Protocol):
     def eudis(self) -> float: ...
     @property
     def clearance(self) -> float | None: ...
+    @property
+    def log_likelihood(self) -> float: ...
 
 
 def eudis(path: np.ndarray, demos: np.ndarray) -> float:
@@ -246,8 +250,15 @@ def register_criterion(
     return criterion
 
 
+def _aic(ev: Scored, stats: TableStats | None) -> float:
+    # Akaike's criterion of the same fit: -2 ln L + 2 p, p the free parameters of a
+    # full-covariance GMM over (t, x, y, z).
+    return float(-2.0 * ev.log_likelihood + 2.0 * n_free_parameters(ev.n_components, 4))
+
+
 for _c in (
     Criterion("bic", lambda ev, _: float(ev.bic), False, True, 1, "BIC (eq. 20)"),
+    Criterion("aic", _aic, False, True, 1, "AIC: -2 ln L + 2 p (Akaike), the same fits as BIC"),
     Criterion("eudis", lambda ev, _: float(ev.eudis), False, True, 1, "Eudis (eq. 21)"),
     Criterion(
         "lnk-bic",
@@ -346,6 +357,7 @@ def criterion_value(
     eudis_mm: float,
     sf: float | None = None,
     stats: TableStats | None = None,
+    log_likelihood: float = math.nan,
 ) -> float:
     """Value of a named criterion for plain numbers (lower is better).
 
@@ -356,12 +368,13 @@ def criterion_value(
         eudis_mm: Eudis of the reproduced path, eq. 21.
         sf: Scaling factor for ``"ibe"`` when no ``stats`` are given.
         stats: Reference statistics, for criteria that use them.
+        log_likelihood: Total ln L of the fit, for ``aic`` (NaN, the default, gives NaN).
     """
     criterion = get_criterion(name)
     if sf is not None:
         base = stats or TableStats(0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, math.nan)
         stats = replace(base, sf=float(sf))
-    ev = _Plain(int(n_components), float(bic), float(eudis_mm), None)
+    ev = _Plain(int(n_components), float(bic), float(eudis_mm), None, float(log_likelihood))
     if criterion.uses_stats and stats is None:
         raise InvalidInputError(
             f"criterion {criterion.name!r} needs sf or the reference statistics (stats=)"
@@ -375,3 +388,4 @@ class _Plain:
     bic: float
     eudis: float
     clearance: float | None
+    log_likelihood: float = math.nan

@@ -180,8 +180,10 @@ METHODS: dict[str, Method] = {
             noise=False,
             optimiser="none",
             learner="cv-ll",
+            # Five fits per K evaluated (~15 s a cell): seeds 0-9, as ibe-paper.
+            max_seeds=10,
             description="K by leave-one-demonstration-out likelihood over the budget's Ks "
-            "of the range, GMR, cut-in",
+            "of the range, GMR, cut-in (seeds 0-9)",
         ),
         Method(
             "bic-join",
@@ -219,7 +221,11 @@ METHODS: dict[str, Method] = {
             noise=False,
             optimiser="none",
             learner="gmr-bic",
-            description="the gmr package's GMM/GMR, K by BIC over the case's K range, cut-in",
+            # ~32 s of CPU a cell on the calibrated hand's demonstrations (its BIC keeps
+            # falling towards K = 60, so the stopping rule rarely stops it): seeds 0-9.
+            max_seeds=10,
+            description="the gmr package's GMM/GMR, K by BIC over the case's K range, cut-in "
+            "(seeds 0-9)",
         ),
     )
 }

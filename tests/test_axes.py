@@ -7,6 +7,7 @@ from __future__ import annotations
 import subprocess
 import sys
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,11 +15,12 @@ import pytest
 from lfd_sim.bench import METHODS, run_cell
 from lfd_sim.bench.cell_demos import record_demos
 from lfd_sim.errors import CaseFileError
-from lfd_sim.learning.data.synthetic import smooth_path
+from lfd_sim.learning.data.synthetic import HandMotionModel, smooth_path
 from lfd_sim.learning.path.geometry import min_clearance
 from lfd_sim.results.episodes import EpisodeResult
 from lfd_sim.sim import load_case
-from lfd_sim.task.axes import GAP_PATH_SAMPLES, GAP_TOLERANCE_M, parse_axes
+from lfd_sim.studies.difficulty import DIFFICULTY_LEVELS, PAPER_TREMOR_LEVEL
+from lfd_sim.task.axes import GAP_PATH_SAMPLES, GAP_TOLERANCE_M, paper_tremor, parse_axes
 from lfd_sim.task.obstacles import obstacle_primitives
 
 
@@ -35,16 +37,39 @@ def test_a_derived_case_has_a_canonical_id_and_its_own_hash():
     assert parse_axes("case2_obstacles") == ("case2_obstacles", {})
 
 
-def test_tremor_scales_the_tremor_and_jerks_and_nothing_else():
+@pytest.mark.parametrize(
+    ("axis", "value", "field", "expected"),
+    [
+        ("tremor", 2.5, "tremor_rms_m", lambda own: 2.5 * own.tremor_rms_m),
+        ("wander", 3.0, "wander_rms_m", lambda own: 3.0 * own.wander_rms_m),
+        ("spread", 0.03, "via_jitter_m", lambda own: 0.03),
+    ],
+)
+def test_each_hand_axis_sets_its_parameter_and_nothing_else(axis, value, field, expected):
     base = load_case("case3_narrow_passage")
-    case = load_case("case3_narrow_passage@tremor=2.5")
+    case = load_case(f"case3_narrow_passage@{axis}={value}")
     motion, own = case.demos.motion, base.demos.motion
-    assert motion.tremor_rms_m == pytest.approx(2.5 * own.tremor_rms_m, rel=1e-15)
-    assert motion.jerk_amplitude_m == pytest.approx(2.5 * own.jerk_amplitude_m, rel=1e-15)
-    assert replace(motion, tremor_rms_m=0, jerk_amplitude_m=0) == replace(
-        own, tremor_rms_m=0, jerk_amplitude_m=0
-    )
+    assert getattr(motion, field) == pytest.approx(expected(own), rel=1e-15)
+    assert replace(motion, **{field: 0.0}) == replace(own, **{field: 0.0})
     assert (case.obstacles, case.test, case.box) == (base.obstacles, base.test, base.box)
+
+
+def test_the_paper_s_trembling_regime_is_the_legacy_hand_s_tremor():
+    case = load_case("case1_conveyor")
+    level = paper_tremor(case)
+    assert level * case.demos.motion.tremor_rms_m == pytest.approx(HandMotionModel().tremor_rms_m)
+    # The difficulty study's named level is that factor, rounded to its text.
+    assert PAPER_TREMOR_LEVEL == pytest.approx(level, rel=1e-3)
+    assert PAPER_TREMOR_LEVEL in DIFFICULTY_LEVELS["tremor"]
+
+
+def test_wander_needs_a_hand_that_wanders(tmp_path):
+    still = tmp_path / "still.toml"
+    text = (Path(__file__).parents[1] / "lfd_sim/cases/case1_conveyor.toml").read_text()
+    text = text.replace('id = "case1_conveyor"', 'id = "still-hand"')
+    still.write_text(text + "\n[demos.motion]\nwander_rms_m = 0.0\n")
+    with pytest.raises(CaseFileError, match="has no wander"):
+        load_case(f"{still}@wander=2")
 
 
 def test_demos_and_offset_and_takt_set_their_values():

@@ -23,8 +23,8 @@ from lfd_sim.learning.data.recording_stats import (
     medians,
 )
 from lfd_sim.learning.data.synthetic import HandMotionModel, hand_path, synthetic_demonstrations
-from lfd_sim.sim import load_case
-from lfd_sim.task.hands import shipped_hands
+from lfd_sim.sim import load_case, shipped_cases
+from lfd_sim.task.hands import DEFAULT_HAND, LEGACY_HAND, shipped_hands, shipped_motion
 
 CASE = load_case("case1_conveyor")
 VIA = np.array(CASE.demos.via)
@@ -142,6 +142,18 @@ def test_a_case_names_a_hand_file_by_path_or_by_shipped_name(tmp_path):
     (tmp_path / "hands" / "mine.toml").write_text(text.read_text().replace("0.4", "0.5"))
     changed = load_case(str(_case_naming(tmp_path, "hands/mine.toml")))
     assert changed.content_hash != by_path.content_hash  # a changed hand file, a changed case
+
+
+def test_every_shipped_case_has_the_calibrated_hand_unless_it_names_another(tmp_path):
+    calibrated = shipped_motion(DEFAULT_HAND)
+    for case_id in shipped_cases():
+        motion = load_case(case_id).demos.motion
+        # Case 3 holds its routes tighter (its own via jitter); the hand is the default.
+        assert replace(motion, via_jitter_m=calibrated.via_jitter_m) == calibrated, case_id
+    # lfd-sim 0.2's hand is the model's own defaults, by name.
+    assert shipped_motion(LEGACY_HAND) == HandMotionModel()
+    legacy = load_case(str(_case_naming(tmp_path, LEGACY_HAND)))
+    assert legacy.demos.motion == HandMotionModel()
 
 
 @pytest.mark.parametrize(

@@ -8,7 +8,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
-from scipy.signal import butter, sosfiltfilt, welch
+from scipy.signal import butter, sosfiltfilt
 
 from lfd_sim.errors import CaseFileError, InvalidInputError
 from lfd_sim.learning import cut_in
@@ -171,15 +171,25 @@ def test_demonstrations_tremble_differ_and_repeat_bit_for_bit(cells, tmp_path):
         assert np.array_equal(x, y)
     assert not np.allclose(a.demos.positions[0], a.demos.positions[1], atol=1e-3)
     fs = cell.case.demos.motion.sample_rate_hz
-    raw = a.raw[0]
-    smooth = sosfiltfilt(butter(4, 4.0, fs=fs, output="sos"), raw, axis=0)
-    f, p_raw = welch(raw - raw.mean(0), fs=fs, axis=0, nperseg=128)
-    _, p_smooth = welch(smooth - smooth.mean(0), fs=fs, axis=0, nperseg=128)
-    band = (f >= 8) & (f <= 12)
-    assert p_raw[band].sum() > 20 * p_smooth[band].sum()
+    via = np.array(cell.case.demos.via)
+    high = butter(4, 4.0, btype="highpass", fs=fs, output="sos")
+
+    def above_4_hz_mm(path: np.ndarray) -> float:
+        return float(np.sqrt(np.mean(np.sum(sosfiltfilt(high, path, axis=0) ** 2, axis=1)))) * 1e3
+
+    # What each demonstration meant: the case's via-points from its own start, smooth;
+    # the recording carries the hand's tremor, jerks and the sensor above 4 Hz besides.
+    assert a.intended is not None and len(a.intended) == len(a.raw)
+    for meant, recorded in zip(a.intended, a.raw, strict=True):
+        assert meant.shape == recorded.shape
+        np.testing.assert_allclose(meant[-1], via[-1], atol=1e-12)
+        assert np.linalg.norm(meant[0] - recorded[0]) < 0.01
+        assert above_4_hz_mm(recorded) > 10 * above_4_hz_mm(meant)
     a.save(tmp_path / "demos")
     back = Demonstrations.load(tmp_path / "demos")
     assert np.array_equal(back.demos.positions, a.demos.positions)
+    assert back.intended is not None
+    assert all(np.array_equal(x, y) for x, y in zip(back.intended, a.intended, strict=True))
     assert back.metadata["case"] == "case1_conveyor"
 
 

@@ -118,6 +118,22 @@ def test_a_path_equal_to_a_held_out_demo_scores_zero():
     assert errors["heldout_demos"] == 2
 
 
+def test_the_intended_path_error_compares_the_same_reproductions_with_what_was_meant():
+    x = np.linspace(0.0, 0.5, 80)
+    times = np.linspace(0.0, 1.0, 80)
+    meant = np.column_stack([x, np.zeros_like(x), np.zeros_like(x)])
+    recorded = meant + [0.0, 0.0, 0.003]  # the held-out demo: 3 mm above what it meant
+    path = meant + [0.0, 0.001, 0.0]  # the reproduction: 1 mm beside it
+    errors = heldout_errors([path], [(times, recorded)], None, [meant])
+    assert errors["intended_frechet_mm"] == pytest.approx(1.0)
+    assert errors["intended_dtw_mm"] == pytest.approx(1.0)
+    assert errors["heldout_frechet_mm"] == pytest.approx(np.hypot(1.0, 3.0))
+    # Where nothing is known of the intention, nothing is claimed.
+    assert "intended_dtw_mm" not in heldout_errors([path], [(times, recorded)], None)
+    with pytest.raises(InvalidInputError, match="intended paths"):
+        heldout_errors([path], [(times, recorded)], None, [meant, meant])
+
+
 def test_held_out_errors_are_in_millimetres_and_averaged_over_the_demos():
     x = np.linspace(0.0, 0.5, 80)
     demo = np.column_stack([x, np.zeros_like(x), np.zeros_like(x)])

@@ -59,6 +59,8 @@ class Method:
             paper's B-spline cut-in), or the ablations ``"join"`` (a straight segment to
             the path's start) and ``"blend"`` (the start's offset faded out linearly),
             :mod:`lfd_sim.learning.path.start_adaptation`.
+        fixed_k: A GMR path at this K alone (no noise, nothing chosen): the K trade-off
+            study's methods (:func:`fixed_k_method`); None searches the case's K range.
     """
 
     name: str
@@ -72,6 +74,7 @@ class Method:
     sf_scope: str = "sample"
     max_seeds: int | None = None
     adaptation: str = "cut-in"
+    fixed_k: int | None = None
 
     @property
     def searches(self) -> bool:
@@ -86,7 +89,11 @@ class Method:
 
     def space(self, case: CaseSpec) -> SearchSpace:
         """The index space this method searches for a case."""
-        ks = tuple(range(case.search.k_min, case.search.k_max + 1))
+        ks = (
+            (self.fixed_k,)
+            if self.fixed_k is not None
+            else tuple(range(case.search.k_min, case.search.k_max + 1))
+        )
         if not self.noise:
             return SearchSpace((0.0,), (0.0,), ks)
         return SearchSpace(case.search.mu_noise, case.search.sigma_noise, ks)
@@ -253,6 +260,21 @@ FULL_SUITE_ONLY: tuple[str, ...] = (
     "ibe-z-join",
     "ibe-z-blend",
 )
+
+
+def fixed_k_method(k: int) -> Method:
+    """The GMM/GMR path at K = ``k`` without noise and without a choice: the one index is
+    evaluated (the whole table, so no sample or budget applies), then the cut-in."""
+    if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+        raise InvalidInputError(f"a fixed K is a whole number >= 1, got {k!r}")
+    return Method(
+        f"fixed-k{k}",
+        "bic",
+        noise=False,
+        sf_scope="table",
+        fixed_k=k,
+        description=f"the GMR path at K = {k}, no noise, no search (the K trade-off)",
+    )
 
 
 def suite_methods(full: bool = False) -> tuple[Method, ...]:

@@ -441,6 +441,26 @@ def cmd_study(args: argparse.Namespace) -> int:
     from lfd_sim.report.difficulty import difficulty_markdown
     from lfd_sim.studies.difficulty import difficulty_study
 
+    if args.name == "k-tradeoff":
+        from lfd_sim.report.k_tradeoff import k_tradeoff_markdown
+        from lfd_sim.studies.k_tradeoff import k_tradeoff_study
+
+        if args.methods is not None:
+            from lfd_sim.errors import InvalidInputError
+
+            raise InvalidInputError(
+                "the K trade-off study runs its own fixed-K methods: no --methods"
+            )
+        table = k_tradeoff_study(
+            Path(args.out),
+            seeds=args.seeds,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            cache=cache_of(args, args.out),
+            progress=progress_bar,
+        )
+        print("\n".join(k_tradeoff_markdown(table, {})))
+        return 0
     methods = tuple(methods_of(args.methods)) if args.methods is not None else None
     study = difficulty_study(
         Path(args.out),
@@ -592,6 +612,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         sf_seeds=args.sf_seeds,
         unit_seeds=args.unit_seeds,
         difficulty_seeds=args.difficulty_seeds,
+        k_tradeoff_seeds=args.k_tradeoff_seeds,
         generalisation_seeds=args.generalisation_seeds,
         dataset_repetitions=args.dataset_repetitions,
         timing_seeds=args.timing_seeds,

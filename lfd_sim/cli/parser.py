@@ -361,13 +361,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True)
     p = command(
         "study",
-        "a study over difficulty axes: 'difficulty' runs every method along each axis "
-        "(tremor, demos, offset, gap, takt) on the paper's two cases, to its breaking point",
+        "a study on the paper's two cases: 'difficulty' runs every method along each axis "
+        "(tremor, wander, spread, demos, offset, gap, takt) to its breaking point; "
+        "'k-tradeoff' the GMR path at fixed K from 2 to 60, no search",
         "lfd-sim study difficulty --out results/difficulty --seeds 10",
         commands.cmd_study,
         (workers_options(True), cache_options("OUT/.cache")),
     )
-    p.add_argument("name", choices=["difficulty"], help="the study")
+    p.add_argument("name", choices=["difficulty", "k-tradeoff"], help="the study")
     p.add_argument("--out", required=True, help="results directory (resumed if it exists)")
     p.add_argument("--seeds", type=COUNT, default=10, help="seeds per level and method")
     p.add_argument("--methods", default=None, help="comma-separated method labels (default: all)")
@@ -393,6 +394,12 @@ def build_parser() -> argparse.ArgumentParser:
         type=COUNT,
         default=10,
         help="seeds per level of the difficulty study (lfd-sim study difficulty)",
+    )
+    p.add_argument(
+        "--k-tradeoff-seeds",
+        type=COUNT,
+        default=10,
+        help="seeds per K of the K trade-off study (lfd-sim study k-tradeoff)",
     )
     p.add_argument(
         "--generalisation-seeds",

@@ -32,6 +32,9 @@ UNITS_FILE = "units.json"
 #: The difficulty study's sweep (a subdirectory) and its table.
 DIFFICULTY_DIR = "difficulty"
 DIFFICULTY_FILE = "difficulty.json"
+#: The K trade-off study's sweep (a subdirectory) and its table.
+K_TRADEOFF_DIR = "k_tradeoff"
+K_TRADEOFF_FILE = "k_tradeoff.json"
 #: The generalisation suite's sweep (every generated layout), and the generation records
 #: of the families its layouts came from (``lfd-sim cases generate``'s, without fates).
 GENERALISATION_DIR = "generalisation"
@@ -78,6 +81,12 @@ def read_difficulty(results_dir: Path) -> dict[str, Any] | None:
     return json.loads(path.read_text()) if path.exists() else None
 
 
+def read_k_tradeoff(results_dir: Path) -> dict[str, Any] | None:
+    """The K trade-off study's table, or None if the directory has none."""
+    path = Path(results_dir) / K_TRADEOFF_FILE
+    return json.loads(path.read_text()) if path.exists() else None
+
+
 class Results:
     """A results directory, grouped for the report.
 
@@ -100,6 +109,7 @@ class Results:
         self.units = read_units(results_dir)
         self.difficulty = read_difficulty(results_dir)
         self.difficulty_episodes = read_difficulty_episodes(results_dir)
+        self.k_tradeoff = read_k_tradeoff(results_dir)
         self.min_jerk = read_min_jerk(results_dir)
         self.generalisation = read_generalisation(results_dir)
         # The shipped suite's, the generalisation suite's and the dataset protocols'

@@ -14,7 +14,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from lfd_sim.report.data import DIFFICULTY_DIR, GENERALISATION_DIR, MIN_JERK_DIR
+from lfd_sim.report.data import DIFFICULTY_DIR, GENERALISATION_DIR, K_TRADEOFF_DIR, MIN_JERK_DIR
 from lfd_sim.report.evaluation import DATASETS_DIR, ROWS_FILE, SUMMARY_FILE
 from lfd_sim.results.episodes import EPISODES_FILE, read_sweep_time
 
@@ -23,6 +23,7 @@ SWEEP_STAGE_DIRS: dict[str, str] = {
     "sweep": ".",
     "min-jerk": MIN_JERK_DIR,
     "difficulty": DIFFICULTY_DIR,
+    "k-tradeoff": K_TRADEOFF_DIR,
     "generalisation": GENERALISATION_DIR,
 }
 #: The LASA stage's summary file (relative to OUT).

@@ -39,6 +39,7 @@ from lfd_sim.studies.difficulty import DIFFICULTY_CASES, difficulty_study
 from lfd_sim.studies.evaluate import NOT_APPLICABLE, evaluate_dataset
 from lfd_sim.studies.figure_data import write_figure_data
 from lfd_sim.studies.generate import generation_file
+from lfd_sim.studies.k_tradeoff import k_tradeoff_study
 from lfd_sim.studies.optimisers import run_study
 from lfd_sim.studies.sf import sf_study
 from lfd_sim.studies.staleness import is_fresh, stamp, study_key
@@ -66,6 +67,7 @@ class ReproductionPlan:
         sf_seeds: Seeds per case of the sf study (exhaustive tables).
         unit_seeds: Seeds per case of the unit study (tables refitted in mm, cm, m).
         difficulty_seeds: Seeds per level of the difficulty study (0: not run).
+        k_tradeoff_seeds: Seeds per K of the K trade-off study (0: not run).
         generalisation_seeds: Seeds per generated layout of the generalisation suite
             (every method on every layout shipped under ``lfd_sim/cases/generated``;
             0: not run).
@@ -87,6 +89,7 @@ class ReproductionPlan:
     sf_seeds: int = 10
     unit_seeds: int = 1
     difficulty_seeds: int = 10
+    k_tradeoff_seeds: int = 10
     generalisation_seeds: int = 2
     generalisation_layouts: tuple[Path, ...] | None = None
     dataset_repetitions: int = 10
@@ -186,6 +189,21 @@ def stages(
                 lambda: difficulty_study(
                     out,
                     seeds=plan.difficulty_seeds,
+                    workers=plan.workers,
+                    scheduler=plan.scheduler,
+                    cache=cache,
+                    progress=progress,
+                    cases=paper,
+                ),
+            )
+        )
+    if plan.k_tradeoff_seeds and paper:
+        out_stages.append(
+            (
+                "k-tradeoff",
+                lambda: k_tradeoff_study(
+                    out,
+                    seeds=plan.k_tradeoff_seeds,
                     workers=plan.workers,
                     scheduler=plan.scheduler,
                     cache=cache,

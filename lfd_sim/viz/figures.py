@@ -39,7 +39,7 @@ from matplotlib.ticker import MaxNLocator
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import curvature_at_scale
 from lfd_sim.report.captions import caption
-from lfd_sim.report.data import read_difficulty
+from lfd_sim.report.data import read_difficulty, read_k_tradeoff
 from lfd_sim.report.difficulty import axis_label
 from lfd_sim.report.figure_data import (
     FIGURE_DATA_DIR,
@@ -48,6 +48,7 @@ from lfd_sim.report.figure_data import (
     figure_data_path,
     load_figure_data,
 )
+from lfd_sim.report.k_tradeoff import chosen_ks
 from lfd_sim.results.episodes import write_atomic
 from lfd_sim.results.gate import read_results
 from lfd_sim.results.summary import summarise, summary_markdown
@@ -91,6 +92,10 @@ METHOD_STYLES = {
     "mean-demo": MethodStyle("#3f007d", (0, (4, 1, 1, 1)), "<"),  # L* 18
     "nearest-demo": MethodStyle("#d9f0a3", (0, (4, 1, 1, 1, 1, 1, 1, 1)), ">"),  # L* 92
     "straight": MethodStyle("#9c5a1e", (0, (10, 2, 2, 2)), "d"),  # L* 45
+    # The model-selection baselines beside the criteria.
+    "aic": MethodStyle("#f46d43", (0, (2, 1)), "o"),  # red-orange, L* 62
+    "dp-gmm": MethodStyle("#66c2a5", (0, (6, 1)), "X"),  # teal, L* 73
+    "cv-ll": MethodStyle("#5e3c99", (0, (1, 2)), "8"),  # violet, L* 34
 }
 #: Methods outside the palette (a plug-in, a given path) get these colours, by label.
 _SPARE = ("#555555", "#8c510a", "#35978f", "#7b3294")
@@ -469,6 +474,57 @@ def difficulty_figures(study: dict, out_dir: Path) -> list[Path]:
     return paths
 
 
+def k_tradeoff_figures(
+    study: dict, chosen: dict[str, dict[str, float]], out_dir: Path
+) -> list[Path]:
+    """Per case of the K trade-off study: success (Wilson 95 %), median cycle time and
+    median DTW (held-out and intended path) of the fixed-K path against K, each method's
+    median chosen K marked (``chosen``: :func:`lfd_sim.report.k_tradeoff.chosen_ks`)."""
+    paths = []
+    ks = np.array(study["k_values"], dtype=float)
+    for case, rows in study["cases"].items():
+        table = [rows[str(int(k))] for k in ks]
+
+        def column(key: str, table: list = table) -> np.ndarray:
+            return np.array([np.nan if r[key] is None else r[key] for r in table], dtype=float)
+
+        fig, (ax1, ax2, ax3) = plt.subplots(1, 3, figsize=(13, 4))
+        rate = column("rate")
+        low = rate - np.array([r["ci95"][0] for r in table])
+        high = np.array([r["ci95"][1] for r in table]) - rate
+        ax1.errorbar(ks, rate, yerr=[low, high], marker="o", capsize=2, color="0.2")
+        ax1.set_ylim(-0.03, 1.03)
+        ax1.set_ylabel("task success (Wilson 95 %)")
+        ax2.plot(ks, column("median_cycle_time_s"), marker="o", color="0.2")
+        ax2.set_ylabel("median cycle time of the successes [s]")
+        ax3.plot(ks, column("median_heldout_dtw_mm"), marker="o", color="0.2", label="held-out")
+        ax3.plot(
+            ks, column("median_intended_dtw_mm"), marker="s", ls="--", color="0.5", label="intended"
+        )
+        ax3.set_ylabel("median DTW [mm]")
+        ax3.legend(fontsize=7, loc="upper right")
+        for ax in (ax1, ax2, ax3):
+            ax.set_xscale("log")
+            ax.set_xticks(ks, [f"{int(k)}" for k in ks], fontsize=7)
+            ax.minorticks_off()
+            ax.set_xlabel("fixed K")
+            for method, k in chosen.get(case, {}).items():
+                ax.axvline(k, lw=0.9, ls=":", **{"color": method_style(method).line()["color"]})
+        for method, k in sorted(chosen.get(case, {}).items(), key=lambda x: x[1]):
+            ax1.plot(
+                [], [], ls=":", label=f"{method}: {k:g}", color=method_style(method).line()["color"]
+            )
+        ax1.set_title(f"{case}: success at fixed K", fontsize=9)
+        ax2.set_title(f"{case}: cycle time at fixed K", fontsize=9)
+        ax3.set_title(f"{case}: shape error at fixed K", fontsize=9)
+        fig.legend(
+            *ax1.get_legend_handles_labels(), loc="lower center", ncol=7, fontsize=7, frameon=False
+        )
+        fig.tight_layout(rect=(0, 0.12, 1, 1))
+        paths.append(_save(fig, out_dir / f"{case}_k_tradeoff.png", tight=False))
+    return paths
+
+
 def table_figures(data: FigureData, out_dir: Path) -> list[Path]:
     """From the exhaustive table: K and BIC against sigma (Fig. 5), K and IBE against sf."""
     case_id, bic, ks, sigmas = data.case_id, data.bic, data.n_components, data.sigma_noise_mm
@@ -541,6 +597,10 @@ def write_report(results_dir: Path, out_dir: Path) -> list[Path]:
     difficulty = read_difficulty(results_dir)
     if difficulty is not None:
         figures += difficulty_figures(difficulty, out_dir)
+    tradeoff = read_k_tradeoff(results_dir)
+    if tradeoff is not None:
+        chosen = chosen_ks(results, tradeoff["cases"])
+        figures += k_tradeoff_figures(tradeoff, chosen, out_dir)
     missing = []
     for case_id in summary["cases"]:
         path = figure_data_path(results_dir, case_id)

@@ -38,10 +38,18 @@ _CAPTIONS = {
         "methods that chose the same path overlap, told apart by their staggered markers."
     ),
     "difficulty_tremor": "{axis_sentence}",
+    "difficulty_wander": "{axis_sentence}",
+    "difficulty_spread": "{axis_sentence}",
     "difficulty_demos": "{axis_sentence}",
     "difficulty_offset": "{axis_sentence}",
     "difficulty_gap": "{axis_sentence}",
     "difficulty_takt": "{axis_sentence}",
+    "k_tradeoff": (
+        "The GMR path of {case} at fixed K, no noise and no search (the K trade-off study): "
+        "success with its Wilson 95 % interval, the median cycle time of the successes and "
+        "the median DTW against the held-out demonstrations and their intended paths, "
+        "against K; dotted lines mark each method's median chosen K in the full suite."
+    ),
     "k_bic_sigma": (
         "For seed 0 of {case}: the K of least BIC and that BIC against sigma_noise, one "
         "line per mu_noise, over the exhaustive grid (the paper's Fig. 5); this is the "

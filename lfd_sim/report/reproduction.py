@@ -36,6 +36,7 @@ from lfd_sim.report.data import Results
 from lfd_sim.report.difficulty import demos_claim, difficulty_markdown
 from lfd_sim.report.generalisation import generalisation_markdown
 from lfd_sim.report.k_range import at_upper_bound, k_bound_markdown
+from lfd_sim.report.k_tradeoff import chosen_ks, k_tradeoff_markdown
 from lfd_sim.report.leaderboard import leaderboard_markdown
 from lfd_sim.report.markdown import md_table, median_of, verdict_cell
 from lfd_sim.report.sections import (
@@ -371,6 +372,15 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         for c, axes in results.difficulty["cases"].items():
             for axis in axes:
                 lines += link(f"{c}_difficulty_{axis}")
+    if results.k_tradeoff is not None:
+        chosen = chosen_ks(results.episodes, results.k_tradeoff["cases"])
+        lines += [
+            "### The K trade-off: the GMR path at fixed K",
+            "",
+            *k_tradeoff_markdown(results.k_tradeoff, chosen),
+        ]
+        for c in results.k_tradeoff["cases"]:
+            lines += link(f"{c}_k_tradeoff")
     if results.generalisation is not None:
         episodes, families = results.generalisation
         kept = {

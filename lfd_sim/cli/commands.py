@@ -613,6 +613,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
         unit_seeds=args.unit_seeds,
         difficulty_seeds=args.difficulty_seeds,
         k_tradeoff_seeds=args.k_tradeoff_seeds,
+        anytime_seeds=args.anytime_seeds,
         generalisation_seeds=args.generalisation_seeds,
         dataset_repetitions=args.dataset_repetitions,
         timing_seeds=args.timing_seeds,

@@ -396,6 +396,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="seeds per level of the difficulty study (lfd-sim study difficulty)",
     )
     p.add_argument(
+        "--anytime-seeds",
+        type=COUNT,
+        default=20,
+        help="landscapes (seeds) per case of the anytime optimiser curves",
+    )
+    p.add_argument(
         "--k-tradeoff-seeds",
         type=COUNT,
         default=10,

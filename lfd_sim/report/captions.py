@@ -44,6 +44,20 @@ _CAPTIONS = {
     "difficulty_offset": "{axis_sentence}",
     "difficulty_gap": "{axis_sentence}",
     "difficulty_takt": "{axis_sentence}",
+    "anytime_ibe": (
+        "The literal IBE's landscapes (20 seeds' exhaustive tables of each case): each "
+        "optimiser's share of runs at the exhaustive minimum and its mean regret against "
+        "the distinct evaluations spent, pooled over the cases; the dotted line ends the "
+        "15-index reference sample."
+    ),
+    "anytime_ibe-z": (
+        "As for the literal IBE, on ibe-z's landscapes (the same tables): share of runs at "
+        "the exhaustive minimum and mean regret against the evaluations spent."
+    ),
+    "anytime_bic": (
+        "As for the literal IBE, on BIC's noise-free landscapes (K 2-60 alone, 59 indices, "
+        "budget 25): share of runs at the exhaustive minimum and mean regret."
+    ),
     "k_tradeoff": (
         "The GMR path of {case} at fixed K, no noise and no search (the K trade-off study): "
         "success with its Wilson 95 % interval, the median cycle time of the successes and "

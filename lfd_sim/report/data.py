@@ -32,6 +32,8 @@ UNITS_FILE = "units.json"
 #: The difficulty study's sweep (a subdirectory) and its table.
 DIFFICULTY_DIR = "difficulty"
 DIFFICULTY_FILE = "difficulty.json"
+#: The anytime optimiser curves' file.
+ANYTIME_FILE = "anytime.json"
 #: The K trade-off study's sweep (a subdirectory) and its table.
 K_TRADEOFF_DIR = "k_tradeoff"
 K_TRADEOFF_FILE = "k_tradeoff.json"
@@ -87,6 +89,12 @@ def read_k_tradeoff(results_dir: Path) -> dict[str, Any] | None:
     return json.loads(path.read_text()) if path.exists() else None
 
 
+def read_anytime(results_dir: Path) -> dict[str, Any] | None:
+    """The anytime optimiser curves, or None if the directory has none."""
+    path = Path(results_dir) / ANYTIME_FILE
+    return json.loads(path.read_text()) if path.exists() else None
+
+
 class Results:
     """A results directory, grouped for the report.
 
@@ -110,6 +118,7 @@ class Results:
         self.difficulty = read_difficulty(results_dir)
         self.difficulty_episodes = read_difficulty_episodes(results_dir)
         self.k_tradeoff = read_k_tradeoff(results_dir)
+        self.anytime = read_anytime(results_dir)
         self.min_jerk = read_min_jerk(results_dir)
         self.generalisation = read_generalisation(results_dir)
         # The shipped suite's, the generalisation suite's and the dataset protocols'

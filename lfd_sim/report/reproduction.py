@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from lfd_sim.learning.search.budget import SF_SAMPLE
+from lfd_sim.report.anytime import anytime_markdown
 from lfd_sim.report.captions import caption
 from lfd_sim.report.claims.execution import JOINT_SHARE_DROPPED, dynamics_table, sharp_turn_claim
 from lfd_sim.report.claims.pairs import metric_difference, sign_text, success_difference
@@ -372,6 +373,14 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         for c, axes in results.difficulty["cases"].items():
             for axis in axes:
                 lines += link(f"{c}_difficulty_{axis}")
+    if results.anytime is not None:
+        lines += [
+            "### Anytime optimiser curves: reaching the global minimum over many landscapes",
+            "",
+            *anytime_markdown(results.anytime),
+        ]
+        for criterion in results.anytime["criteria"]:
+            lines += link(f"anytime_{criterion}")
     if results.k_tradeoff is not None:
         chosen = chosen_ks(results.episodes, results.k_tradeoff["cases"])
         lines += [

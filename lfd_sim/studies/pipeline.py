@@ -1,8 +1,10 @@
 """The paper reproduction as a pipeline of named, resumable stages.
 
 Stages, in order: the full sweep (every shipped case and method, ``seeds`` seeds), the
-min-jerk comparison sweep, the optimiser study, the sf study, the unit study, the
-difficulty study (:mod:`lfd_sim.studies.difficulty`), the generalisation suite (every
+min-jerk comparison sweep, the optimiser study, the anytime optimiser curves
+(:mod:`lfd_sim.studies.anytime`), the sf study, the unit study, the difficulty study
+(:mod:`lfd_sim.studies.difficulty`), the K trade-off study
+(:mod:`lfd_sim.studies.k_tradeoff`), the generalisation suite (every
 method on the generated layouts of :mod:`lfd_sim.task.families`), the LASA protocol
 (:mod:`lfd_sim.studies.evaluate`) and each case's figure data
 (:mod:`lfd_sim.studies.figure_data`, skipped when current); a caller adds its own
@@ -30,10 +32,17 @@ from lfd_sim.bench.methods import METHODS, suite_methods
 from lfd_sim.bench.sweep import SweepSpec, run_sweep
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import make_optimiser
-from lfd_sim.report.data import FAMILIES_FILE, GENERALISATION_DIR, MIN_JERK_DIR, UNITS_FILE
+from lfd_sim.report.data import (
+    ANYTIME_FILE,
+    FAMILIES_FILE,
+    GENERALISATION_DIR,
+    MIN_JERK_DIR,
+    UNITS_FILE,
+)
 from lfd_sim.report.evaluation import DATASETS_DIR
 from lfd_sim.report.stage_times import stage_has_work_on_file
 from lfd_sim.results.episodes import write_atomic
+from lfd_sim.studies.anytime import ANYTIME_SEEDS, anytime_study
 from lfd_sim.studies.datasets import LASA, lasa_shapes
 from lfd_sim.studies.difficulty import DIFFICULTY_CASES, difficulty_study
 from lfd_sim.studies.evaluate import NOT_APPLICABLE, evaluate_dataset
@@ -68,6 +77,7 @@ class ReproductionPlan:
         unit_seeds: Seeds per case of the unit study (tables refitted in mm, cm, m).
         difficulty_seeds: Seeds per level of the difficulty study (0: not run).
         k_tradeoff_seeds: Seeds per K of the K trade-off study (0: not run).
+        anytime_seeds: Landscapes per case of the anytime optimiser curves.
         generalisation_seeds: Seeds per generated layout of the generalisation suite
             (every method on every layout shipped under ``lfd_sim/cases/generated``;
             0: not run).
@@ -90,6 +100,7 @@ class ReproductionPlan:
     unit_seeds: int = 1
     difficulty_seeds: int = 10
     k_tradeoff_seeds: int = 10
+    anytime_seeds: int = ANYTIME_SEEDS
     generalisation_seeds: int = 2
     generalisation_layouts: tuple[Path, ...] | None = None
     dataset_repetitions: int = 10
@@ -156,6 +167,15 @@ def stages(
             plan.runs,
             lambda: run_study(cases, plan.runs, out, plan.workers, cache, note),
             _optimisers_done,
+        ),
+        (
+            "anytime",
+            out / ANYTIME_FILE,
+            plan.anytime_seeds,
+            lambda: anytime_study(
+                cases, out, seeds=plan.anytime_seeds, n_jobs=plan.workers, cache=cache, note=note
+            ),
+            is_fresh,
         ),
         (
             "sf",

@@ -38,8 +38,10 @@ from matplotlib.ticker import MaxNLocator
 
 from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import curvature_at_scale
+from lfd_sim.learning.search.budget import SF_SAMPLE
+from lfd_sim.report.anytime import pooled_curves
 from lfd_sim.report.captions import caption
-from lfd_sim.report.data import read_difficulty, read_k_tradeoff
+from lfd_sim.report.data import read_anytime, read_difficulty, read_k_tradeoff
 from lfd_sim.report.difficulty import axis_label
 from lfd_sim.report.figure_data import (
     FIGURE_DATA_DIR,
@@ -301,6 +303,43 @@ def optimiser_figure(study: dict, path: Path) -> Path:
     ax.set_title("Optimiser study: global-minimum hit rate per case", pad=28)
     ax.legend(ncol=len(names), fontsize=8, loc="lower center", bbox_to_anchor=(0.5, 1.0))
     return _save(fig, path)
+
+
+#: The optimisers' lines in the anytime figures: colour (lightness apart) and dashes.
+_OPTIMISER_LINES = {
+    "random": ("#999999", (0, (1, 1.5))),
+    "sa": ("#2c5aa0", (0, (5, 2))),
+    "sa-mutation": ("#fdae61", (0, (6, 2, 1, 2))),
+    "sa-rl": ("#000000", "-"),
+    "sa-rl-polish": ("#8b0000", (0, (2, 1))),
+}
+
+
+def anytime_figures(study: dict, out_dir: Path) -> list[Path]:
+    """Per criterion of the anytime study: each optimiser's share of runs at the
+    exhaustive minimum and its mean regret against the evaluations spent, pooled over
+    the cases (:func:`lfd_sim.report.anytime.pooled_curves`)."""
+    paths = []
+    for criterion in study["criteria"]:
+        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 3.8))
+        for name in study["optimisers"]:
+            curves = pooled_curves(study, criterion, name)
+            evals = np.arange(1, curves["budget"] + 1)
+            colour_, dashes = _OPTIMISER_LINES.get(name, ("#555555", "-"))
+            ax1.plot(evals, curves["hit_share"], color=colour_, ls=dashes, lw=1.4, label=name)
+            ax2.plot(evals, np.maximum(curves["mean_regret"], 1e-6), color=colour_, ls=dashes)
+        ax1.set_ylim(-0.03, 1.03)
+        ax1.set_ylabel("share of runs at the exhaustive minimum")
+        ax2.set_yscale("log")
+        ax2.set_ylabel("mean regret (best - min) / (worst - min)")
+        for ax in (ax1, ax2):
+            ax.set_xlabel("distinct evaluations (the 15-index sample first)")
+            ax.axvline(SF_SAMPLE, color="0.7", lw=0.8, ls=":")
+        ax1.set_title(f"{criterion}: runs at the global minimum", fontsize=9)
+        ax2.set_title(f"{criterion}: regret", fontsize=9)
+        ax1.legend(fontsize=7, loc="lower right")
+        paths.append(_save(fig, out_dir / f"anytime_{criterion}.png"))
+    return paths
 
 
 #: Markers along a line in the path and curvature figures; each method's start is offset
@@ -597,6 +636,9 @@ def write_report(results_dir: Path, out_dir: Path) -> list[Path]:
     difficulty = read_difficulty(results_dir)
     if difficulty is not None:
         figures += difficulty_figures(difficulty, out_dir)
+    anytime = read_anytime(results_dir)
+    if anytime is not None:
+        figures += anytime_figures(anytime, out_dir)
     tradeoff = read_k_tradeoff(results_dir)
     if tradeoff is not None:
         chosen = chosen_ks(results, tradeoff["cases"])

@@ -259,7 +259,7 @@ class _Plan:
     reproductions: list[np.ndarray] = field(default_factory=list)  # from held-out starts
     outcome: EpisodeOutcome | None = None
     failure: tuple[str, str] | None = None  # (reason, detail) of an exception
-    discarded: bool = False  # the demonstrations could not be recorded
+    discarded: bool = False  # no demonstrations, or the shared pick failed: no learner tested
     heldout: dict[str, float] = field(default_factory=dict)  # errors vs held-out demos
 
 
@@ -567,6 +567,14 @@ def _episodes(
     except Exception as exc:
         for plan in ready:
             plan.failure = _failure(exc)
+        return
+    if not episode.ok:
+        # The pick and the lift are every method's: where they fail, before any carry,
+        # no learner is tested. The cells are discarded draws with the pick's reason.
+        scored = episode.place(np.zeros((2, 3)))
+        for plan in ready:
+            plan.timings["pick_s"] = pick_s
+            plan.outcome, plan.discarded = scored, True
         return
     done: dict[bytes, EpisodeOutcome] = {}
     for plan in ready:

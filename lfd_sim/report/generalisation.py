@@ -40,6 +40,11 @@ def _cell(k: int, n: int) -> str:
     return f"{k}/{n} = {k / n:.2f} [{lo:.2f}, {hi:.2f}]" if n else "–"
 
 
+def _rule(record: dict[str, Any], rule: str) -> str:
+    rules = record.get("reference_rules", {})
+    return f"{rules[rule]}/{rules['checked']}" if rule in rules else "–"
+
+
 def generalisation_markdown(
     results: Sequence[EpisodeResult],
     families: dict[str, Any],
@@ -70,9 +75,12 @@ def generalisation_markdown(
         f"task families (`lfd-sim cases generate`, shipped under `lfd_sim/cases/generated`), "
         f"{len(seeds)} seeds each (`lfd-sim bench --suite generalisation`). A draw is kept "
         "when it passes every case-file check and its family's geometric rule, the "
-        "demonstrator records its demonstrations collision-free, and the reference "
-        "`mean-demo` path succeeds from the demonstrated start; the rest are discarded "
-        "and counted:",
+        "demonstrator records its demonstrations collision-free, the intended path (the "
+        "smooth path through its via-points, an oracle that favours no method) succeeds "
+        "from the demonstrated start, and the pick and lift hold at the suite's seeds; the "
+        "rest are discarded and counted. The last two columns count, of the draws that "
+        "reached the reference check, how many the intended path keeps there and how many "
+        "the earlier rule (`mean-demo` succeeds) would have kept:",
         "",
     ]
     rows = []
@@ -86,15 +94,31 @@ def generalisation_markdown(
                 d.get("geometry", 0),
                 d.get("demos", 0),
                 d.get("reference", 0),
+                d.get("pick", 0),
                 f"{record['discard_rate']:.0%}",
+                _rule(record, "intended-path"),
+                _rule(record, "mean-demo"),
             ]
         )
     lines += md_table(
-        ["family", "draws", "kept", "geometry", "demos", "reference", "discard rate"], rows
+        [
+            "family",
+            "draws",
+            "kept",
+            "geometry",
+            "demos",
+            "reference",
+            "pick",
+            "discard rate",
+            "intended path keeps",
+            "mean-demo would keep",
+        ],
+        rows,
     )
     lines += [
         f"Success per method and family (Wilson 95 %); {discarded} (layout, seed) draws of "
-        "the suite whose demonstrations could not be recorded are left out. The last "
+        "the suite whose demonstrations could not be recorded, or whose shared pick and "
+        "lift failed before any carry, are left out. The last "
         "column is the same method over the shipped cases' cells, for comparison"
         + (f" ({', '.join(left_out)}: not run in this suite)" if left_out else "")
         + ":",

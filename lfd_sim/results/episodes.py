@@ -46,9 +46,10 @@ class EpisodeResult:
             or ``"min-jerk"`` (the earlier arc-length profile).
         axes: A derived case's difficulty axes and their values (``CASE@axis=value``,
             :mod:`lfd_sim.task.axes`); empty, and not written, for any other case.
-        discarded: The draw's demonstrations could not be recorded (the demonstrator
-            failed: ``reason`` says how), so no method was tried: a discarded draw,
-            counted in the summaries but left out of every rate. Written only when true.
+        discarded: The draw tested no learner: its demonstrations could not be recorded
+            (the demonstrator failed), or the pick and lift, which every method shares,
+            failed before any carry (``reason`` says how): a discarded draw, counted in
+            the summaries but left out of every rate. Written only when true.
         schema_version: Of this record.
     """
 

@@ -6,9 +6,16 @@ the first ``count`` feasible ones are written. A draw is feasible when
 1. it keeps its family's geometric rule and passes every case-file check (stage
    ``geometry``);
 2. the demonstrator records its seed-0 demonstrations, collision-free (stage ``demos``);
-3. the reference ``mean-demo`` path succeeds from the demonstrated start: the test object
-   placed at the demonstrations' pick point, without jitter (stage ``reference``). A
-   layout that even the demonstrations' own mean cannot do tests nothing.
+3. the intended path succeeds from the demonstrated start (stage ``reference``): the
+   smooth path through the layout's via-points, what the demonstrator means before its
+   hand's tremor, wander and jerks, carried with the test object placed at the
+   demonstrations' pick point, without jitter. It is an oracle that favours no method; a
+   layout whose own intention cannot be carried tests nothing. (Until lfd-sim 0.3 the
+   reference was ``mean-demo``, which favoured the methods that average; the record
+   counts the draws either rule keeps.)
+4. the pick and the lift hold at each seed the generalisation suite runs, from that
+   seed's own test start (stage ``pick``): the pick is every method's, so a layout where
+   it fails would score no learner.
 
 Every draw's fate is recorded in ``FAMILY/generation-sSEED.json`` next to the case files,
 so the discard rate per stage is on file. Each file depends on (family, seed, index) alone, and
@@ -25,19 +32,30 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import tomlkit
 
+from lfd_sim.bench import SUITES
+from lfd_sim.bench.cell_demos import cached_cell, episode_start_xy
 from lfd_sim.bench.methods import METHODS
 from lfd_sim.bench.runner import run_cell
+from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.bench.sweep import pooled
 from lfd_sim.errors import InvalidInputError
+from lfd_sim.learning import cut_in
+from lfd_sim.learning.data.synthetic import smooth_path
 from lfd_sim.results.episodes import write_atomic
+from lfd_sim.sim.episode import EpisodeOutcome, PickAndPlace
 from lfd_sim.task.families import DrawRejected, draw_table, family, layout_id
 from lfd_sim.task.spec import CaseSpec
 from lfd_sim.versions import versions
 
-#: The reference method whose success from the demonstrated start makes a draw feasible.
-REFERENCE_METHOD = "mean-demo"
+#: What makes a draw feasible from the demonstrated start: the intended path's success.
+REFERENCE = "intended-path"
+#: The earlier rule, still counted in the record for comparison.
+EARLIER_REFERENCE_METHOD = "mean-demo"
+#: Samples of the intended path (a demonstration's resampled length).
+INTENDED_PATH_POINTS = 200
 #: Draws tried per requested file before giving up (a family whose draws are almost all
 #: infeasible is a defect of the family, to be reported, not looped on). The slalom keeps
 #: ~1 draw in 9: most fail its geometric rules, which cost no simulation.
@@ -49,7 +67,7 @@ def generation_file(seed: int) -> str:
     return f"generation-s{seed}.json"
 
 
-STAGES = ("geometry", "demos", "reference")
+STAGES = ("geometry", "demos", "reference", "pick")
 
 
 @dataclass(frozen=True)
@@ -60,12 +78,15 @@ class Draw:
         index: The draw's index. case_id: Its case id.
         stage: The first check it failed (:data:`STAGES`), or None when it was kept.
         reason: Why (empty when kept).
+        earlier_rule: Whether ``mean-demo`` succeeded from the demonstrated start (the
+            rule before 0.3); None when the draw did not reach that check.
     """
 
     index: int
     case_id: str
     stage: str | None
     reason: str
+    earlier_rule: bool | None = None
 
     @property
     def kept(self) -> bool:
@@ -78,18 +99,44 @@ def demonstrated_start(case: CaseSpec) -> CaseSpec:
     return replace(case, test=replace(case.test, start_offset=(0.0, 0.0), start_jitter_m=0.0))
 
 
+def intended_outcome(case: CaseSpec) -> EpisodeOutcome:
+    """The intended path (the smooth path through the case's via-points) carried from the
+    demonstrated start: the pick, then that path joined at the grasp by the cut-in."""
+    start = demonstrated_start(case)
+    path = smooth_path(np.array(case.demos.via), INTENDED_PATH_POINTS)
+    episode = PickAndPlace(cached_cell(start), np.asarray(start.demos.via[0][:2]))
+    return episode.place(lambda grasp: cut_in(path, grasp).points)
+
+
+def pick_failure(case: CaseSpec, seed: int) -> str | None:
+    """Why the pick and lift fail at ``seed``'s test start (as a suite's cell starts), or
+    None when they hold."""
+    start_xy = episode_start_xy(case, np.random.default_rng(cell_seeds(case.seed_id, seed).test))
+    episode = PickAndPlace(cached_cell(case), start_xy)
+    if episode.pick():
+        return None
+    outcome = episode.place(np.zeros((2, 3)))  # scored without a carry: the pick's failure
+    return f"{outcome.reason}: {outcome.detail}"
+
+
 def _reference_fate(
     raw: dict[str, Any], case: CaseSpec, name: str, seed: int, index: int
 ) -> tuple[Draw, str]:
-    """The fate of a draw that passed its geometry (stages ``demos`` and ``reference``,
-    simulated) and, when kept, its file's text."""
+    """The fate of a draw that passed its geometry (stages ``demos``, ``reference`` and
+    ``pick``, simulated) and, when kept, its file's text."""
     cid = case.id
-    result = run_cell(demonstrated_start(case), 0, METHODS[REFERENCE_METHOD])
-    if result.discarded:
-        return Draw(index, cid, "demos", f"{result.reason}: {result.detail}"), ""
-    if not result.success:
-        return Draw(index, cid, "reference", f"{result.reason}: {result.detail}"), ""
-    return Draw(index, cid, None, ""), case_text(raw, name, seed, index)
+    earlier = run_cell(demonstrated_start(case), 0, METHODS[EARLIER_REFERENCE_METHOD])
+    if earlier.discarded:
+        return Draw(index, cid, "demos", f"{earlier.reason}: {earlier.detail}"), ""
+    intended = intended_outcome(case)
+    if not intended.success:
+        reason = f"{intended.reason}: {intended.detail}"
+        return Draw(index, cid, "reference", reason, earlier.success), ""
+    for suite_seed in range(SUITES["generalisation"]):
+        failure = pick_failure(case, suite_seed)
+        if failure is not None:
+            return Draw(index, cid, "pick", f"seed {suite_seed}: {failure}", earlier.success), ""
+    return Draw(index, cid, None, "", earlier.success), case_text(raw, name, seed, index)
 
 
 def case_text(raw: dict[str, Any], name: str, seed: int, index: int) -> str:
@@ -190,9 +237,22 @@ def generate(
         "kept": count,
         "discarded": {stage: stages.get(stage, 0) for stage in STAGES},
         "discard_rate": 1.0 - count / len(draws),
-        "reference_method": REFERENCE_METHOD,
+        "reference": REFERENCE,
+        # Of the draws that reached the reference check, how many each rule keeps there.
+        "reference_rules": {
+            REFERENCE: sum(d.stage not in ("geometry", "demos", "reference") for d in draws),
+            EARLIER_REFERENCE_METHOD: sum(bool(d.earlier_rule) for d in draws),
+            "checked": sum(d.earlier_rule is not None for d in draws),
+        },
         "fates": [
-            {"index": d.index, "id": d.case_id, "stage": d.stage, "reason": d.reason} for d in draws
+            {
+                "index": d.index,
+                "id": d.case_id,
+                "stage": d.stage,
+                "reason": d.reason,
+                "mean_demo_succeeds": d.earlier_rule,
+            }
+            for d in draws
         ],
         "versions": versions(),
     }

@@ -298,7 +298,11 @@ def _family_record(layouts: list[Path]) -> dict[str, Any]:
             stage: sum(r["discarded"][stage] for r in records) for stage in records[0]["discarded"]
         },
         "discard_rate": 1.0 - kept / draws,
-        "reference_method": records[0]["reference_method"],
+        "reference": records[0]["reference"],
+        "reference_rules": {
+            rule: sum(r["reference_rules"][rule] for r in records)
+            for rule in records[0]["reference_rules"]
+        },
         "layouts": [p.stem for p in layouts],
     }
 

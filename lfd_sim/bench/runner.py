@@ -435,9 +435,7 @@ def _execute_group(
                 for plan in plans:
                     _learn(case, seed, plan, recorded, seeds, fits)
                 t0 = time.perf_counter()
-                references = (
-                    [] if heldout is None else list(zip(heldout.times, heldout.raw, strict=True))
-                )
+                references = [] if heldout is None else heldout.moving()
                 for plan in plans:
                     _reproduce_heldout(plan, references)
                 shared["heldout_s"] = (heldout_s if position == 0 else 0.0) + (

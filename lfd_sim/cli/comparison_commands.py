@@ -74,7 +74,12 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     recordings' deviation spectrum, write the hand file, print target against fit."""
     import numpy as np
 
-    from lfd_sim.learning.data.calibration import FITTED, calibrate
+    from lfd_sim.learning.data.calibration import (
+        FITTED,
+        TIMING_TARGETS,
+        calibrate,
+        calibrate_timing,
+    )
     from lfd_sim.learning.data.recording_stats import (
         BANDS,
         measure_recording,
@@ -96,12 +101,16 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     recordings = [r for path in args.files for r in read_recordings(Path(path))]
     stats = medians([measure_recording(t, x) for _, t, x in recordings])
     target = median_band_rms(stats)
-    fit = calibrate(target, case.demos.motion, np.array(case.demos.via))
+    via = np.array(case.demos.via)
+    timed = calibrate_timing([stats[name][0] for name in TIMING_TARGETS], case.demos.motion, via)
+    fit = calibrate(target, timed, via)
     names = ", ".join(Path(f).name for f in args.files)
     comments = [
         f"Hand model calibrated by `lfd-sim demos calibrate` on {len(recordings)} recordings "
         f"({names}).",
-        f"Base: the [demos.motion] of {case.id}; fitted: {', '.join(FITTED)}, wander_band_hz.",
+        f"Base: the [demos.motion] of {case.id}; fitted: {', '.join(FITTED)}, wander_band_hz, "
+        "and pace_s_per_m, idle_before_s, idle_after_s to the recordings' median duration per "
+        "metre and idle times.",
         "Per band, the deviation's RMS over the motion [mm]: recordings' median, this model:",
         *(
             f"  {lo:g}-{hi:g} Hz: {t:.4g} -> {f:.4g}"
@@ -109,10 +118,13 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
         ),
         f"Misfit (RMS over the bands of ln(model / recordings)): {fit.misfit:.3f}.",
         f"Recordings' peak tcp speed {stats['peak_speed_m_s'][0]:.3g} m/s, motion duration "
-        f"per metre {stats['duration_per_m_s'][0]:.3g} s/m (not fitted: the case sets its pace).",
+        f"per metre {stats['duration_per_m_s'][0]:.3g} s/m, idle {stats['idle_before_s'][0]:.3g}"
+        f" s before and {stats['idle_after_s'][0]:.3g} s after the motion.",
+        "[recordings]: the recordings' statistics (median, min, max), figures derived from them.",
     ]
     out.parent.mkdir(parents=True, exist_ok=True)
-    write_atomic(out, hand_file_text(fit.model, comments))
+    source = f"{names} ({len(recordings)} recordings)"
+    write_atomic(out, hand_file_text(fit.model, comments, (source, stats)))
     print("| band | recordings: median [mm] | calibrated model [mm] |\n|---|---|---|")
     for (lo, hi), t, f in zip(BANDS, fit.target_mm, fit.fitted_mm, strict=True):
         print(f"| {lo:g}-{hi:g} Hz | {t:.3g} | {f:.3g} |")

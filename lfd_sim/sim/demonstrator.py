@@ -27,6 +27,7 @@ from lfd_sim import __version__
 from lfd_sim.errors import InvalidInputError, SimulationError
 from lfd_sim.learning.checks import as_rng
 from lfd_sim.learning.data.demos import DemonstrationSet
+from lfd_sim.learning.data.recording_stats import motion_span
 from lfd_sim.learning.data.synthetic import hand_path, smooth_path
 from lfd_sim.sim.physics import GRIPPER_OPEN, CellSim
 from lfd_sim.sim.scene import HOME_Q, Cell
@@ -60,6 +61,10 @@ class Demonstrations:
             jerks and its own via-point jitter, which no learner can know from the others.
             Each (N_i, 3), in [m]: the ground truth of "remove the tremor, keep the
             shape". None where it is not known (demonstrations read from a file).
+        motion: Each recording's motion as (first, last) sample, both included: the
+            recording without the idle time before and after it (the shared trimming,
+            :func:`~lfd_sim.learning.data.recording_stats.motion_span`), which is what
+            ``demos`` is resampled from. None: the whole recording.
     """
 
     demos: DemonstrationSet
@@ -71,6 +76,16 @@ class Demonstrations:
     states: tuple[np.ndarray, ...] | None = None
     ctrls: tuple[np.ndarray, ...] | None = None
     intended: tuple[np.ndarray, ...] | None = None
+    motion: tuple[tuple[int, int], ...] | None = None
+
+    def moving(self) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Each recording's motion as (times from its start [s], tcp path [m]): what the
+        methods learn from and are compared with, without the idle time."""
+        spans = self.motion or tuple((0, len(r) - 1) for r in self.raw)
+        return [
+            (t[a : b + 1] - t[a], r[a : b + 1])
+            for (a, b), t, r in zip(spans, self.times, self.raw, strict=True)
+        ]
 
     def to_arrays(self) -> dict[str, np.ndarray]:
         """The arrays of the ``.npz`` layout: ``resampled``, ``durations``, and
@@ -81,6 +96,8 @@ class Demonstrations:
             arrays[f"raw_{i}"], arrays[f"times_{i}"], arrays[f"hand_{i}"] = r, t, h
         for i, path in enumerate(self.intended or ()):
             arrays[f"intended_{i}"] = path
+        if self.motion is not None:
+            arrays["motion"] = np.array(self.motion, dtype=np.int64)
         return arrays
 
     @classmethod
@@ -94,6 +111,9 @@ class Demonstrations:
         intended = (
             tuple(arrays[f"intended_{i}"] for i in range(n)) if "intended_0" in arrays else None
         )
+        motion = (
+            tuple((int(a), int(b)) for a, b in arrays["motion"]) if "motion" in arrays else None
+        )
         return cls(
             DemonstrationSet(arrays["resampled"], arrays["durations"]),
             tuple(arrays[f"raw_{i}"] for i in range(n)),
@@ -102,6 +122,7 @@ class Demonstrations:
             int(metadata["rejected"]),
             metadata,
             intended=intended,
+            motion=motion,
         )
 
     def save(self, path: str | Path) -> None:
@@ -179,6 +200,14 @@ def record_demonstration(
     return recorded + rng.normal(0.0, sensor_noise_m, size=recorded.shape)
 
 
+def _motion_samples(times: np.ndarray, raw: np.ndarray) -> tuple[int, int]:
+    """(first, last) sample of a recording's motion (:func:`motion_span`'s times)."""
+    start, end = motion_span(times, raw)
+    first = int(np.searchsorted(times, start, side="left"))
+    last = int(np.searchsorted(times, end, side="right")) - 1
+    return first, max(last, first + 1)
+
+
 def generate_demonstrations(
     cell: Cell,
     rng: int | np.random.Generator,
@@ -205,7 +234,7 @@ def generate_demonstrations(
     raw: list[np.ndarray] = []
     times: list[np.ndarray] = []
     hands: list[np.ndarray] = []
-    intended: list[np.ndarray] = []
+    intended: list[np.ndarray] = []  # each demonstration's via-points (its own start)
     physics: list[tuple[np.ndarray, np.ndarray]] | None = [] if record_states else None
     rejected = 0
     while len(raw) < n:
@@ -227,8 +256,13 @@ def generate_demonstrations(
         raw.append(recorded)
         times.append(t)
         hands.append(hand)
-        intended.append(smooth_path(via, len(t)))
-    demos = DemonstrationSet.from_recordings(raw, n_points=spec.n_points, times=times)
+        intended.append(via)
+    # The shared trimming: every method learns from the motion, without the idle time.
+    motion = tuple(_motion_samples(t, r) for t, r in zip(times, raw, strict=True))
+    moving = [r[a : b + 1] for (a, b), r in zip(motion, raw, strict=True)]
+    stamps = [t[a : b + 1] - t[a] for (a, b), t in zip(motion, times, strict=True)]
+    demos = DemonstrationSet.from_recordings(moving, n_points=spec.n_points, times=stamps)
+    meant = tuple(smooth_path(v, len(m)) for v, m in zip(intended, moving, strict=True))
     metadata = {
         "case": cell.case.id,
         "case_source": cell.case.source,
@@ -250,5 +284,6 @@ def generate_demonstrations(
         metadata,
         states=None if physics is None else tuple(s for s, _ in physics),
         ctrls=None if physics is None else tuple(c for _, c in physics),
-        intended=tuple(intended),
+        intended=meant,
+        motion=motion,
     )

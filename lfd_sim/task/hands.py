@@ -21,6 +21,7 @@ Shipped hands:
 from __future__ import annotations
 
 import copy
+import json
 import tomllib
 from dataclasses import fields
 from importlib import resources
@@ -137,10 +138,28 @@ def _toml_value(value: Any) -> str:
     return repr(float(value))
 
 
-def hand_file_text(model: HandMotionModel, comments: list[str]) -> str:
+def hand_file_text(
+    model: HandMotionModel,
+    comments: list[str],
+    recordings: tuple[str, dict[str, tuple[float, float, float]]] | None = None,
+) -> str:
     """A hand file for ``model``: ``comments`` (each a line, ``#`` added), then its
-    ``[demos.motion]`` table with every parameter."""
+    ``[demos.motion]`` table with every parameter, and with ``recordings`` = (their
+    source, :func:`~lfd_sim.learning.data.recording_stats.medians`) a ``[recordings]``
+    table of the statistics it was calibrated on (median, min, max per statistic)."""
     lines = [f"# {c}".rstrip() for c in comments]
     lines += ["", "[demos.motion]"]
     lines += [f"{f.name} = {_toml_value(getattr(model, f.name))}" for f in fields(HandMotionModel)]
+    if recordings is not None:
+        source, stats = recordings
+        lines += ["", "[recordings]", f"source = {json.dumps(source)}"]
+        lines += [f'"{k}" = {_toml_value(v)}' for k, v in sorted(stats.items())]
     return "\n".join(lines) + "\n"
+
+
+def recorded_statistics(name: str = DEFAULT_HAND) -> dict[str, tuple[float, float, float]]:
+    """The ``[recordings]`` table of a shipped hand: per statistic, the (median, min, max)
+    over the recordings it was calibrated on ({} for a hand calibrated on none)."""
+    text, _ = _hand_text(name, "shipped:")
+    table = tomllib.loads(text).get("recordings", {})
+    return {k: (float(v[0]), float(v[1]), float(v[2])) for k, v in table.items() if k != "source"}

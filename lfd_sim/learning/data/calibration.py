@@ -214,3 +214,65 @@ def _fit(
         response_mm2=response,
         misfit=float(np.sqrt(np.mean(np.log(fitted / target) ** 2))),
     )
+
+
+#: The recording statistics the timing calibration fits (medians over the recordings).
+TIMING_TARGETS: tuple[str, ...] = ("duration_per_m_s", "idle_before_s", "idle_after_s")
+#: Fixed-point steps of the timing calibration (each measured statistic is affine in
+#: its parameter for fixed draws: two steps leave < 0.1 % of it).
+TIMING_STEPS = 2
+
+
+def _timing(model: HandMotionModel, via: np.ndarray, draws: int, seed: int) -> np.ndarray:
+    """Median over ``draws`` paths of the :data:`TIMING_TARGETS`, measured as the
+    recordings are."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    for _ in range(draws):
+        times, path, _ = hand_path(via, model, rng)
+        if model.sensor_noise_m > 0:
+            path = path + rng.normal(0.0, model.sensor_noise_m, size=path.shape)
+        stats = measure_recording(times, path)
+        rows.append([getattr(stats, name) for name in TIMING_TARGETS])
+    return np.median(np.array(rows), axis=0)
+
+
+def calibrate_timing(
+    targets: Sequence[float],
+    base: HandMotionModel,
+    via_points: np.ndarray,
+    draws: int = DRAWS,
+    seed: int = 0,
+) -> HandMotionModel:
+    """``base`` with ``pace_s_per_m``, ``idle_before_s`` and ``idle_after_s`` set so that
+    its paths through ``via_points`` reproduce the recordings' median duration per metre
+    of motion, idle time before and idle time after (``targets``, in the order of
+    :data:`TIMING_TARGETS`, [s/m], [s], [s]).
+
+    The measured statistics differ from the parameters by what the measurement's rules
+    take (the speed threshold trims the motion's slow ends into the idle time; the path
+    measured is the trembling one): each parameter is corrected by its statistic's miss,
+    :data:`TIMING_STEPS` times (the pace by the ratio, the idle times by the difference).
+
+    Raises:
+        InvalidInputError: not three positive finite targets (idle times may be 0).
+    """
+    goal = np.asarray(targets, dtype=float)
+    if goal.shape != (3,) or not np.all(np.isfinite(goal)) or goal[0] <= 0 or np.any(goal < 0):
+        raise InvalidInputError(
+            f"timing targets are (duration per metre > 0, idle before >= 0, idle after >= 0), "
+            f"got {targets!r}"
+        )
+    via = np.asarray(via_points, dtype=float)
+    model = replace(
+        base, pace_s_per_m=float(goal[0]), idle_before_s=float(goal[1]), idle_after_s=float(goal[2])
+    )
+    for _ in range(TIMING_STEPS):
+        measured = _timing(model, via, draws, seed)
+        model = replace(
+            model,
+            pace_s_per_m=model.pace_s_per_m * float(goal[0] / measured[0]),
+            idle_before_s=max(0.0, model.idle_before_s + float(goal[1] - measured[1])),
+            idle_after_s=max(0.0, model.idle_after_s + float(goal[2] - measured[2])),
+        )
+    return model

@@ -72,6 +72,45 @@ def _band_pass(deviation: np.ndarray, rate_hz: float, band: tuple[float, float])
     return signal.sosfiltfilt(sos, deviation, axis=0)
 
 
+def _smoothed(
+    t: np.ndarray, x: np.ndarray, rate: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(uniform times, positions resampled to them, their Savitzky-Golay smoothing)."""
+    from scipy import signal
+
+    uniform = np.arange(t[0], t[-1], 1.0 / rate)
+    xu = np.stack([np.interp(uniform, t, x[:, i]) for i in range(3)], axis=1)
+    window = int(round(SMOOTHING_S * rate)) | 1  # odd
+    if len(uniform) < 2 * window:
+        raise InvalidInputError(
+            f"a recording of {t[-1] - t[0]:.2f} s is shorter than twice the {SMOOTHING_S} s "
+            "smoothing"
+        )
+    return uniform, xu, signal.savgol_filter(xu, window, 3, axis=0)
+
+
+def motion_span(times_s: np.ndarray, xyz_m: np.ndarray) -> tuple[float, float]:
+    """(start, end) [s] of a recording's motion: the first and last time its smoothed
+    speed exceeds :data:`MOVING_M_S` (the rule :func:`measure_recording` splits the
+    motion from the idle time by). The recording's own rate (the median step) is kept.
+
+    Raises:
+        InvalidInputError: as :func:`measure_recording` (bad shapes, too short, no motion).
+    """
+    t = np.asarray(times_s, dtype=float)
+    x = np.asarray(xyz_m, dtype=float)
+    steps = np.diff(t)
+    if t.ndim != 1 or x.shape != (len(t), 3) or len(t) < 2 or np.any(steps <= 0):
+        raise InvalidInputError("a recording needs increasing times (n,) and positions (n, 3)")
+    rate = 1.0 / float(np.median(steps))
+    uniform, _, smooth = _smoothed(t, x, rate)
+    speed = np.linalg.norm(np.gradient(smooth, 1.0 / rate, axis=0), axis=1)
+    moving = np.flatnonzero(speed > MOVING_M_S)
+    if moving.size == 0:
+        raise InvalidInputError(f"the recording never moves faster than {MOVING_M_S} m/s")
+    return float(uniform[moving[0]]), float(uniform[moving[-1]])
+
+
 def measure_recording(times_s: np.ndarray, xyz_m: np.ndarray) -> RecordingStatistics:
     """The statistics of one recording.
 
@@ -84,8 +123,6 @@ def measure_recording(times_s: np.ndarray, xyz_m: np.ndarray) -> RecordingStatis
             than twice the smoothing window, its rate cannot resolve the highest band, or it
             never moves faster than :data:`MOVING_M_S`.
     """
-    from scipy import signal
-
     t = np.asarray(times_s, dtype=float)
     x = np.asarray(xyz_m, dtype=float)
     if t.ndim != 1 or x.shape != (len(t), 3):
@@ -101,15 +138,7 @@ def measure_recording(times_s: np.ndarray, xyz_m: np.ndarray) -> RecordingStatis
             f"a recording at {rate:.0f} Hz cannot resolve the {BANDS[-1][0]:g}-{BANDS[-1][1]:g} "
             f"Hz band (it needs more than {2 * BANDS[-1][1]:g} Hz)"
         )
-    uniform = np.arange(t[0], t[-1], 1.0 / rate)
-    xu = np.stack([np.interp(uniform, t, x[:, i]) for i in range(3)], axis=1)
-    window = int(round(SMOOTHING_S * rate)) | 1  # odd
-    if len(uniform) < 2 * window:
-        raise InvalidInputError(
-            f"a recording of {t[-1] - t[0]:.2f} s is shorter than twice the {SMOOTHING_S} s "
-            "smoothing"
-        )
-    smooth = signal.savgol_filter(xu, window, 3, axis=0)
+    uniform, xu, smooth = _smoothed(t, x, rate)
     deviation = xu - smooth
     speed = np.linalg.norm(np.gradient(smooth, 1.0 / rate, axis=0), axis=1)
     moving = np.flatnonzero(speed > MOVING_M_S)

@@ -44,6 +44,10 @@ class HandMotionModel:
         jerk_duration_s: Width of a jerk bump.
         sensor_noise_m: Standard deviation of white sensor noise.
         sample_rate_hz: Recording rate.
+        pace_s_per_m: The motion's mean duration per metre of its smooth path (0: the
+            fixed ``duration_s``); a person moves a longer route for longer.
+        idle_before_s, idle_after_s: The hand held still at the start and at the end of a
+            recording, as a recorder runs before and after the motion (0: none).
     """
 
     duration_s: float = 5.0
@@ -59,6 +63,9 @@ class HandMotionModel:
     sample_rate_hz: float = 100.0
     wander_rms_m: float = 0.0
     wander_band_hz: tuple[float, float] = (0.5, 4.0)
+    pace_s_per_m: float = 0.0
+    idle_before_s: float = 0.0
+    idle_after_s: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("tremor_band_hz", "wander_band_hz"):
@@ -80,6 +87,9 @@ class HandMotionModel:
             "jerk_amplitude_m",
             "sensor_noise_m",
             "wander_rms_m",
+            "pace_s_per_m",
+            "idle_before_s",
+            "idle_after_s",
         ):
             if getattr(self, name) < 0:
                 raise InvalidInputError(f"{name} must be >= 0, got {getattr(self, name)}")
@@ -185,6 +195,10 @@ def jerks(times: np.ndarray, model: HandMotionModel, rng: np.random.Generator) -
     return out
 
 
+#: Samples of the smooth route whose length sets a paced demonstration's duration.
+PACE_SAMPLES = 400
+
+
 def hand_path(
     via_points: np.ndarray, model: HandMotionModel, rng: np.random.Generator
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -192,14 +206,23 @@ def hand_path(
 
     The first and last via-points stay fixed (object and box are where they are); inner
     via-points move by ``via_jitter_m``. Tremor and jerks fade in and out over the first
-    and last 5 % so that the start and end positions are held.
+    and last 5 % of the motion so that the start and end positions are held; the idle
+    time (``idle_before_s``, ``idle_after_s``) holds them before and after the motion.
+    The motion lasts ``duration_s``, or ``pace_s_per_m`` times the smooth route's length,
+    with the relative jitter ``duration_jitter``.
 
     Returns:
         (times [s] (N,), trembling path [m] (N, 3), smooth path [m] (N, 3)).
     """
     via = as_finite_array(via_points, "via_points", ndim=2, last_dim=3).copy()
     via[1:-1] += rng.normal(0.0, model.via_jitter_m, size=via[1:-1].shape)
-    duration = model.duration_s * (1.0 + rng.uniform(-model.duration_jitter, model.duration_jitter))
+    mean_duration = model.duration_s
+    if model.pace_s_per_m > 0:
+        route = smooth_path(via, PACE_SAMPLES)
+        mean_duration = model.pace_s_per_m * float(
+            np.sum(np.linalg.norm(np.diff(route, axis=0), axis=1))
+        )
+    duration = mean_duration * (1.0 + rng.uniform(-model.duration_jitter, model.duration_jitter))
     n = max(round(duration * model.sample_rate_hz) + 1, 4)
     times = np.arange(n) / model.sample_rate_hz
     warp = 1.0 + rng.uniform(-model.speed_warp, model.speed_warp)
@@ -208,7 +231,17 @@ def hand_path(
     # Wander is drawn last: a model without it draws exactly what it drew before.
     disturbance = tremor(n, model, rng) + jerks(times, model, rng) + wander(n, model, rng)
     disturbance *= envelope[:, None]
-    return times, smooth + disturbance, smooth
+    path = smooth + disturbance
+    before = round(model.idle_before_s * model.sample_rate_hz)
+    after = round(model.idle_after_s * model.sample_rate_hz)
+    if before or after:
+        # Held still (the envelope holds the ends): the recorder ran before and after.
+        def held(a: np.ndarray) -> np.ndarray:
+            return np.vstack([np.repeat(a[:1], before, 0), a, np.repeat(a[-1:], after, 0)])
+
+        path, smooth = held(path), held(smooth)
+        times = np.arange(len(path)) / model.sample_rate_hz
+    return times, path, smooth
 
 
 def synthetic_demonstrations(

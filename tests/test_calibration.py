@@ -4,6 +4,7 @@ real UR5e recordings (skipped where they are not beside the repository)."""
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 import tomllib
@@ -15,7 +16,15 @@ import numpy as np
 import pytest
 
 from lfd_sim.errors import CaseFileError, InvalidInputError
-from lfd_sim.learning.data.calibration import FITTED, WANDER_BANDS, band_response, calibrate
+from lfd_sim.learning.data.calibration import (
+    FITTED,
+    TIMING_TARGETS,
+    WANDER_BANDS,
+    band_response,
+    calibrate,
+    calibrate_hand,
+    calibrate_timing,
+)
 from lfd_sim.learning.data.recording_stats import (
     BANDS,
     measure_recording,
@@ -24,10 +33,19 @@ from lfd_sim.learning.data.recording_stats import (
 )
 from lfd_sim.learning.data.synthetic import HandMotionModel, hand_path, synthetic_demonstrations
 from lfd_sim.sim import load_case, shipped_cases
-from lfd_sim.task.hands import DEFAULT_HAND, LEGACY_HAND, shipped_hands, shipped_motion
+from lfd_sim.task.hands import (
+    DEFAULT_HAND,
+    LEGACY_HAND,
+    recorded_statistics,
+    shipped_hands,
+    shipped_motion,
+)
 
 CASE = load_case("case1_conveyor")
 VIA = np.array(CASE.demos.via)
+#: The machinery is tested on lfd-sim 0.2's hand (no wander, no idle, 5 s motions): its
+#: sources are known and apart; the default hand is itself a calibration's output.
+LEGACY = HandMotionModel()
 ROOT = Path(__file__).resolve().parents[1]
 REAL = ROOT.parent / "shared" / "data" / "ur5e-kinesthetic-2020.npz"
 
@@ -56,7 +74,7 @@ def _targets(model: HandMotionModel, n: int = 30, seed: int = 11) -> list[float]
     ],
 )
 def test_calibration_recovers_known_parameters_from_synthesised_recordings(truth, identifiable):
-    base = replace(CASE.demos.motion, wander_band_hz=(0.5, 4.0))
+    base = replace(LEGACY, wander_band_hz=(0.5, 4.0))
     true = replace(base, **{name: truth.get(name, 0.0) for name in FITTED})
     targets = _targets(true)
     # The wander's band known (the amplitudes are then determined): every band of the
@@ -83,7 +101,7 @@ def test_calibration_recovers_known_parameters_from_synthesised_recordings(truth
 
 
 def test_each_source_s_response_lies_in_its_own_band_and_the_floor_is_small():
-    base = CASE.demos.motion
+    base = LEGACY
     floor, response = band_response(base, VIA, draws=6, seed=3)
     assert response.shape == (len(FITTED), len(BANDS)) and np.all(response >= 0)
     # The tremor lives in its band: 8-12 Hz takes most of its variance.
@@ -98,7 +116,7 @@ def test_each_source_s_response_lies_in_its_own_band_and_the_floor_is_small():
 
 def test_a_model_without_wander_draws_what_it_drew_before_wander_existed():
     # Wander is drawn last and only when asked for: the same generator state after it.
-    model = CASE.demos.motion
+    model = LEGACY
     assert model.wander_rms_m == 0
     rng_a, rng_b = np.random.default_rng(5), np.random.default_rng(5)
     _, with_field, _ = hand_path(VIA, model, rng_a)
@@ -111,7 +129,7 @@ def test_a_model_without_wander_draws_what_it_drew_before_wander_existed():
 
 def test_a_bad_target_and_a_bad_band_are_refused():
     with pytest.raises(InvalidInputError, match="5 positive band RMS values"):
-        calibrate([1.0, 0.5], CASE.demos.motion, VIA)
+        calibrate([1.0, 0.5], LEGACY, VIA)
     with pytest.raises(InvalidInputError, match="wander_band_hz must satisfy"):
         HandMotionModel(wander_band_hz=(4.0, 1.0))
 
@@ -175,7 +193,7 @@ def test_a_hand_file_with_unknown_keys_is_refused(tmp_path):
 
 
 def test_the_command_writes_a_hand_file_that_recovers_a_synthesised_hand(tmp_path):
-    true = replace(CASE.demos.motion, wander_rms_m=8e-4, tremor_rms_m=4e-5, sensor_noise_m=3e-5)
+    true = replace(LEGACY, wander_rms_m=8e-4, tremor_rms_m=4e-5, sensor_noise_m=3e-5)
     _, raw = synthetic_demonstrations(VIA, 12, 2, model=true)
     arrays = {}
     for i, r in enumerate(raw):
@@ -193,8 +211,15 @@ def test_the_command_writes_a_hand_file_that_recovers_a_synthesised_hand(tmp_pat
     assert done.returncode == 0, done.stderr
     assert "| 8-12 Hz |" in done.stdout and "misfit" in done.stdout
     motion = tomllib.loads(out.read_text())["demos"]["motion"]
-    assert motion["wander_rms_m"] == pytest.approx(8e-4, rel=0.2)
+    # What the spectrum identifies comes back (the tremor and the sensor noise, each
+    # dominating a band of its own) and the spectrum is reproduced; the wander and the
+    # jerks share 1-4 Hz, where they can trade places (see the parametrised test).
     assert motion["tremor_rms_m"] == pytest.approx(4e-5, rel=0.2)
+    assert motion["sensor_noise_m"] == pytest.approx(3e-5, rel=0.2)
+    misfit = float(re.search(r"misfit ([0-9.]+)", done.stdout).group(1))
+    assert misfit < 0.05
+    # The timing: 5 s motions of the truth's route, no idle.
+    assert motion["idle_before_s"] < 0.3 and motion["idle_after_s"] < 0.3
     assert HandMotionModel(**{k: tuple(v) if isinstance(v, list) else v for k, v in motion.items()})
     bad = calibrate_command(tmp_path / "hand.json")
     assert bad.returncode == 2 and "must end in .toml" in bad.stderr
@@ -214,6 +239,10 @@ def test_calibrating_on_the_2020_recordings_reproduces_the_shipped_hand(tmp_path
     assert again.keys() == shipped.keys()
     for key, value in shipped.items():
         assert again[key] == pytest.approx(value, rel=1e-6), key
+    # And the statistics it was fitted on, which the report prints beside the simulated.
+    table = tomllib.loads(out.read_text())["recordings"]
+    for key, values in recorded_statistics().items():
+        assert values == pytest.approx(tuple(table[key])), key
 
 
 def test_demos_without_a_case_or_calibrate_without_files_is_a_one_line_error(capsys, tmp_path):
@@ -226,3 +255,49 @@ def test_demos_without_a_case_or_calibrate_without_files_is_a_one_line_error(cap
     missing = str(tmp_path / "none.npz")
     assert main(["demos", "calibrate", missing, "--out", str(tmp_path / "h.toml")]) == 2
     assert "no such recording file" in capsys.readouterr().err
+
+
+def test_the_timing_calibration_recovers_a_synthesised_pace_and_idle_time():
+    # A real arm's kind of recording (little tremor and sensor noise): the smoothed speed
+    # the idle rule reads is the motion's (the legacy hand's 0.2 mm of white sensor noise
+    # would cross the 1 cm/s threshold inside the idle time).
+    quiet = replace(LEGACY, tremor_rms_m=4e-5, sensor_noise_m=3e-5)
+    true = replace(quiet, pace_s_per_m=3.0, idle_before_s=1.0, idle_after_s=4.0)
+    _, raw = synthetic_demonstrations(VIA, 32, 4, model=true)
+    stats = medians([measure_recording(np.arange(len(r)) / 100.0, r) for r in raw])
+    timed = calibrate_timing([stats[n][0] for n in TIMING_TARGETS], quiet, VIA)
+    # The whole calibration reads neither the base's amplitudes nor its timing.
+    whole = calibrate_hand(stats, quiet, VIA, draws=6)
+    assert (
+        calibrate_hand(
+            stats, replace(quiet, jerk_amplitude_m=0.0, idle_after_s=9.0), VIA, draws=6
+        ).model
+        == whole.model
+    )
+    # Within 10 % (pace: the median of 32 motions of +-15 % durations moves by ~5 % from
+    # one set of draws to another) and 0.1 s (idle): the draws differ from the calibration's.
+    assert timed.pace_s_per_m == pytest.approx(3.0, rel=0.1)
+    assert timed.idle_before_s == pytest.approx(1.0, abs=0.1)
+    assert timed.idle_after_s == pytest.approx(4.0, abs=0.1)
+    # Nothing else moves; a bad target is refused.
+    assert replace(timed, pace_s_per_m=0.0, idle_before_s=0.0, idle_after_s=0.0) == quiet
+    with pytest.raises(InvalidInputError, match="timing targets"):
+        calibrate_timing([0.0, 1.0, 1.0], LEGACY, VIA)
+
+
+def test_every_shipped_case_records_demonstrations_like_the_real_arm():
+    # The issue's bar, on the statistics the default hand was fitted to (its
+    # [recordings] table): within 2 x in every band from 1 to 12 Hz and 1.5 x in peak
+    # speed, on every shipped case's seed-0 recordings through the simulated arm.
+    from lfd_sim.bench.cell_demos import record_demos
+
+    real = recorded_statistics()
+    for case_id in shipped_cases():
+        demos = record_demos(load_case(case_id), 0)
+        sim = medians(
+            [measure_recording(t, r) for r, t in zip(demos.raw, demos.times, strict=True)]
+        )
+        for band in ((1.0, 4.0), (4.0, 8.0), (8.0, 12.0)):
+            key = f"band_{band[0]:g}_{band[1]:g}_mm"
+            assert 0.5 < sim[key][0] / real[key][0] < 2.0, (case_id, key)
+        assert 1 / 1.5 < sim["peak_speed_m_s"][0] / real["peak_speed_m_s"][0] < 1.5, case_id

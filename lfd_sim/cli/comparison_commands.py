@@ -74,16 +74,10 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     recordings' deviation spectrum, write the hand file, print target against fit."""
     import numpy as np
 
-    from lfd_sim.learning.data.calibration import (
-        FITTED,
-        TIMING_TARGETS,
-        calibrate,
-        calibrate_timing,
-    )
+    from lfd_sim.learning.data.calibration import FITTED, calibrate_hand
     from lfd_sim.learning.data.recording_stats import (
         BANDS,
         measure_recording,
-        median_band_rms,
         medians,
     )
     from lfd_sim.learning.data.recordings import read_recordings
@@ -100,10 +94,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
     case = load_case_file(args.case or CALIBRATION_CASE)
     recordings = [r for path in args.files for r in read_recordings(Path(path))]
     stats = medians([measure_recording(t, x) for _, t, x in recordings])
-    target = median_band_rms(stats)
-    via = np.array(case.demos.via)
-    timed = calibrate_timing([stats[name][0] for name in TIMING_TARGETS], case.demos.motion, via)
-    fit = calibrate(target, timed, via)
+    fit = calibrate_hand(stats, case.demos.motion, np.array(case.demos.via))
     names = ", ".join(Path(f).name for f in args.files)
     comments = [
         f"Hand model calibrated by `lfd-sim demos calibrate` on {len(recordings)} recordings "

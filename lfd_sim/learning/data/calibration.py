@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning.data.recording_stats import BANDS, measure_recording
+from lfd_sim.learning.data.recording_stats import BANDS, measure_recording, median_band_rms
 from lfd_sim.learning.data.synthetic import HandMotionModel, hand_path
 
 #: The parameters the calibration fits, one per source of deviation, in [m].
@@ -249,10 +249,13 @@ def calibrate_timing(
     of motion, idle time before and idle time after (``targets``, in the order of
     :data:`TIMING_TARGETS`, [s/m], [s], [s]).
 
-    The measured statistics differ from the parameters by what the measurement's rules
-    take (the speed threshold trims the motion's slow ends into the idle time; the path
-    measured is the trembling one): each parameter is corrected by its statistic's miss,
-    :data:`TIMING_STEPS` times (the pace by the ratio, the idle times by the difference).
+    The paths are ``base``'s own, its sources of deviation included (the jerks lengthen
+    the path the duration per metre is measured on). The measured statistics differ from
+    the parameters by what the measurement's rules take (the speed threshold trims the
+    motion's slow ends into the idle time): each parameter is corrected by its
+    statistic's miss, :data:`TIMING_STEPS` times (the pace by the ratio, the idle times by
+    the difference), starting from the targets themselves. Only the three parameters
+    change in the returned model.
 
     Raises:
         InvalidInputError: not three positive finite targets (idle times may be 0).
@@ -265,7 +268,10 @@ def calibrate_timing(
         )
     via = np.asarray(via_points, dtype=float)
     model = replace(
-        base, pace_s_per_m=float(goal[0]), idle_before_s=float(goal[1]), idle_after_s=float(goal[2])
+        base,
+        pace_s_per_m=float(goal[0]),
+        idle_before_s=float(goal[1]),
+        idle_after_s=float(goal[2]),
     )
     for _ in range(TIMING_STEPS):
         measured = _timing(model, via, draws, seed)
@@ -276,3 +282,30 @@ def calibrate_timing(
             idle_after_s=max(0.0, model.idle_after_s + float(goal[2] - measured[2])),
         )
     return model
+
+
+def calibrate_hand(
+    stats: dict[str, tuple[float, float, float]],
+    base: HandMotionModel,
+    via_points: np.ndarray,
+    draws: int = DRAWS,
+    seed: int = 0,
+) -> Calibration:
+    """The whole calibration on recordings' statistics (:func:`~lfd_sim.learning.data.
+    recording_stats.medians`): the spectrum (:func:`calibrate`) and the timing
+    (:func:`calibrate_timing`), each read at the other's result.
+
+    Three steps, none of which reads ``base``'s own amplitudes or timing (so that a hand
+    calibrated again from itself is the same hand): the spectrum fitted with the timing
+    set to the targets, the timing calibrated with those amplitudes, the spectrum fitted
+    again at that timing.
+    """
+    bands = median_band_rms(stats)
+    targets = [stats[name][0] for name in TIMING_TARGETS]
+    via = np.asarray(via_points, dtype=float)
+    start = replace(
+        base, pace_s_per_m=targets[0], idle_before_s=targets[1], idle_after_s=targets[2]
+    )
+    first = calibrate(bands, start, via, draws, seed)
+    timed = calibrate_timing(targets, first.model, via, draws, seed)
+    return calibrate(bands, timed, via, draws, seed)

@@ -177,10 +177,18 @@ def test_demonstrations_tremble_differ_and_repeat_bit_for_bit(cells, tmp_path):
     def above_4_hz_mm(path: np.ndarray) -> float:
         return float(np.sqrt(np.mean(np.sum(sosfiltfilt(high, path, axis=0) ** 2, axis=1)))) * 1e3
 
+    # The recordings hold the idle time before and after the motion, as a real recorder
+    # does; the methods learn from the motion (the shared trimming).
+    motion = cell.case.demos.motion
+    assert a.motion is not None
+    for (first, last), t, recorded in zip(a.motion, a.times, a.raw, strict=True):
+        assert t[first] == pytest.approx(motion.idle_before_s, abs=0.3)
+        assert t[-1] - t[last] == pytest.approx(motion.idle_after_s, abs=0.3)
+        assert np.ptp(recorded[: max(first - 30, 1)], axis=0).max() < 5e-4  # held, to the noise
     # What each demonstration meant: the case's via-points from its own start, smooth;
     # the recording carries the hand's tremor, jerks and the sensor above 4 Hz besides.
     assert a.intended is not None and len(a.intended) == len(a.raw)
-    for meant, recorded in zip(a.intended, a.raw, strict=True):
+    for meant, (_, recorded) in zip(a.intended, a.moving(), strict=True):
         assert meant.shape == recorded.shape
         np.testing.assert_allclose(meant[-1], via[-1], atol=1e-12)
         assert np.linalg.norm(meant[0] - recorded[0]) < 0.01
@@ -188,7 +196,7 @@ def test_demonstrations_tremble_differ_and_repeat_bit_for_bit(cells, tmp_path):
     a.save(tmp_path / "demos")
     back = Demonstrations.load(tmp_path / "demos")
     assert np.array_equal(back.demos.positions, a.demos.positions)
-    assert back.intended is not None
+    assert back.intended is not None and back.motion == a.motion
     assert all(np.array_equal(x, y) for x, y in zip(back.intended, a.intended, strict=True))
     assert back.metadata["case"] == "case1_conveyor"
 

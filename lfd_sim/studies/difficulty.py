@@ -43,21 +43,21 @@ from lfd_sim.task.spec import CaseSpec
 
 #: The ``tremor`` level of the paper's trembling regime on the calibrated hand, rounded to
 #: the level's text (``tests/test_difficulty.py`` checks it against ``axes.paper_tremor``).
-PAPER_TREMOR_LEVEL = 62.5
+PAPER_TREMOR_LEVEL = 64.3
 #: The paper's two cases.
 DIFFICULTY_CASES = ("case1_conveyor", "case2_obstacles")
 #: Levels per axis, from easy to hard.
 DIFFICULTY_LEVELS: dict[str, tuple[float, ...]] = {
-    # 8-12 Hz tremor RMS from the calibrated hand's 0.024 mm (what a real UR5e records
+    # 8-12 Hz tremor RMS from the calibrated hand's 0.023 mm (what a real UR5e records
     # under a steady hand) to 12 mm, a severe pathological tremor (essential and
-    # Parkinsonian tremor reach centimetres). 62.5 x (1.50 mm) is the paper's trembling
+    # Parkinsonian tremor reach centimetres). 64.3 x (1.50 mm) is the paper's trembling
     # regime: lfd-sim 0.2's hand, made to look like the paper's demonstrations
     # (axes.paper_tremor, ~90 x the real arm's 8-12 Hz band as recorded).
-    "tremor": (1.0, 4.0, 16.0, PAPER_TREMOR_LEVEL, 125.0, 250.0, 500.0),
-    # The low-frequency wander (2.5-3.5 Hz, 0.58 mm RMS in the calibrated hand) from none
-    # to 16 x (9.3 mm): the ten real recordings' 1-4 Hz band spans 0.24-1.28 mm, so 2 x
-    # covers the wanderers among them and beyond 4 x is a hand that drifts its route.
-    "wander": (0.0, 1.0, 2.0, 4.0, 8.0, 16.0),
+    "tremor": (1.0, 4.0, 16.0, PAPER_TREMOR_LEVEL, 128.0, 256.0, 512.0),
+    # The low-frequency wander as a multiple of the calibrated hand's, from none to 8 x:
+    # the ten real recordings' 1-4 Hz band spans 0.39-2.1 x its median, so beyond 2 x is a
+    # hand that drifts further from its route than any of them.
+    "wander": (0.0, 0.5, 1.0, 2.0, 4.0, 8.0),
     # The via-point spread between demonstrations from none to 64 mm (the cases': 8 mm):
     # a person repeating a carry takes routes a hand's width apart.
     "spread": (0.0, 0.008, 0.016, 0.032, 0.048, 0.064),
@@ -76,9 +76,9 @@ DIFFICULTY_LEVELS: dict[str, tuple[float, ...]] = {
 #: Why each axis's hardest level is where its range stops (the report gives it for an axis
 #: along which some method does not break): a physical limit, not a choice for a method.
 HARDEST_LEVEL_LIMITS: dict[str, str] = {
-    "tremor": "12 mm RMS of 8-12 Hz tremor (500 x the calibrated hand's), a severe "
+    "tremor": "12 mm RMS of 8-12 Hz tremor (512 x the calibrated hand's), a severe "
     "pathological tremor",
-    "wander": "a 9.3 mm RMS wander, 7 x the most wandering of the ten real recordings",
+    "wander": "8 x the calibrated wander, ~4 x the most wandering of the ten real recordings",
     "spread": "routes 64 mm apart (8 x the cases' spread)",
     "demos": "the fewest a GMM over time needs",
     "offset": "five times the shipped offset; the belt would hold the object to ~40 cm, a "

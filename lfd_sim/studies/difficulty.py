@@ -52,7 +52,7 @@ DIFFICULTY_LEVELS: dict[str, tuple[float, ...]] = {
     # under a steady hand) to 12 mm, a severe pathological tremor (essential and
     # Parkinsonian tremor reach centimetres). 64.3 x (1.50 mm) is the paper's trembling
     # regime: lfd-sim 0.2's hand, made to look like the paper's demonstrations
-    # (axes.paper_tremor, ~90 x the real arm's 8-12 Hz band as recorded).
+    # (axes.paper_tremor; through the arm 52 x the real recordings' median 8-12 Hz band).
     "tremor": (1.0, 4.0, 16.0, PAPER_TREMOR_LEVEL, 128.0, 256.0, 512.0),
     # The low-frequency wander as a multiple of the calibrated hand's, from none to 8 x:
     # the ten real recordings' 1-4 Hz band spans 0.39-2.1 x its median, so beyond 2 x is a

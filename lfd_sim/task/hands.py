@@ -14,8 +14,8 @@ Shipped hands:
 - ``ur5e-kinesthetic-2020``: fitted by ``lfd-sim demos calibrate`` to the per-band RMS of
   ten demonstrations given by dragging a real UR5e (the default);
 - ``legacy-synthetic``: lfd-sim 0.2's hand, set by eye before any recording was compared
-  (8-12 Hz tremor ~90x, 1-4 Hz wander ~0.5x what the real arm records); it is the paper's
-  "trembling" regime and reproduces lfd-sim 0.2's demonstrations.
+  (over the motion, 52 x the real arm's 8-12 Hz band and a third of its 1-4 Hz wander);
+  made to look like the paper's trembling demonstrations, it reproduces lfd-sim 0.2's.
 """
 
 from __future__ import annotations

@@ -58,6 +58,11 @@ _CAPTIONS = {
         "As for the literal IBE, on BIC's noise-free landscapes (K 2-60 alone, 59 indices, "
         "budget 25): share of runs at the exhaustive minimum and mean regret."
     ),
+    "compute_quality": (
+        "Each method's median learning time alone (the compute study; log scale, 1 ms for a "
+        "learner that fits nothing) against its median shape error over every shipped case, "
+        "with its rank over all cases paired on (case, seed) in brackets."
+    ),
     "k_tradeoff": (
         "The GMR path of {case} at fixed K, no noise and no search (the K trade-off study): "
         "success with its Wilson 95 % interval, the median cycle time of the successes and "

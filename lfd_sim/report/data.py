@@ -32,6 +32,8 @@ UNITS_FILE = "units.json"
 #: The difficulty study's sweep (a subdirectory) and its table.
 DIFFICULTY_DIR = "difficulty"
 DIFFICULTY_FILE = "difficulty.json"
+#: The compute study's file (each method's learning time alone).
+COMPUTE_FILE = "compute.json"
 #: The anytime optimiser curves' file.
 ANYTIME_FILE = "anytime.json"
 #: The K trade-off study's sweep (a subdirectory) and its table.
@@ -119,6 +121,8 @@ class Results:
         self.difficulty_episodes = read_difficulty_episodes(results_dir)
         self.k_tradeoff = read_k_tradeoff(results_dir)
         self.anytime = read_anytime(results_dir)
+        compute_file = results_dir / COMPUTE_FILE
+        self.compute = json.loads(compute_file.read_text()) if compute_file.exists() else None
         self.min_jerk = read_min_jerk(results_dir)
         self.generalisation = read_generalisation(results_dir)
         # The shipped suite's, the generalisation suite's and the dataset protocols'
@@ -135,7 +139,19 @@ class Results:
         self.cells = cells
         self.cases = sorted(cells)
         methods = {m for rows in cells.values() for m in rows}
-        order = [*GMR_METHODS, "dmp", "promp", "gmr-bic", "mean-demo", "nearest-demo", "straight"]
+        order = [
+            *GMR_METHODS,
+            "ibe-paper",
+            "aic",
+            "dp-gmm",
+            "cv-ll",
+            "dmp",
+            "promp",
+            "gmr-bic",
+            "mean-demo",
+            "nearest-demo",
+            "straight",
+        ]
         self.methods = [m for m in order if m in methods] + sorted(methods - set(order))
         self.k_max = _k_bounds(results_dir, self.cases)
         # The trivial baselines, found once (every table's label reads them).

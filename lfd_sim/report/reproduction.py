@@ -42,11 +42,13 @@ from lfd_sim.report.leaderboard import leaderboard_markdown
 from lfd_sim.report.markdown import md_table, median_of, verdict_cell
 from lfd_sim.report.sections import (
     Success,
+    compute_section,
     constrained_section,
     discrimination_section,
     dmp_section,
     dmp_weights_text,
     heldout_section,
+    intended_section,
     third_party_section,
 )
 from lfd_sim.report.stage_times import recorded_stage_times, stage_times_line
@@ -362,8 +364,11 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
     lines += dmp_section(results, success)
     lines += third_party_section(results, success)
     lines += heldout_section(results)
+    lines += intended_section(results)
     lines += constrained_section(results, success)
     lines += discrimination_section(results)
+    lines += compute_section(results)
+    lines += link("compute_quality")
     if results.difficulty is not None:
         lines += [
             "### Difficulty axes: where each method breaks",

@@ -4,11 +4,16 @@ the methods apart (paired and unpaired)."""
 
 from __future__ import annotations
 
+import math
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
 
 from lfd_sim.report.data import GMR_METHODS, Results
 from lfd_sim.report.markdown import md_table, median_of, rate, spread
+from lfd_sim.results.episodes import EpisodeResult
 from lfd_sim.results.paired import compare
 from lfd_sim.statistics import discrimination
 
@@ -172,6 +177,107 @@ def heldout_section(results: Results) -> list[str]:
         "of DTW per point / discrete Fréchet distance, in mm:",
         "",
         *md_table(["method", *results.cases], rows),
+    ]
+
+
+def intended_section(results: Results) -> list[str]:
+    """Each method's shape error against what the held-out demonstrations meant."""
+    if not any(
+        results.values(c, m, "intended_dtw_mm").size for c in results.cases for m in results.methods
+    ):
+        return []
+    rows = []
+    for m in results.methods:
+        cells = []
+        for case in results.cases:
+            dtw = results.values(case, m, "intended_dtw_mm")
+            fre = results.values(case, m, "intended_frechet_mm")
+            cells.append(f"{median_of(dtw):.1f} / {median_of(fre):.1f}" if dtw.size else "-")
+        rows.append([results.label(m), *cells])
+    return [
+        "### Shape errors against the intended path",
+        "",
+        "The same reproductions against what each held-out demonstration meant: the smooth "
+        "path through the case's via-points from its start, without the hand's tremor, "
+        "wander, jerks or the demonstration's own via-point jitter (`docs/DEFINITIONS.md`): "
+        "the paper's aim, remove the tremor and keep the shape, measured directly. Median "
+        "over seeds of DTW per point / discrete Fréchet distance, in mm:",
+        "",
+        *md_table(["method", *results.cases], rows),
+    ]
+
+
+def compute_rows(
+    episodes: Sequence[EpisodeResult],
+    methods: Sequence[str],
+    compute: dict[str, Any] | None,
+) -> list[dict[str, float | int | str | None]]:
+    """Per method (in the order of ``methods``): its median learning time alone (the
+    compute study's, None without it), its rank over all the cells paired on (case,
+    seed), and its median held-out and intended-path DTW (discarded draws left out)."""
+    ranks = compare(episodes).ranks
+    by_method: dict[str, list[EpisodeResult]] = {m: [] for m in methods}
+    for r in episodes:
+        if not r.discarded and r.method in by_method:
+            by_method[r.method].append(r)
+    timed = (compute or {}).get("methods", {})
+    rows: list[dict[str, float | int | str | None]] = []
+    for m, cells in by_method.items():
+
+        def median(key: str, cells: list = cells) -> float | None:
+            values = [r.metrics.get(key) for r in cells]
+            kept = [float(v) for v in values if isinstance(v, int | float) and math.isfinite(v)]
+            return float(np.median(kept)) if kept else None
+
+        rows.append(
+            {
+                "method": m,
+                "cells": len(cells),
+                "rank": ranks.get(m),
+                "learning_s": timed.get(m, {}).get("median_learning_s"),
+                "heldout_dtw_mm": median("heldout_dtw_mm"),
+                "intended_dtw_mm": median("intended_dtw_mm"),
+            }
+        )
+    return rows
+
+
+def compute_section(results: Results) -> list[str]:
+    """Compute against quality: each method's learning time alone beside its rank and
+    shape errors (the paper's efficiency argument for SA-RL, given a number)."""
+    if results.compute is None:
+        return []
+    rows = compute_rows(results.episodes, results.methods, results.compute)
+    table = [
+        [
+            results.label(str(r["method"])),
+            r["cells"],
+            "–" if r["rank"] is None else r["rank"],
+            "–" if r["learning_s"] is None else f"{r['learning_s']:.3g}",
+            "–" if r["heldout_dtw_mm"] is None else f"{r['heldout_dtw_mm']:.1f}",
+            "–" if r["intended_dtw_mm"] is None else f"{r['intended_dtw_mm']:.1f}",
+        ]
+        for r in rows
+    ]
+    return [
+        "### Compute against quality",
+        "",
+        "Per method: the median CPU time of its learning alone (the fit and the search on one "
+        f"core, seed {results.compute['seed']} of each shipped case, no cell sharing its work: "
+        "`compute.json`), its rank over all cases paired on (case, seed) (the ranking rule "
+        "above), and its median shape errors over every shipped case:",
+        "",
+        *md_table(
+            [
+                "method",
+                "cells",
+                "rank (all cases)",
+                "learning alone [s]",
+                "held-out DTW [mm]",
+                "intended-path DTW [mm]",
+            ],
+            table,
+        ),
     ]
 
 

@@ -34,6 +34,7 @@ from lfd_sim.errors import InvalidInputError
 from lfd_sim.learning import make_optimiser
 from lfd_sim.report.data import (
     ANYTIME_FILE,
+    COMPUTE_FILE,
     FAMILIES_FILE,
     GENERALISATION_DIR,
     MIN_JERK_DIR,
@@ -43,6 +44,7 @@ from lfd_sim.report.evaluation import DATASETS_DIR
 from lfd_sim.report.stage_times import stage_has_work_on_file
 from lfd_sim.results.episodes import write_atomic
 from lfd_sim.studies.anytime import ANYTIME_SEEDS, anytime_study
+from lfd_sim.studies.compute import compute_study
 from lfd_sim.studies.datasets import LASA, lasa_shapes
 from lfd_sim.studies.difficulty import DIFFICULTY_CASES, difficulty_study
 from lfd_sim.studies.evaluate import NOT_APPLICABLE, evaluate_dataset
@@ -175,6 +177,13 @@ def stages(
             lambda: anytime_study(
                 cases, out, seeds=plan.anytime_seeds, n_jobs=plan.workers, cache=cache, note=note
             ),
+            is_fresh,
+        ),
+        (
+            "compute",
+            out / COMPUTE_FILE,
+            1,
+            lambda: compute_study(cases, suite_methods(full=True), out, note),
             is_fresh,
         ),
         (

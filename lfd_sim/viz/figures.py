@@ -41,7 +41,7 @@ from lfd_sim.learning import curvature_at_scale
 from lfd_sim.learning.search.budget import SF_SAMPLE
 from lfd_sim.report.anytime import pooled_curves
 from lfd_sim.report.captions import caption
-from lfd_sim.report.data import read_anytime, read_difficulty, read_k_tradeoff
+from lfd_sim.report.data import COMPUTE_FILE, read_anytime, read_difficulty, read_k_tradeoff
 from lfd_sim.report.difficulty import axis_label
 from lfd_sim.report.figure_data import (
     FIGURE_DATA_DIR,
@@ -51,6 +51,7 @@ from lfd_sim.report.figure_data import (
     load_figure_data,
 )
 from lfd_sim.report.k_tradeoff import chosen_ks
+from lfd_sim.report.sections import compute_rows
 from lfd_sim.results.episodes import write_atomic
 from lfd_sim.results.gate import read_results
 from lfd_sim.results.summary import summarise, summary_markdown
@@ -564,6 +565,39 @@ def k_tradeoff_figures(
     return paths
 
 
+def compute_figure(rows: list[dict], path: Path) -> Path:
+    """Each method's median learning time alone against its median shape error (the
+    intended path's where the cells have it, else the held-out), labelled with its rank
+    over all cases (:func:`lfd_sim.report.sections.compute_rows`)."""
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    key = (
+        "intended_dtw_mm"
+        if any(r["intended_dtw_mm"] is not None for r in rows)
+        else ("heldout_dtw_mm")
+    )
+    for r in rows:
+        if r["learning_s"] is None or r[key] is None:
+            continue
+        x = max(float(r["learning_s"]), 1e-3)  # a learner that fits nothing: at 1 ms
+        style = method_style(str(r["method"]))
+        ax.plot([x], [r[key]], ms=7, **{**style.line(), "ls": "none"})
+        rank = "-" if r["rank"] is None else r["rank"]
+        ax.annotate(
+            f"{r['method']} ({rank})",
+            (x, r[key]),
+            fontsize=6.5,
+            xytext=(4, 3),
+            textcoords="offset points",
+        )
+    ax.set_xscale("log")
+    ax.set_xlabel("median learning time alone [s] (1 ms: none)")
+    ax.set_ylabel(
+        "median intended-path DTW [mm]" if key == "intended_dtw_mm" else "median held-out DTW [mm]"
+    )
+    ax.set_title("Compute against quality (rank over all cases in brackets)", fontsize=9)
+    return _save(fig, path)
+
+
 def table_figures(data: FigureData, out_dir: Path) -> list[Path]:
     """From the exhaustive table: K and BIC against sigma (Fig. 5), K and IBE against sf."""
     case_id, bic, ks, sigmas = data.case_id, data.bic, data.n_components, data.sigma_noise_mm
@@ -636,6 +670,11 @@ def write_report(results_dir: Path, out_dir: Path) -> list[Path]:
     difficulty = read_difficulty(results_dir)
     if difficulty is not None:
         figures += difficulty_figures(difficulty, out_dir)
+    compute_file = Path(results_dir) / COMPUTE_FILE
+    if compute_file.exists():
+        methods = list(dict.fromkeys(r.method for r in results))
+        rows = compute_rows(results, methods, json.loads(compute_file.read_text()))
+        figures.append(compute_figure(rows, out_dir / "compute_quality.png"))
     anytime = read_anytime(results_dir)
     if anytime is not None:
         figures += anytime_figures(anytime, out_dir)

@@ -34,10 +34,6 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.bench.cache import Cache
-from lfd_sim.bench.cell_demos import record_demos
-from lfd_sim.bench.gmr_search import make_evaluator
-from lfd_sim.bench.methods import METHODS
-from lfd_sim.bench.seeds import cell_seeds
 from lfd_sim.bench.sweep import pooled
 from lfd_sim.learning import (
     OPTIMISERS,
@@ -50,7 +46,7 @@ from lfd_sim.learning import (
 from lfd_sim.learning.search.budget import SF_SAMPLE, budget
 from lfd_sim.report.data import ANYTIME_FILE
 from lfd_sim.results.episodes import write_atomic
-from lfd_sim.studies.tables import ibe_table
+from lfd_sim.studies.tables import method_table
 from lfd_sim.task.spec import CaseSpec
 
 #: Seeds (landscapes) per case and runs per optimiser and landscape.
@@ -72,17 +68,7 @@ def landscape_table(
     """The exhaustive table a criterion's landscape is read from: the ``ibe`` method's grid,
     or for ``bic`` the ``bic`` method's noise-free space (its fits are the grid's zero-noise
     row: the same demonstrations, seeds and settings)."""
-    if criterion != "bic":
-        return ibe_table(case, seed, n_jobs, cache)
-    seeds = cell_seeds(case.seed_id, seed)
-    with single_threaded():
-        demos = record_demos(case, seed, cache)
-    evaluator = make_evaluator(case, METHODS["bic"], demos.demos, seeds)
-    known = cache.load_fits(case, evaluator) if cache is not None else -1
-    table = evaluator.evaluate_all(n_jobs=n_jobs)
-    if cache is not None:
-        cache.save_fits(case, evaluator, known)
-    return evaluator, table
+    return method_table(case, seed, "bic" if criterion == "bic" else "ibe", n_jobs, cache)
 
 
 def anytime_runs(

@@ -23,20 +23,28 @@ from lfd_sim.results.episodes import write_atomic
 from lfd_sim.task.spec import CaseSpec
 
 
-def ibe_table(
-    case: CaseSpec, seed: int, n_jobs: int = 1, cache: Cache | None = None
+def method_table(
+    case: CaseSpec, seed: int, method: str, n_jobs: int = 1, cache: Cache | None = None
 ) -> tuple[IndexEvaluator, list]:
-    """The IBE method's evaluator on a seed's demos and its exhaustive table (flat order),
-    read from ``cache`` where it holds them (the sweep and the other studies fill it)."""
+    """A method's evaluator on a seed's demos and its exhaustive table (flat order), read
+    from ``cache`` where it holds them (the sweep and the other studies fill it)."""
     seeds = cell_seeds(case.seed_id, seed)
     with single_threaded():
         demos = record_demos(case, seed, cache)
-    evaluator = make_evaluator(case, METHODS["ibe"], demos.demos, seeds)
+    evaluator = make_evaluator(case, METHODS[method], demos.demos, seeds)
     known = cache.load_fits(case, evaluator) if cache is not None else -1
     table = evaluator.evaluate_all(n_jobs=n_jobs)
     if cache is not None:
         cache.save_fits(case, evaluator, known)
     return evaluator, table
+
+
+def ibe_table(
+    case: CaseSpec, seed: int, n_jobs: int = 1, cache: Cache | None = None
+) -> tuple[IndexEvaluator, list]:
+    """The IBE method's evaluator on a seed's demos and its exhaustive table: the noise
+    grid every GMR criterion with noise searches (:func:`method_table`)."""
+    return method_table(case, seed, "ibe", n_jobs, cache)
 
 
 def per_table(

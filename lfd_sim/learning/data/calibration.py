@@ -34,7 +34,12 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.errors import InvalidInputError
-from lfd_sim.learning.data.recording_stats import BANDS, measure_recording, median_band_rms
+from lfd_sim.learning.data.recording_stats import (
+    BANDS,
+    RecordingStatistics,
+    measure_recording,
+    median_band_rms,
+)
 from lfd_sim.learning.data.synthetic import HandMotionModel, hand_path
 
 #: The parameters the calibration fits, one per source of deviation, in [m].
@@ -89,17 +94,27 @@ def _only(base: HandMotionModel, source: str | None) -> HandMotionModel:
     return replace(base, **amplitudes)
 
 
+def _measured(
+    model: HandMotionModel, via: np.ndarray, draws: int, rng: np.random.Generator
+) -> list[RecordingStatistics]:
+    """The statistics of ``draws`` of the model's paths, measured as recordings are (the
+    sensor noise added as :func:`~lfd_sim.learning.data.synthetic.synthetic_demonstrations`
+    adds it)."""
+    out = []
+    for _ in range(draws):
+        times, path, _ = hand_path(via, model, rng)
+        if model.sensor_noise_m > 0:
+            path = path + rng.normal(0.0, model.sensor_noise_m, size=path.shape)
+        out.append(measure_recording(times, path))
+    return out
+
+
 def _band_variance(
     model: HandMotionModel, via: np.ndarray, draws: int, rng: np.random.Generator
 ) -> np.ndarray:
     """Mean over ``draws`` paths of each band's deviation variance, [mm^2] (bands,)."""
-    total = np.zeros(len(BANDS))
-    for _ in range(draws):
-        times, path, _ = hand_path(via, model, rng)
-        if model.sensor_noise_m > 0:  # as synthetic_demonstrations adds it
-            path = path + rng.normal(0.0, model.sensor_noise_m, size=path.shape)
-        total += np.square(measure_recording(times, path).band_rms_mm)
-    return total / draws
+    rows = [np.square(s.band_rms_mm) for s in _measured(model, via, draws, rng)]
+    return np.mean(rows, axis=0)
 
 
 def _floor(base: HandMotionModel, via: np.ndarray, draws: int, seed: int) -> np.ndarray:
@@ -226,14 +241,8 @@ TIMING_STEPS = 2
 def _timing(model: HandMotionModel, via: np.ndarray, draws: int, seed: int) -> np.ndarray:
     """Median over ``draws`` paths of the :data:`TIMING_TARGETS`, measured as the
     recordings are."""
-    rng = np.random.default_rng(seed)
-    rows = []
-    for _ in range(draws):
-        times, path, _ = hand_path(via, model, rng)
-        if model.sensor_noise_m > 0:
-            path = path + rng.normal(0.0, model.sensor_noise_m, size=path.shape)
-        stats = measure_recording(times, path)
-        rows.append([getattr(stats, name) for name in TIMING_TARGETS])
+    measured = _measured(model, via, draws, np.random.default_rng(seed))
+    rows = [[getattr(stats, name) for name in TIMING_TARGETS] for stats in measured]
     return np.median(np.array(rows), axis=0)
 
 

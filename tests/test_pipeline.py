@@ -32,6 +32,9 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
         dataset_shapes=("Line",),
         generalisation_seeds=1,
         generalisation_layouts=generated_layouts("open-carry")[:1],
+        # The anytime curves and the compute study have tests of their own.
+        anytime_seeds=0,
+        compute=False,
         workers=2,
         cache=Cache.at(out / ".cache"),
         command="test",

@@ -79,7 +79,8 @@ class ReproductionPlan:
         unit_seeds: Seeds per case of the unit study (tables refitted in mm, cm, m).
         difficulty_seeds: Seeds per level of the difficulty study (0: not run).
         k_tradeoff_seeds: Seeds per K of the K trade-off study (0: not run).
-        anytime_seeds: Landscapes per case of the anytime optimiser curves.
+        anytime_seeds: Landscapes per case of the anytime optimiser curves (0: not run).
+        compute: Whether to time each method's learning alone (the compute study).
         generalisation_seeds: Seeds per generated layout of the generalisation suite
             (every method on every layout shipped under ``lfd_sim/cases/generated``;
             0: not run).
@@ -103,6 +104,7 @@ class ReproductionPlan:
     difficulty_seeds: int = 10
     k_tradeoff_seeds: int = 10
     anytime_seeds: int = ANYTIME_SEEDS
+    compute: bool = True
     generalisation_seeds: int = 2
     generalisation_layouts: tuple[Path, ...] | None = None
     dataset_repetitions: int = 10
@@ -206,6 +208,8 @@ def stages(
         ),
     ]
     for name, path, size, work, fresh in studies:
+        if not size or (name == "compute" and not plan.compute):
+            continue
         key = study_key(cases, size)
         if not fresh(path, key):
             out_stages.append((name, _stamped(path, key, work)))

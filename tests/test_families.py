@@ -11,11 +11,19 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from lfd_sim.bench import SUITES
 from lfd_sim.errors import CaseFileError
 from lfd_sim.learning.data.synthetic import smooth_path
 from lfd_sim.learning.path.geometry import min_clearance
 from lfd_sim.sim import load_case
-from lfd_sim.studies.generate import case_text, generate, generation_file
+from lfd_sim.studies.generate import (
+    STAGES,
+    case_text,
+    generate,
+    generation_file,
+    intended_outcome,
+    pick_failure,
+)
 from lfd_sim.task.families import (
     FAMILIES,
     SLALOM_MIN_GAP_M,
@@ -148,6 +156,21 @@ def test_generate_writes_valid_files_byte_identically_and_records_every_fate(tmp
     assert record == a and a["fates"] == b["fates"]
     assert a["kept"] == 2 and a["draws"] == 2 + sum(a["discarded"].values())
     assert a["discard_rate"] == pytest.approx(1 - 2 / a["draws"])
+    # The oracle keeps a draw; the earlier rule's verdict is on file beside it.
+    assert a["reference"] == "intended-path" and set(a["discarded"]) == set(STAGES)
+    rules = a["reference_rules"]
+    assert rules["intended-path"] >= 2 and rules["checked"] >= rules["intended-path"]
+    assert all(f["mean_demo_succeeds"] in (True, False) for f in a["fates"] if f["stage"] is None)
+
+
+def test_the_oracle_carries_the_intended_path_and_the_pick_is_checked_at_the_suite_seeds():
+    # A layout whose intention clears its obstacles is carried; one whose obstacles are
+    # moved onto the demonstrated route (5 % of its clearance) is not.
+    assert intended_outcome(load_case("case1_conveyor")).success
+    blocked = intended_outcome(load_case("case2_obstacles@gap=0.05"))
+    assert not blocked.success and blocked.reason == "collision"
+    for seed in range(SUITES["generalisation"]):
+        assert pick_failure(load_case("case1_conveyor"), seed) is None
 
 
 def test_the_shipped_layouts_are_their_draws_and_their_records():

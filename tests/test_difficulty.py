@@ -81,6 +81,7 @@ def test_each_level_runs_the_case_itself_at_its_own_value_else_a_derived_case():
     assert ("takt", 12.0) not in runs  # read from the base cells, not simulated
     assert runs[("tremor", 1.0)] is case and runs[("demos", 5.0)] is case
     assert runs[("wander", 1.0)] is case and runs[("spread", 0.008)] is case
+    assert runs[("outlier", 0.0)] is case and runs[("outlier", 2.0)].demos.outliers == 2
     assert runs[("gap", 1.0)] is case and runs[("offset", 0.05)] is case
     assert runs[("gap", 0.5)].id == "case2_obstacles@gap=0.5"
     assert runs[("demos", 2.0)].demos.n == 2
@@ -94,7 +95,7 @@ def test_a_small_study_end_to_end_and_resumed(tmp_path):
     on_file = json.loads((tmp_path / DIFFICULTY_FILE).read_text())
     assert on_file == study and study["seeds"] == 1
     axes = study["cases"]["case1_conveyor"]
-    assert set(axes) == {"tremor", "wander", "spread", "demos", "offset", "takt"}
+    assert set(axes) == {"tremor", "wander", "spread", "demos", "outlier", "offset", "takt"}
     for axis, table in axes.items():
         rows = table["methods"]["straight"]["levels"]
         assert [float(v) for v in rows] == list(DIFFICULTY_LEVELS[axis])
@@ -116,6 +117,7 @@ def test_a_small_study_end_to_end_and_resumed(tmp_path):
         ("wander",),
         ("spread",),
         ("demos",),
+        ("outlier",),
         ("offset",),
     }
     cells = (tmp_path / DIFFICULTY_DIR / "episodes.jsonl").read_bytes()
@@ -124,7 +126,7 @@ def test_a_small_study_end_to_end_and_resumed(tmp_path):
     text = "\n".join(difficulty_markdown(study))
     assert "#### case1_conveyor: breaking points" in text and "disjoint" in text
     figures = difficulty_figures(study, tmp_path)
-    assert len(figures) == 6
+    assert len(figures) == 7
     for path in figures:
         assert mpimg.imread(path).shape[0] > 200
 

@@ -34,6 +34,7 @@ AXIS_UNITS = {
     "wander": "x",
     "spread": "m",
     "demos": "demos",
+    "outlier": "of the demos",
     "offset": "m",
     "gap": "x",
     "takt": "s",
@@ -51,6 +52,7 @@ def axis_label(axis: str) -> str:
         "wander": "wander (x the case's)",
         "spread": "via-point spread [m]",
         "demos": "demonstrations",
+        "outlier": "failed or hesitant demonstrations",
         "offset": "start offset [m]",
         "gap": "obstacle gap (x the case's)",
         "takt": "takt time [s]",
@@ -79,7 +81,7 @@ def breaking_point_table(study: dict[str, Any], case: str) -> list[str]:
 
 #: Axes whose levels are cells of their own (a takt level re-judges the case's own cells
 #: against the takt, so its pairs are those of the case: no paired rank of its own).
-PAIRED_AXES = ("tremor", "wander", "spread", "demos", "offset", "gap")
+PAIRED_AXES = ("tremor", "wander", "spread", "demos", "outlier", "offset", "gap")
 
 
 def level_cells(

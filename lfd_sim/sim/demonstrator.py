@@ -28,7 +28,7 @@ from lfd_sim.errors import InvalidInputError, SimulationError
 from lfd_sim.learning.checks import as_rng
 from lfd_sim.learning.data.demos import DemonstrationSet
 from lfd_sim.learning.data.recording_stats import motion_span
-from lfd_sim.learning.data.synthetic import hand_path, smooth_path
+from lfd_sim.learning.data.synthetic import OUTLIER_KINDS, hand_path, smooth_path
 from lfd_sim.sim.physics import GRIPPER_OPEN, CellSim
 from lfd_sim.sim.scene import HOME_Q, Cell
 from lfd_sim.sim.tracker import IKSolver, min_jerk_profile
@@ -215,7 +215,8 @@ def generate_demonstrations(
     max_rejections: int = 50,
     record_states: bool = False,
 ) -> Demonstrations:
-    """Record ``n_demos`` (default: the case's) trembling demonstrations.
+    """Record ``n_demos`` (default: the case's) trembling demonstrations; the case's set
+    (``n_demos`` not given) ends with its ``outliers`` failed or hesitant attempts.
 
     The hand path is sampled at the control rate (``motion.sample_rate_hz`` sets it).
     ``record_states`` also keeps MuJoCo's states and controls per sample (for a
@@ -228,6 +229,8 @@ def generate_demonstrations(
     gen = as_rng(rng)
     spec = cell.case.demos
     n = spec.n if n_demos is None else int(n_demos)
+    # Outliers belong to the training set; other sets (the held-out ones) are sound.
+    outliers = spec.outliers if n_demos is None else 0
     if n < 2:
         raise InvalidInputError(f"at least 2 demonstrations are needed, got {n}")
     control_dt = 1.0 / spec.motion.sample_rate_hz
@@ -240,7 +243,11 @@ def generate_demonstrations(
     while len(raw) < n:
         via = np.array(spec.via, dtype=np.float64)
         via[0, :2] += gen.normal(0.0, spec.start_jitter_m, size=2)
-        t, hand, _ = hand_path(via, spec.motion, gen)
+        # The last ``outliers`` of the set are failed or hesitant attempts, the kinds in
+        # turn; recorded after the sound ones, they leave those as they were.
+        attempt = len(raw) - (n - outliers)
+        outlier = OUTLIER_KINDS[attempt % len(OUTLIER_KINDS)] if attempt >= 0 else None
+        t, hand, _ = hand_path(via, spec.motion, gen, outlier)
         recorded = record_demonstration(
             cell, hand, control_dt, spec.motion.sensor_noise_m, gen, physics
         )

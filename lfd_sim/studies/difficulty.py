@@ -63,6 +63,10 @@ DIFFICULTY_LEVELS: dict[str, tuple[float, ...]] = {
     "spread": (0.0, 0.008, 0.016, 0.032, 0.048, 0.064),
     # From ten demonstrations down to the two a GMM over time needs at least.
     "demos": (10.0, 7.0, 5.0, 4.0, 3.0, 2.0),
+    # Of the five, none to four failed or hesitant attempts (a stop midway, an overshoot
+    # past the release, a second grasp, in turn): from a clean set to one sound
+    # demonstration among four attempts.
+    "outlier": (0.0, 1.0, 2.0, 3.0, 4.0),
     # The test start's distance from the demonstrated pick along the case's offset
     # direction, from the pick itself to 25 cm (the belt holds the object to ~40 cm).
     "offset": (0.0, 0.05, 0.10, 0.15, 0.20, 0.25),
@@ -81,6 +85,7 @@ HARDEST_LEVEL_LIMITS: dict[str, str] = {
     "wander": "8 x the calibrated wander, ~4 x the most wandering of the ten real recordings",
     "spread": "routes 64 mm apart (8 x the cases' spread)",
     "demos": "the fewest a GMM over time needs",
+    "outlier": "one sound demonstration of five",
     "offset": "five times the shipped offset; the belt would hold the object to ~40 cm, a "
     "range not studied",
     "gap": "the machine's gap is then ~29 mm for the 40 mm cube",
@@ -99,6 +104,7 @@ def own_value(case: CaseSpec, axis: str) -> float | None:
         "wander": 1.0,
         "spread": float(case.demos.motion.via_jitter_m),
         "demos": float(case.demos.n),
+        "outlier": float(case.demos.outliers),
         "offset": float(np.linalg.norm(case.test.start_offset)),
         "gap": 1.0,
         "takt": case.test.takt_s,

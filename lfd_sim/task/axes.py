@@ -15,6 +15,8 @@ The axes (:data:`AXES`):
 - ``wander``: scales the demonstrator's low-frequency wander RMS (1 = the case's own);
 - ``spread``: the via-point spread between demonstrations (``via_jitter_m``), in [m];
 - ``demos``: the number of demonstrations;
+- ``outlier``: how many of them are failed or hesitant attempts (a stop midway, an
+  overshoot past the release, a second grasp), the last ones of the set;
 - ``offset``: the test start's distance from the demonstrated pick, in [m], along the
   case's own offset direction (+y when the case has none);
 - ``gap``: scales each obstacle's clearance to the demonstrated hand path (the via-points'
@@ -115,6 +117,10 @@ def paper_tremor(case: CaseSpec) -> float:
 
 def _demos(raw: dict[str, Any], n: float, case: CaseSpec) -> None:
     _table(raw, "demos")["n"] = int(n)
+
+
+def _outlier(raw: dict[str, Any], count: float, case: CaseSpec) -> None:
+    _table(raw, "demos")["outliers"] = int(count)
 
 
 def _offset(raw: dict[str, Any], distance: float, case: CaseSpec) -> None:
@@ -228,6 +234,15 @@ AXES: dict[str, Axis] = {
             _spread,
         ),
         Axis("demos", "", "number of demonstrations", 2, 50, True, _demos),
+        Axis(
+            "outlier",
+            "",
+            "how many demonstrations are failed or hesitant attempts (the last ones)",
+            0,
+            49,
+            True,
+            _outlier,
+        ),
         Axis(
             "offset",
             "m",

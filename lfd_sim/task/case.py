@@ -425,6 +425,9 @@ def _demos(table: Any, where: _Where) -> DemoSpec:
             "start_jitter_m": lambda v, k: _number(v, k, where, minimum=0, maximum=0.1),
             "n_points": lambda v, k: _number(v, k, where, integer=True, minimum=10, maximum=10_000),
             "motion": motion,
+            "outliers": lambda v, k: _number(
+                v, k, where, integer=True, minimum=0, maximum=MAX_DEMOS - 1
+            ),
         },
     )
 
@@ -519,6 +522,12 @@ def check_case(spec: CaseSpec) -> None:
         CaseWarning: the last via-point is not above the box opening.
     """
     where = _Where(spec.source or spec.id)
+    if spec.demos.outliers >= spec.demos.n:
+        raise where.fail(
+            "demos.outliers",
+            f"fewer than demos.n = {spec.demos.n} (at least one demonstration is sound)",
+            spec.demos.outliers,
+        )
     s = spec.search
     if s.k_min > s.k_max:
         raise where.fail("search.k_max", f"an integer >= search.k_min = {s.k_min}", s.k_max)

@@ -47,13 +47,20 @@ class BoxSpec:
 @dataclass(frozen=True)
 class DemoSpec:
     """Demonstrator: via-points of the nominal hand path [m] (first = pick point on the
-    belt, last = release point above the box), count, spread and human motion model."""
+    belt, last = release point above the box), count, spread and human motion model;
+    ``outliers``: how many of the ``n`` are failed or hesitant attempts (the last ones,
+    :data:`~lfd_sim.learning.data.synthetic.OUTLIER_KINDS` in turn).
+
+    ``outliers`` is left out of the dataclass's repr, which the demonstration hash reads:
+    a case without outliers hashes as it did before the field existed
+    (:func:`demonstration_hash` adds it when it is not 0)."""
 
     via: tuple[tuple[float, ...], ...]
     n: int = 5
     start_jitter_m: float = 0.015
     n_points: int = 200
     motion: HandMotionModel = field(default_factory=HandMotionModel)
+    outliers: int = field(default=0, repr=False)
 
 
 @dataclass(frozen=True)
@@ -179,5 +186,8 @@ def demonstration_hash(case: CaseSpec) -> str:
         base_id="",
         axes=(),
     )
-    text = json.dumps({"seed_id": case.seed_id, "case": repr(kept)})
+    parts: dict[str, object] = {"seed_id": case.seed_id, "case": repr(kept)}
+    if case.demos.outliers:
+        parts["outliers"] = case.demos.outliers
+    text = json.dumps(parts)
     return hashlib.sha256(text.encode()).hexdigest()

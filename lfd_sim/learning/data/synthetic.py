@@ -197,10 +197,38 @@ def jerks(times: np.ndarray, model: HandMotionModel, rng: np.random.Generator) -
 
 #: Samples of the smooth route whose length sets a paced demonstration's duration.
 PACE_SAMPLES = 400
+#: The kinds of failed or hesitant attempt an outlier demonstration is, in turn:
+#: ``hesitation`` stops midway for :data:`HESITATION_S`; ``overshoot`` carries
+#: :data:`OVERSHOOT_M` past the release along its approach and comes back; ``regrasp``
+#: sets off towards the first via-point, returns to the pick (a second grasp), then goes.
+OUTLIER_KINDS = ("hesitation", "overshoot", "regrasp")
+#: How long a hesitant attempt stops, [s].
+HESITATION_S = 1.0
+#: How far an overshooting attempt passes the release, [m].
+OVERSHOOT_M = 0.05
+#: How far towards its first via-point a regrasping attempt sets off first (a share).
+REGRASP_SHARE = 0.3
+
+
+def _attempt_via(via: np.ndarray, outlier: str | None) -> np.ndarray:
+    """The via-points an attempt of kind ``outlier`` follows (None: ``via`` itself)."""
+    if outlier is None or outlier == "hesitation":
+        return via
+    if outlier == "overshoot":
+        approach = via[-1] - via[-2]
+        beyond = via[-1] + OVERSHOOT_M * approach / max(float(np.linalg.norm(approach)), 1e-12)
+        return np.vstack([via[:-1], beyond, via[-1:]])
+    if outlier == "regrasp":
+        false_start = via[0] + REGRASP_SHARE * (via[1] - via[0])
+        return np.vstack([via[:1], false_start, via])
+    raise InvalidInputError(f"outlier must be one of {OUTLIER_KINDS} or None, got {outlier!r}")
 
 
 def hand_path(
-    via_points: np.ndarray, model: HandMotionModel, rng: np.random.Generator
+    via_points: np.ndarray,
+    model: HandMotionModel,
+    rng: np.random.Generator,
+    outlier: str | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One demonstration's intended hand motion, before any sensor.
 
@@ -209,13 +237,17 @@ def hand_path(
     and last 5 % of the motion so that the start and end positions are held; the idle
     time (``idle_before_s``, ``idle_after_s``) holds them before and after the motion.
     The motion lasts ``duration_s``, or ``pace_s_per_m`` times the smooth route's length,
-    with the relative jitter ``duration_jitter``.
+    with the relative jitter ``duration_jitter``. An ``outlier`` (one of
+    :data:`OUTLIER_KINDS`) is a failed or hesitant attempt at the same route: it draws the
+    same numbers in the same order as a sound one (its via jitter first), so only its
+    own path differs.
 
     Returns:
         (times [s] (N,), trembling path [m] (N, 3), smooth path [m] (N, 3)).
     """
     via = as_finite_array(via_points, "via_points", ndim=2, last_dim=3).copy()
     via[1:-1] += rng.normal(0.0, model.via_jitter_m, size=via[1:-1].shape)
+    via = _attempt_via(via, outlier)
     mean_duration = model.duration_s
     if model.pace_s_per_m > 0:
         route = smooth_path(via, PACE_SAMPLES)
@@ -232,6 +264,15 @@ def hand_path(
     disturbance = tremor(n, model, rng) + jerks(times, model, rng) + wander(n, model, rng)
     disturbance *= envelope[:, None]
     path = smooth + disturbance
+    if outlier == "hesitation":
+        # Stopped midway: held at the middle sample, then on.
+        middle, hold = n // 2, round(HESITATION_S * model.sample_rate_hz)
+
+        def stopped(a: np.ndarray) -> np.ndarray:
+            return np.vstack([a[:middle], np.repeat(a[middle : middle + 1], hold, 0), a[middle:]])
+
+        path, smooth = stopped(path), stopped(smooth)
+        times = np.arange(len(path)) / model.sample_rate_hz
     before = round(model.idle_before_s * model.sample_rate_hz)
     after = round(model.idle_after_s * model.sample_rate_hz)
     if before or after:

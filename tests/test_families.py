@@ -12,6 +12,8 @@ import numpy as np
 import pytest
 
 from lfd_sim.bench import SUITES
+from lfd_sim.bench.methods import METHODS
+from lfd_sim.bench.runner import run_group
 from lfd_sim.errors import CaseFileError
 from lfd_sim.learning.data.synthetic import smooth_path
 from lfd_sim.learning.path.geometry import min_clearance
@@ -270,3 +272,12 @@ def test_the_home_tcp_families_draw_with_is_the_models_forward_kinematics():
     data.qpos[cell.joint_qpos()] = HOME_Q
     mujoco.mj_kinematics(cell.model, data)
     assert np.array(data.site(TCP_SITE).xpos).tobytes() == np.array(HOME_TCP_M).tobytes()
+
+
+def test_a_pick_that_fails_before_any_carry_is_a_discarded_draw_of_every_method():
+    # A moving-conveyor draw (seed 2, draw 0) whose object slips in the lift at seed 0:
+    # the pick is every method's, so no method is charged with it.
+    _, case = draw_table("moving-conveyor", 2, 0)
+    assert pick_failure(case, 0) is not None
+    results = run_group(case, 0, [METHODS["mean-demo"], METHODS["straight"]])
+    assert all(r.discarded and r.reason == "dropped" and "lift" in r.detail for r in results)

@@ -566,8 +566,9 @@ def _episodes(
         for plan in ready:
             plan.failure = _failure(exc)
         return
-    if not episode.ok:
-        # The pick and the lift are every method's: where they fail, before any carry,
+    if not episode.ok or episode.failures:
+        # The pick and the lift are every method's: where they fail (the drive stopped, or
+        # a predicate already failed: the object slipped in the lift), before any carry,
         # no learner is tested. The cells are discarded draws with the pick's reason.
         scored = episode.place(np.zeros((2, 3)))
         for plan in ready:
@@ -628,6 +629,7 @@ def _judged_episodes(
                 plan.failure = earlier.failure  # its episode failed there (pick or place)
             continue
         plan.outcome = with_takt(earlier.outcome, case.test.takt_s)
+        plan.discarded = earlier.discarded  # a failed pick is every sibling's
         # What the method noted at the grasp (a trivial path's variance, a plug-in's
         # curvature): the same grasp, the same notes.
         plan.learning = earlier.learning

@@ -113,7 +113,7 @@ def pick_failure(case: CaseSpec, seed: int) -> str | None:
     None when they hold."""
     start_xy = episode_start_xy(case, np.random.default_rng(cell_seeds(case.seed_id, seed).test))
     episode = PickAndPlace(cached_cell(case), start_xy)
-    if episode.pick():
+    if episode.pick() and not episode.failures:
         return None
     outcome = episode.place(np.zeros((2, 3)))  # scored without a carry: the pick's failure
     return f"{outcome.reason}: {outcome.detail}"

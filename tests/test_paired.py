@@ -4,6 +4,7 @@ test separates; a slow replay below the learners)."""
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -227,3 +228,25 @@ def test_a_dataset_of_one_shape_ranks_nothing():
     rows = dataset_rows(summary)
     assert [r["rank"] for r in rows] == [None, None]
     assert "Not ranked" in "\n".join(dataset_markdown({"rows": rows}))
+
+
+def test_a_method_on_fewer_cells_is_ranked_only_where_every_method_has_cells(tmp_path):
+    # a and b on 20 seeds, c on the first 5 only: c is not ranked on the 20 (5 pairs
+    # separate nothing, so it would tie at the top); the leaderboard ranks everyone on
+    # the 5 seeds all three share.
+    cells = [_cell("k", s, "a", True, 10.0) for s in range(20)]
+    cells += [_cell("k", s, "b", s < 4, 12.0) for s in range(20)]
+    cells += [_cell("k", s, "c", True, 9.0) for s in range(5)]
+    table = compare(cells)
+    assert set(table.ranks) == {"a", "b"} and table.partial == {"c": 5}
+    assert table.ranks["a"] < table.ranks["b"]
+    assert all("c" not in (p.a, p.b) for p in table.pairs)
+    lines = (json.dumps(r.to_dict()) + "\n" for r in cells)
+    (tmp_path / "episodes.jsonl").write_text("".join(lines))
+    (suite,) = leaderboard([tmp_path])["suites"]
+    assert [r["rank"] for r in suite["rows"] if r["method"] == "c"] == [None]
+    assert suite["common"]["cells"] == 5 and suite["common"]["seeds"] == [0, 1, 2, 3, 4]
+    assert {r["method"] for r in suite["common"]["rows"]} == {"a", "b", "c"}
+    # No method on every cell: none is partial, all are ranked on what they share.
+    disjoint = [_cell("k", 0, "a", True, 1.0), _cell("k", 1, "b", True, 1.0)]
+    assert compare(disjoint).partial == {} and set(compare(disjoint).ranks) == {"a", "b"}

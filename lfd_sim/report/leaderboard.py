@@ -282,8 +282,28 @@ def leaderboard(
 
 
 def _ranked(results: Sequence[EpisodeResult]) -> dict[str, Any]:
+    """A suite's ranked rows and pairs; when some methods ran on fewer cells than the
+    others (``partial``), also every method ranked on the cells they all share."""
     comparison = compare(results)
-    return {"rows": suite_rows(results, comparison), "pairs": comparison_dict(comparison)}
+    out: dict[str, Any] = {
+        "rows": suite_rows(results, comparison),
+        "pairs": comparison_dict(comparison),
+    }
+    if comparison.partial:
+        kept = [r for r in results if not r.discarded]
+        methods = {r.method for r in kept}
+        shared = set.intersection(
+            *({(r.case, r.seed) for r in kept if r.method == m} for m in methods)
+        )
+        common = [r for r in results if (r.case, r.seed) in shared]
+        on_common = compare(common)
+        out["common"] = {
+            "cells": len(shared),
+            "seeds": sorted({seed for _, seed in shared}),
+            "rows": suite_rows(common, on_common),
+            "pairs": comparison_dict(on_common),
+        }
+    return out
 
 
 def _num(value: float | None, fmt: str) -> str:
@@ -304,7 +324,7 @@ def suite_markdown(suite: dict[str, Any]) -> list[str]:
         low, high = r["ci95"]
         method = r["method"] + (" (reference)" if r.get("reference") else "")
         if not r["complete"]:
-            method += " (partial)"
+            method += " (partial: ranked on the cells every method shares)"
         if r.get("error_cells"):
             method += f" (learner raised in {r['error_cells']} cells: not ranked)"
         rows.append(
@@ -431,6 +451,17 @@ def leaderboard_markdown(
             *suite_markdown(suite),
             "",
         ]
+        if "common" in suite:
+            common = suite["common"]
+            seeds = common["seeds"]
+            span = f"seeds {seeds[0]}-{seeds[-1]}" if seeds else "no seeds"
+            lines += [
+                f"Every method on the {common['cells']} (case, seed) cells they all share "
+                f"({span}): the partial methods ranked with the others on the same pairs.",
+                "",
+                *suite_markdown(common),
+                "",
+            ]
         if "pairs" in suite:
             lines += [
                 "Pairs (row vs column): the paired median cycle-time difference [s] over "

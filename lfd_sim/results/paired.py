@@ -22,7 +22,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from lfd_sim.results.episodes import EpisodeResult
 from lfd_sim.statistics import (
@@ -41,7 +41,9 @@ RANKING_RULE = (
     "cycle time (cells both succeed) is shorter by the exact sign test; each family of tests "
     f"Holm-corrected over the table's pairs at {PAIRED_ALPHA:.0%}. Rank = 1 + the number of "
     "methods better than it; equal ranks are ties. A method with a cell in `error` is not "
-    "ranked."
+    "ranked, nor one that ran on fewer of the table's (case, seed) cells than the others "
+    "(a method run on seeds 0-9 only: with fewer pairs no test separates it, so it would "
+    "tie at the top; the leaderboard ranks it on the cells every method has)."
 )
 
 #: Learners that learn nothing (the demos' mean, the nearest demo, the straight line):
@@ -125,6 +127,8 @@ class Comparison:
     Attributes:
         ranks: Rank per ranked method (:data:`RANKING_RULE`).
         broken: Error cells per method left out of the ranking (its learner raised).
+        partial: Cells per method left out of the ranking because it ran on fewer of the
+            table's (case, seed) cells than the others.
         references: The ranked methods that are trivial baselines.
         pairs: Every pair of ranked methods.
     """
@@ -133,6 +137,7 @@ class Comparison:
     broken: dict[str, int]
     references: frozenset[str]
     pairs: tuple[PairVerdict, ...]
+    partial: dict[str, int] = field(default_factory=dict)
 
     def pair(self, a: str, b: str) -> PairVerdict | None:
         """The verdict of a pair, either way round (None if either is not ranked)."""
@@ -188,7 +193,13 @@ def compare(results: Iterable[EpisodeResult]) -> Comparison:
         by_method[r.method][(r.case, r.seed)] = r
         errors[r.method] += r.reason == "error"
     broken = {m: n for m, n in sorted(errors.items()) if n}
-    ranked = sorted(m for m in by_method if m not in broken)
+    # Every method is ranked on the same cells: one that ran on fewer of them than the
+    # others (seeds 0-9 of 50) is left out, unless no method ran on all.
+    everywhere = set().union(*(set(c) for c in by_method.values())) if by_method else set()
+    partial = {m: len(c) for m, c in sorted(by_method.items()) if set(c) != everywhere}
+    if len(partial) == len(by_method):
+        partial = {}
+    ranked = sorted(m for m in by_method if m not in broken and m not in partial)
     raw = []
     for i, a in enumerate(ranked):
         for b in ranked[i + 1 :]:
@@ -223,4 +234,5 @@ def compare(results: Iterable[EpisodeResult]) -> Comparison:
         broken=broken,
         references=references,
         pairs=pairs,
+        partial=partial,
     )

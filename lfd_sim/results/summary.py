@@ -160,6 +160,7 @@ def comparison_dict(c: Comparison) -> dict[str, Any]:
     return {
         "ranks": c.ranks,
         "broken": c.broken,
+        "partial": c.partial,
         "references": sorted(c.references),
         "separated": c.separated(),
         "pairs": [

@@ -21,6 +21,7 @@ import numpy as np
 
 from lfd_sim.bench.methods import Method
 from lfd_sim.bench.runner import run_cell
+from lfd_sim.bench.sweep import pooled
 from lfd_sim.report.data import COMPUTE_FILE
 from lfd_sim.results.episodes import write_atomic
 from lfd_sim.task.spec import CaseSpec
@@ -29,29 +30,39 @@ from lfd_sim.task.spec import CaseSpec
 COMPUTE_SEED = 0
 
 
+def _timed_cell(case: CaseSpec, method: Method) -> tuple[float, float]:
+    """(learning time [s] the cell recorded, the cell's wall time [s]) of one method alone."""
+    t0 = time.perf_counter()
+    result = run_cell(case, COMPUTE_SEED, method)
+    return float(result.timings.get("learning_s", 0.0)), time.perf_counter() - t0
+
+
 def compute_study(
     cases: Sequence[CaseSpec],
     methods: Sequence[Method],
     out: Path,
     note: Callable[[str], None] | None = None,
+    n_jobs: int = 1,
 ) -> dict[str, Any]:
-    """Time each method's learning alone on seed :data:`COMPUTE_SEED` of each case; write
-    ``out/COMPUTE_FILE`` and return its content."""
+    """Time each method's learning alone on seed :data:`COMPUTE_SEED` of each case, one
+    cell per process at a time on ``n_jobs`` processes (each cell single-threaded, as in
+    a sweep); write ``out/COMPUTE_FILE`` and return its content."""
+    tasks = [(case, method) for method in methods for case in cases]
+    if note is not None:
+        note(f"compute study: {len(methods)} methods x {len(cases)} cases, each alone")
+    if n_jobs <= 1:
+        done = dict(enumerate(_timed_cell(*t) for t in tasks))
+    else:
+        done = dict(pooled(_timed_cell, tasks, n_jobs))
     rows: dict[str, Any] = {}
-    for k, method in enumerate(methods, 1):
-        if note is not None:
-            note(f"compute study {k}/{len(methods)}: {method.label}")
-        seconds = {}
-        for case in cases:
-            t0 = time.perf_counter()
-            result = run_cell(case, COMPUTE_SEED, method)
-            wall = time.perf_counter() - t0
-            seconds[case.id] = {
-                "learning_s": float(result.timings.get("learning_s", 0.0)),
-                "cell_s": wall,
-            }
-        learning = [v["learning_s"] for v in seconds.values()]
-        rows[method.label] = {"cases": seconds, "median_learning_s": float(np.median(learning))}
-    study = {"seed": COMPUTE_SEED, "methods": rows}
+    for i, (case, method) in enumerate(tasks):
+        learning, wall = done[i]
+        row = rows.setdefault(method.label, {"cases": {}})
+        row["cases"][case.id] = {"learning_s": learning, "cell_s": wall}
+    for row in rows.values():
+        row["median_learning_s"] = float(
+            np.median([v["learning_s"] for v in row["cases"].values()])
+        )
+    study = {"seed": COMPUTE_SEED, "processes": max(1, n_jobs), "methods": rows}
     write_atomic(out / COMPUTE_FILE, json.dumps(study, indent=2, sort_keys=True))
     return study

@@ -185,7 +185,7 @@ def stages(
             "compute",
             out / COMPUTE_FILE,
             1,
-            lambda: compute_study(cases, suite_methods(full=True), out, note),
+            lambda: compute_study(cases, suite_methods(full=True), out, note, n_jobs=plan.workers),
             is_fresh,
         ),
         (

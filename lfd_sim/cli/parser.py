@@ -73,8 +73,9 @@ def build_parser() -> argparse.ArgumentParser:
         help="write the first COUNT feasible draws of a procedural task family as case files",
         description="write the first COUNT feasible draws of a procedural task family as "
         "case files OUT/FAMILY/ID.toml, and OUT/FAMILY/generation-sSEED.json (every draw's fate: "
-        "kept, or discarded at its geometry, its demonstrations or the mean-demo reference "
-        "path from the demonstrated start); deterministic in (family, seed, draw)",
+        "kept, or discarded at its geometry, its demonstrations, the intended path from the "
+        "demonstrated start or the pick at the suite's seeds); deterministic in (family, "
+        "seed, draw)",
         epilog="example: lfd-sim cases generate --family slalom --count 20 --seed 0 --out my_cases",
         parents=[workers_options(False)],  # type: ignore[list-item]  # as in command()
     )

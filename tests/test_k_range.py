@@ -55,11 +55,22 @@ def test_only_the_full_suite_runs_the_costliest_methods():
     assert [m.name for m in suite_methods()] == [m for m in METHODS if m not in FULL_SUITE_ONLY]
 
 
-def test_on_the_committed_shipped_cases_no_method_sits_at_the_bound():
+#: Methods whose choice the range binds on the committed cells, said in the report's K-bound
+#: table: AIC's penalty (2 per parameter, against BIC's ln N, about 7 on these tables) keeps
+#: its curve falling past K = 60 on 29 % of the full sweep's cells. Widening the range for
+#: it alone would change every searching method's table, so the report states the bound.
+BOUND_BY_THE_RANGE = ("aic",)
+
+
+def test_on_the_committed_shipped_cases_only_the_stated_methods_sit_at_the_bound():
     results = Results(RESULTS)
     assert set(results.k_max) == set(shipped_cases())
     assert set(results.k_max.values()) == {SearchSpec.k_max}
     counts = at_upper_bound(results.episodes, results.k_max)
-    assert {"bic", "eudis", "ibe", "gmr-bic"} <= set(counts)
+    assert {"bic", "eudis", "ibe", "gmr-bic", *BOUND_BY_THE_RANGE} <= set(counts)
     for method, (at, n) in counts.items():
-        assert at <= MAX_AT_BOUND * n, (method, at, n)
+        holds = at <= MAX_AT_BOUND * n
+        assert holds == (method not in BOUND_BY_THE_RANGE), (method, at, n)
+    table = "\n".join(k_bound_markdown(counts, [SearchSpec.k_max]))
+    for method in BOUND_BY_THE_RANGE:
+        assert f"| {method} | " in table and "**no**" in table

@@ -16,8 +16,8 @@ from lfd_sim.results.records import AxisValues, LearningRecord, PathCurvature, S
 from lfd_sim.task.spec import SearchSpec
 
 RESULTS = Path(__file__).resolve().parents[1] / "benchmarks" / "reproduction"
-#: Registered after benchmarks/reproduction was made; empty again after the regeneration.
-ADDED_SINCE_COMMITTED = ("ibe-paper",)
+#: The learners that choose K by their own rule, outside the (noise, K) search.
+OWN_K = ("gmr-bic", "dp-gmm", "cv-ll")
 
 
 def _committed():
@@ -41,26 +41,25 @@ def test_every_committed_learning_record_round_trips_exactly():
             assert not row["success"] and record == LearningRecord()
         elif row["method"] == "dmp":
             assert record.search is None and record.n_weights_per_dim == 20
-        elif row["method"] in (*TRIVIAL_LEARNERS, "promp", "gmr-bic"):
+        elif row["method"] in (*TRIVIAL_LEARNERS, "promp", *OWN_K):
             assert record.search is None and record.learner == row["method"]
             assert record.criterion is None and record.variance is not None
             if row["method"] == "promp":
                 assert record.n_weights_per_dim == 20
-            # gmr-bic's own K, from the case's range (2 to 60).
-            assert (record.n_components is not None) == (row["method"] == "gmr-bic")
+            # The model-selection baselines' own K, from the case's range (2 to 60).
+            assert (record.n_components is not None) == (row["method"] in OWN_K)
             if record.n_components is not None:
                 assert SearchSpec.k_min <= record.n_components <= SearchSpec.k_max
         else:
             assert record.search is not None and record.criterion is not None
         n += 1
-    # The full sweep (every method), the min-jerk sweep, the difficulty study (400 (case,
-    # level, seed) groups) and the generalisation suite (100 layouts x 2 seeds), these two
-    # of every method but the full suite's own (methods.FULL_SUITE_ONLY).
+    # The full sweep (every method, those with max_seeds on their first seeds only), the
+    # min-jerk sweep (10 seeds x 5 cases x its 5 methods), the difficulty study (68 case
+    # levels x 10 seeds) and the generalisation suite (100 layouts x 2 seeds), these two of
+    # every method but the full suite's own (methods.FULL_SUITE_ONLY).
+    full = sum(5 * min(50, m.max_seeds or 50) for m in METHODS.values())
     others = len(suite_methods())
-    # Methods registered after the committed results were made run from the next
-    # regeneration on (ibe-paper: full suite only, so `others` is unchanged).
-    since = len(ADDED_SINCE_COMMITTED)
-    assert n == 50 * 5 * (len(METHODS) - since) + 10 * 5 * 5 + 400 * others + 200 * others
+    assert n == full + 10 * 5 * 5 + 680 * others + 200 * others
 
 
 def test_a_record_of_a_failure_before_learning_writes_nothing():

@@ -12,26 +12,13 @@ from pathlib import Path
 
 from lfd_sim.errors import InvalidInputError
 
-#: The statistics the table prints, with their units, in order.
-ROWS = (
-    ("band_0.5_1_mm", "0.5-1 Hz deviation RMS, motion [mm]"),
-    ("band_1_4_mm", "1-4 Hz deviation RMS, motion [mm]"),
-    ("band_4_8_mm", "4-8 Hz deviation RMS, motion [mm]"),
-    ("band_8_12_mm", "8-12 Hz deviation RMS, motion [mm]"),
-    ("band_12_30_mm", "12-30 Hz deviation RMS, motion [mm]"),
-    ("band_1_4_whole_mm", "1-4 Hz, whole recording [mm]"),
-    ("band_8_12_whole_mm", "8-12 Hz, whole recording [mm]"),
-    ("peak_speed_m_s", "peak tcp speed [m/s]"),
-    ("mean_to_peak_speed", "mean / peak speed, motion"),
-    ("duration_per_m_s", "motion duration per metre [s/m]"),
-    ("idle_before_s", "idle before the motion [s]"),
-    ("idle_after_s", "idle after the motion [s]"),
-    ("motion_share", "motion share of the recording"),
-)
-
 
 def cmd_recordings(args: argparse.Namespace) -> int:
-    from lfd_sim.learning.data.recording_stats import measure_recording, medians
+    from lfd_sim.learning.data.recording_stats import (
+        STATISTIC_LABELS,
+        measure_recording,
+        medians,
+    )
     from lfd_sim.learning.data.recordings import read_recordings
 
     check_files(args.files)
@@ -54,7 +41,7 @@ def cmd_recordings(args: argparse.Namespace) -> int:
         header += f" {args.case} seed {args.seed}: median | simulated / files |"
     print(header)
     print("|---|---|" + ("---|---|" if simulated is not None else ""))
-    for key, label in ROWS:
+    for key, label in STATISTIC_LABELS:
         med, low, high = real[key]
         line = f"| {label} | {med:.3g} ({low:.3g}-{high:.3g}) |"
         if simulated is not None:

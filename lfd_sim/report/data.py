@@ -36,6 +36,8 @@ DIFFICULTY_FILE = "difficulty.json"
 COMPUTE_FILE = "compute.json"
 #: The anytime optimiser curves' file.
 ANYTIME_FILE = "anytime.json"
+#: The realism study's file (the demonstrator's recording statistics against real ones).
+REALISM_FILE = "realism.json"
 #: The K trade-off study's sweep (a subdirectory) and its table.
 K_TRADEOFF_DIR = "k_tradeoff"
 K_TRADEOFF_FILE = "k_tradeoff.json"
@@ -97,6 +99,12 @@ def read_anytime(results_dir: Path) -> dict[str, Any] | None:
     return json.loads(path.read_text()) if path.exists() else None
 
 
+def read_realism(results_dir: Path) -> dict[str, Any] | None:
+    """The realism study, or None if the directory has none."""
+    path = Path(results_dir) / REALISM_FILE
+    return json.loads(path.read_text()) if path.exists() else None
+
+
 class Results:
     """A results directory, grouped for the report.
 
@@ -121,6 +129,7 @@ class Results:
         self.difficulty_episodes = read_difficulty_episodes(results_dir)
         self.k_tradeoff = read_k_tradeoff(results_dir)
         self.anytime = read_anytime(results_dir)
+        self.realism = read_realism(results_dir)
         compute_file = results_dir / COMPUTE_FILE
         self.compute = json.loads(compute_file.read_text()) if compute_file.exists() else None
         self.min_jerk = read_min_jerk(results_dir)

@@ -49,6 +49,7 @@ from lfd_sim.report.sections import (
     dmp_weights_text,
     heldout_section,
     intended_section,
+    realism_section,
     third_party_section,
 )
 from lfd_sim.report.stage_times import recorded_stage_times, stage_times_line
@@ -335,6 +336,7 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         *turn_section,
         "## Simulation-only results",
         "",
+        *realism_section(results),
         "### Task success (object grasped, carried without collision, resting in the box)",
         "",
         *success_table(results),

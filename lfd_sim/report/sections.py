@@ -1,6 +1,6 @@
-"""The report's simulation-only sections past the tables: the DMP, the third-party
-baselines, the held-out errors, the constrained IBE, and how well the shipped cases tell
-the methods apart (paired and unpaired)."""
+"""The report's simulation-only sections past the tables: the demonstrations against real
+recordings, the DMP, the third-party baselines, the held-out errors, the constrained IBE,
+and how well the shipped cases tell the methods apart (paired and unpaired)."""
 
 from __future__ import annotations
 
@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from lfd_sim.learning.data.recording_stats import STATISTIC_LABELS
 from lfd_sim.report.data import GMR_METHODS, Results
 from lfd_sim.report.markdown import md_table, median_of, rate, spread
 from lfd_sim.results.episodes import EpisodeResult
@@ -19,6 +20,44 @@ from lfd_sim.statistics import discrimination
 
 #: (case, method) -> (successes, episodes).
 Success = Callable[[str, str], tuple[int, int]]
+
+
+def realism_section(results: Results) -> list[str]:
+    """What the shipped demonstrator records through the simulated arm, per case, against
+    the real recordings its hand was calibrated on (median and range over them), with each
+    case's ratio to the real median."""
+    study = results.realism
+    if study is None:
+        return []
+    real = study["recordings"]
+    cases = [c for c in results.cases if c in study["cases"]]
+    counts = {study["demonstrations"][c] for c in cases}
+    demos = (
+        f"{counts.pop()} training demonstrations" if len(counts) == 1 else "training demonstrations"
+    )
+    rows = []
+    for key, label in STATISTIC_LABELS:
+        if key not in real:
+            continue
+        med, low, high = real[key]
+        cells = []
+        for case in cases:
+            value = study["cases"][case][key][0]
+            cells.append(f"{value:.3g} ({value / med:.2f})" if med else f"{value:.3g}")
+        rows.append([label, f"{med:.3g} ({low:.3g}-{high:.3g})", *cells])
+    return [
+        "### The demonstrations against real recordings",
+        "",
+        f"Every shipped case's demonstrator is the hand `{study['hand']}`, calibrated on ten "
+        "kinesthetic recordings of a real UR5e (one person dragging the arm, ~500 Hz; "
+        "B. Hertel and S. R. Ahmadzadeh, IROS 2021; the recordings are not part of this "
+        "package, its hand file keeps their statistics). Per statistic (`docs/DEFINITIONS.md`, "
+        "Recording statistics): the recordings' median (range over the ten), and the median "
+        f"over each case's {demos} of seed {study['seed']}, recorded "
+        "through the simulated arm (`realism.json`), with its ratio to the real median:",
+        "",
+        *md_table(["statistic", "real UR5e", *cases], rows),
+    ]
 
 
 def discrimination_section(results: Results) -> list[str]:

@@ -1,7 +1,9 @@
 """The paper reproduction as a pipeline of named, resumable stages.
 
 Stages, in order: the full sweep (every shipped case and method, ``seeds`` seeds), the
-min-jerk comparison sweep, the optimiser study, the anytime optimiser curves
+min-jerk comparison sweep, the realism study (the demonstrations' recording statistics
+against the real ones, :mod:`lfd_sim.studies.realism`), the optimiser study, the anytime
+optimiser curves
 (:mod:`lfd_sim.studies.anytime`), the sf study, the unit study, the difficulty study
 (:mod:`lfd_sim.studies.difficulty`), the K trade-off study
 (:mod:`lfd_sim.studies.k_tradeoff`), the generalisation suite (every
@@ -38,6 +40,7 @@ from lfd_sim.report.data import (
     FAMILIES_FILE,
     GENERALISATION_DIR,
     MIN_JERK_DIR,
+    REALISM_FILE,
     UNITS_FILE,
 )
 from lfd_sim.report.evaluation import DATASETS_DIR
@@ -52,6 +55,7 @@ from lfd_sim.studies.figure_data import write_figure_data
 from lfd_sim.studies.generate import generation_file
 from lfd_sim.studies.k_tradeoff import k_tradeoff_study
 from lfd_sim.studies.optimisers import run_study
+from lfd_sim.studies.realism import realism_study
 from lfd_sim.studies.sf import sf_study
 from lfd_sim.studies.staleness import is_fresh, stamp, study_key
 from lfd_sim.studies.units import unit_study
@@ -165,6 +169,13 @@ def stages(
     ]
     # A study on file is reused only if its key says this code made it at this size.
     studies: list[tuple[str, Path, int, Callable[[], object], Callable[..., bool]]] = [
+        (
+            "realism",
+            out / REALISM_FILE,
+            1,
+            lambda: realism_study(cases, out, cache=cache, note=note),
+            is_fresh,
+        ),
         (
             "optimisers",
             out / "optimisers.json",

@@ -37,6 +37,23 @@ BANDS: tuple[tuple[float, float], ...] = (
 SMOOTHING_S = 0.5
 #: Speed above which the arm is moving, [m/s] (1 cm/s).
 MOVING_M_S = 0.01
+#: Every statistic of :func:`medians` a table prints (``lfd-sim recordings``, the report),
+#: with its label and unit, in order.
+STATISTIC_LABELS: tuple[tuple[str, str], ...] = (
+    ("band_0.5_1_mm", "0.5-1 Hz deviation RMS, motion [mm]"),
+    ("band_1_4_mm", "1-4 Hz deviation RMS, motion [mm]"),
+    ("band_4_8_mm", "4-8 Hz deviation RMS, motion [mm]"),
+    ("band_8_12_mm", "8-12 Hz deviation RMS, motion [mm]"),
+    ("band_12_30_mm", "12-30 Hz deviation RMS, motion [mm]"),
+    ("band_1_4_whole_mm", "1-4 Hz, whole recording [mm]"),
+    ("band_8_12_whole_mm", "8-12 Hz, whole recording [mm]"),
+    ("peak_speed_m_s", "peak tcp speed [m/s]"),
+    ("mean_to_peak_speed", "mean / peak speed, motion"),
+    ("duration_per_m_s", "motion duration per metre [s/m]"),
+    ("idle_before_s", "idle before the motion [s]"),
+    ("idle_after_s", "idle after the motion [s]"),
+    ("motion_share", "motion share of the recording"),
+)
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from lfd_sim.report.equivalence import compare_results
+from lfd_sim.report.equivalence import chosen_k, compare_results
 from lfd_sim.results.episodes import EpisodeResult, load_results
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,7 +26,8 @@ def cells() -> list[EpisodeResult]:
 def test_the_committed_results_are_equal_to_themselves(cells):
     table = compare_results(cells, cells)
     assert table.holds and table.cells == len(cells)
-    assert "| chosen K identical >= 90% | 100.0% of 2000 | yes |" in table.markdown()
+    searching = sum(chosen_k(r) is not None for r in cells)
+    assert f"| chosen K identical >= 90% | 100.0% of {searching} | yes |" in table.markdown()
 
 
 def test_a_slower_carry_and_a_bent_path_are_caught(cells):
@@ -55,9 +56,10 @@ def test_flipped_outcomes_and_other_ks_are_caught(cells):
 
     table = compare_results(cells, [changed(r) for r in cells])
     lines = {rule: (measured, ok) for rule, measured, ok in table.lines}
-    assert lines["success flips <= 2%"] == ("20 (0.62%)", True)
+    assert lines["success flips <= 2%"] == (f"20 ({20 / len(cells):.2%})", True)
     assert lines["no rate leaves its old Wilson 95 % interval"][1] is False
-    assert lines["chosen K within 2 >= 98%"] == ("99.0%", True)
+    chosen = sum(chosen_k(r) is not None for r in cells)
+    assert lines["chosen K within 2 >= 98%"] == (f"{1 - 20 / chosen:.1%}", True)
     assert table.broken["rates outside the old interval"] == [
         "case2_obstacles ibe-z (50 -> 30 of 50)"
     ]

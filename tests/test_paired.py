@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 from scipy import stats
 
 from lfd_sim.baselines.trivial import TRIVIAL_LEARNERS
+from lfd_sim.bench.methods import METHODS
 from lfd_sim.report.leaderboard import dataset_markdown, dataset_rows, leaderboard
 from lfd_sim.results.episodes import EpisodeResult, load_results
 from lfd_sim.results.paired import REFERENCE_LEARNERS, compare
@@ -194,8 +195,11 @@ def test_on_the_committed_results_rank_1_is_never_shared_across_a_separating_tes
             for b in best[i + 1 :]:
                 p = c.pair(a, b)
                 assert not p.success_differs and not p.cycle_differs, (a, b)
+    # The mean of the demonstrations succeeds as often as the DMP; their paired cycle times
+    # separate them, so they do not share a rank.
     pooled = compare(committed)
-    assert pooled.ranks["mean-demo"] > max(pooled.ranks[m] for m in ("dmp", "ibe-z", "bic"))
+    assert pooled.ranks["mean-demo"] > pooled.ranks["dmp"]
+    assert not pooled.pair("dmp", "mean-demo").success_differs
     assert pooled.pair("dmp", "mean-demo").cycle_p_holm < PAIRED_ALPHA
 
 
@@ -206,9 +210,18 @@ def test_the_leaderboard_has_intervals_and_the_pair_matrix(committed):
         if r["median_cycle_time_s"] is not None:
             low, high = r["median_cycle_time_s_ci95"]
             assert low <= r["median_cycle_time_s"] <= high
-    assert [r["rank"] for r in rows] == sorted(r["rank"] for r in rows)
+    # The methods run on seeds 0-9 only (max_seeds) are not ranked on all 50; they come
+    # last, unranked, and the common table ranks everyone on the cells they share.
+    ranked = [r for r in rows if r["rank"] is not None]
+    partial = {m.label for m in METHODS.values() if m.max_seeds is not None}
+    assert {r["method"] for r in rows[len(ranked) :]} == partial
+    assert [r["rank"] for r in ranked] == sorted(r["rank"] for r in ranked)
     assert {r["method"] for r in rows if r["reference"]} == set(REFERENCE_LEARNERS)
-    assert len(board["suites"][0]["pairs"]["pairs"]) == 78
+    n = len(ranked)
+    assert len(board["suites"][0]["pairs"]["pairs"]) == n * (n - 1) // 2
+    common = board["suites"][0]["common"]["rows"]
+    assert {r["method"] for r in common} == {r["method"] for r in rows}
+    assert all(r["rank"] is not None for r in common)
 
 
 def test_a_dataset_of_one_shape_ranks_nothing():

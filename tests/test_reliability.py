@@ -196,7 +196,7 @@ ARG_PROBES = [
     (["bench", "--methods", "", "--out", "r"], r"--methods must be a comma-separated list"),
     (["bench", "--methods", ",", "--out", "r"], r"--methods must be a comma-separated list"),
     (["bench", "--methods", "bic,bic", "--out", "r"], r"--methods names bic more than once"),
-    (["bench", "--methods", "bic,aic", "--out", "r"], r"unknown method 'aic'"),
+    (["bench", "--methods", "bic,aicc", "--out", "r"], r"unknown method 'aicc'"),
     (["bench", "--workers", "0", "--out", "r"], r"--workers: expected an integer >= 1"),
     (["bench", "--workers", "-3", "--out", "r"], r"--workers: expected an integer >= 1"),
     (

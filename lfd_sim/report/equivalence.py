@@ -4,8 +4,8 @@ The rule a change that is not bit-identical (a faster fit, another platform) is 
 (``docs/DEFINITIONS.md``, "Equal verdicts"), cell by cell on the (case, seed, method) cells
 both directories hold:
 
-- the chosen K is identical in >= :data:`SAME_K` of the cells that searched a K, and within
-  2 in >= :data:`NEAR_K`;
+- the chosen K is identical in >= :data:`SAME_K` of the cells that chose a K (by a search
+  or by a learner's own rule, :func:`chosen_k`), and within 2 in >= :data:`NEAR_K`;
 - success flips in <= :data:`FLIPS` of the cells, and no method's success rate on a case
   leaves its old Wilson 95 % interval;
 - per method and case, the paired median relative change is <= :data:`CYCLE_SHIFT` in cycle
@@ -71,10 +71,12 @@ class Equivalence:
         return "\n".join(out) + "\n"
 
 
-def _k(r: EpisodeResult) -> int | None:
+def chosen_k(r: EpisodeResult) -> int | None:
+    """The K a cell chose: by a criterion's search, or by a learner's own rule (gmr-bic,
+    dp-gmm, cv-ll); None for a method that chooses none."""
     k = r.learning.get("n_components")
-    searched = r.learning.get("criterion") is not None or r.learning.get("learner") == "gmr-bic"
-    return int(k) if searched and isinstance(k, int | float) else None
+    chose = r.learning.get("criterion") is not None or r.learning.get("learner") is not None
+    return int(k) if chose and isinstance(k, int | float) else None
 
 
 def compare_results(old: Sequence[EpisodeResult], new: Sequence[EpisodeResult]) -> Equivalence:
@@ -87,7 +89,7 @@ def compare_results(old: Sequence[EpisodeResult], new: Sequence[EpisodeResult]) 
     table = Equivalence(cells=len(shared))
     ks: list[tuple[int, int]] = []
     for c in shared:
-        k_old, k_new = _k(before[c]), _k(after[c])
+        k_old, k_new = chosen_k(before[c]), chosen_k(after[c])
         if k_old is not None and k_new is not None:
             ks.append((k_old, k_new))
     same = sum(a == b for a, b in ks) / len(ks) if ks else 1.0

@@ -156,37 +156,37 @@ def test_the_readmes_numbers_from_the_full_suite_are_what_its_results_give():
         return f"{rows[m]['median_heldout_dtw_mm']:.1f}"
 
     ranks = {m: r["rank"] for m, r in rows.items()}
+    intended = {m: f"{r['median_intended_dtw_mm']:.1f}" for m, r in rows.items()}
     quoted = [
-        f"`dmp` 1st (median cycle time {cycle('dmp')})",
-        f"`ibe-z` 2nd ({cycle('ibe-z')})",
-        f"`gmr-bic` 4th ({cycle('gmr-bic')})",
-        f"`bic` 5th ({cycle('bic')})",
-        f"`eudis` 6th ({cycle('eudis')})",
-        f"`mean-demo` 7th ({cycle('mean-demo')})",
-        f"best learners ({cells('mean-demo')} cells of the full suite)",
-        f"median cycle time of {cycle('mean-demo')} over its successes against "
-        f"{cycle('dmp')} for `dmp` and {cycle('bic')} for `bic`",
-        f"`nearest-demo` ({cells('nearest-demo')}) takes {cycle('nearest-demo')}",
-        f"`straight` ({cells('straight')}) succeeds only where",
-        f"the fastest ({cycle('straight')})",
         f"`lnk-bic` at K = 2, {cells('lnk-bic')}",
-        f"`ibe` at median K 3-4, {cells('ibe')}",
+        f"the literal `ibe` at median K 4, {cells('ibe')}",
+        f"`dp-gmm` at K 8, {cells('dp-gmm')}",
+        f"the straight line ({cells('straight')}) and the ProMP ({cells('promp')})",
+        f"the leaderboard ranks `dmp` 1st (median cycle time {cycle('dmp')})",
+        f"`mean-demo` and `ibe-z` 2nd ({cycle('mean-demo')} and {cycle('ibe-z')}",
+        f"`ibe-z-nonoise` 3rd ({cycle('ibe-z-nonoise')})",
+        f"`eudis` 5th ({cycle('eudis')}) and `bic` 9th ({cycle('bic')})",
+        f"(`gmr-bic`, seeds 0-9: 50 cells) succeeds in {cells('gmr-bic')}",
         f"(`promp`) succeeds in {cells('promp')}",
-        f"is {dtw('dmp')} mm for `dmp`, {dtw('mean-demo')} for `mean-demo`",
-        f"{dtw('ibe-z')} for `ibe-z`, {dtw('promp')} for `promp`, {dtw('ibe')} for the "
-        "literal `ibe`",
-        f"{dtw('lnk-bic')} for `lnk-bic` (K = 2)",
+        f"is {dtw('dmp')} mm for `dmp`, {dtw('mean-demo')} for `mean-demo`, "
+        f"{dtw('bic')} for `bic`, {dtw('ibe-z')} for `ibe-z`, {dtw('ibe')} for the literal "
+        f"`ibe` (median K 4), {dtw('promp')} for `promp` and {dtw('lnk-bic')} for `lnk-bic`",
+        f"it is {intended['dmp']} mm for `dmp`, {intended['mean-demo']} for `mean-demo`, "
+        f"{intended['bic']} for `bic`, {intended['ibe-z']} for `ibe-z` and "
+        f"{intended['ibe']} for the literal `ibe`",
     ]
     missing = [q for q in quoted if q not in text]
     assert not missing, missing
-    assert [ranks[m] for m in ("dmp", "ibe-z", "gmr-bic", "bic", "eudis", "mean-demo")] == [
+    assert [ranks[m] for m in ("dmp", "mean-demo", "ibe-z", "ibe-z-nonoise", "eudis", "bic")] == [
         1,
         2,
-        4,
+        2,
+        3,
         5,
-        6,
-        7,
+        9,
     ]
     pairs = board["suites"][0]["pairs"]
-    assert f"every one of the {len(pairs['pairs'])} method pairs" in text
-    assert pairs["separated"] == len(pairs["pairs"])
+    assert (
+        f"{pairs['separated']} of the {len(pairs['pairs'])} pairs of the methods run on all "
+        "50 seeds are separated" in text
+    )

@@ -47,6 +47,7 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
     assert announced == [
         "sweep",
         "min-jerk",
+        "realism",
         "optimisers",
         "sf",
         "units",
@@ -61,6 +62,7 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
         "optimisers.json",
         "sf.json",
         "units.json",
+        "realism.json",
         "run.json",
         "datasets/lasa/evaluation.json",
         "generalisation/episodes.jsonl",

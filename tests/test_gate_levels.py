@@ -27,7 +27,7 @@ from lfd_sim.sim import load_case
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = ROOT / "benchmarks" / "baseline.json"
 GENERALISATION = ROOT / "benchmarks" / "reproduction" / "generalisation" / "episodes.jsonl"
-LEVEL = "case2_obstacles@takt=11.85"
+LEVEL = "case2_obstacles@takt=11.9"
 
 
 def test_the_quick_suite_runs_its_levels_and_the_baseline_holds_them():

@@ -38,7 +38,7 @@ draws of seed 0 per family), not the shipped cases. Their verdicts say whether a
 results on five hand-written layouts generalise."""
 
 SUITE_LEVELS: dict[str, tuple[str, ...]] = {
-    "quick": ("case2_obstacles@takt=11.85", "case2_obstacles@offset=0.15"),
+    "quick": ("case2_obstacles@takt=11.9", "case2_obstacles@offset=0.15"),
     "full": (),
     "generalisation": (),
 }
@@ -53,9 +53,10 @@ takts from 11.50 to 13.00 s in 0.05 s steps, those at which no method's median c
 case 2 (the quick suite's 8 seeds, successes) and no single cell's cycle time lies within one
 10 ms control step, and no method reaches 100 %; of those, the one nearest 12 s. A takt on
 the crowd of cycle times (12 s: cells end at 11.99 and 12.00 s) flips outcomes when a platform
-shifts a cycle by one step. On the pinned platform's cells that is 11.85 s (the nearest cell
-30 ms away; dmp 3, ibe-z 2, every other method 0 of 8); ``tests/test_gate_levels.py`` checks
-the rule on the committed baseline."""
+shifts a cycle by one step. On the pinned platform's cells (lfd-sim 0.3, the calibrated
+hand) that is 11.9 s (the nearest cell 20 ms away; dmp, ibe and ibe-constrained 3 of 8,
+ibe-z and ibe-z-nonoise 2, every other method 0; it was 11.85 s on lfd-sim 0.2's cells);
+``tests/test_gate_levels.py`` checks the rule on the committed baseline."""
 
 SUITE_LAYOUTS: dict[str, tuple[str, ...]] = {
     "quick": ("narrow-passage-s0-010",),

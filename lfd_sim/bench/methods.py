@@ -187,7 +187,7 @@ METHODS: dict[str, Method] = {
             noise=False,
             optimiser="none",
             learner="cv-ll",
-            # Five fits per K evaluated (~15 s a cell): seeds 0-9, as ibe-paper.
+            # Five fits per K evaluated (a median 5.4 s a cell): seeds 0-9, as ibe-paper.
             max_seeds=10,
             description="K by leave-one-demonstration-out likelihood over the budget's Ks "
             "of the range, GMR, cut-in (seeds 0-9)",
@@ -247,13 +247,14 @@ METHODS: dict[str, Method] = {
 #: In the gate it alone would add ~9 min to a 5 min budget.
 #: ibe-paper evaluates the whole index table of its case (1475 indices over K 2 to 60)
 #: before its search, where the sampled methods of the group fit ~25 % of it.
-#: dp-gmm (~6 s a cell) and cv-ll (five fits per K: ~15 s) likewise. The cut-in
+#: cv-ll refits every K it scores once per left-out demonstration: a median 5.4 s of
+#: learning a cell in the full sweep, four times bic's 1.3 s, ~80 min of CPU more in the
+#: difficulty study. dp-gmm (a median 1.2 s a cell there) runs in every suite. The cut-in
 #: ablations are claim 6's, which reads the full suite: four more methods in the quick
 #: suite would add a third to the gate's time.
 FULL_SUITE_ONLY: tuple[str, ...] = (
     "gmr-bic",
     "ibe-paper",
-    "dp-gmm",
     "cv-ll",
     "bic-join",
     "bic-blend",

@@ -8,7 +8,7 @@ from conftest import narrow_k
 
 from lfd_sim.bench import METHODS
 from lfd_sim.bench.cache import Cache
-from lfd_sim.bench.methods import suite_methods
+from lfd_sim.bench.methods import FULL_SUITE_ONLY, suite_methods
 from lfd_sim.report.generalisation import generalisation_markdown
 from lfd_sim.report.stage_times import stage_times_line
 from lfd_sim.results.episodes import load_results, read_sweep_time
@@ -134,9 +134,9 @@ def test_the_generalisation_stage_records_its_families_and_the_report_reads_them
     )
     text = "\n".join(lines)
     assert "| slalom |" in text and "shipped cases" in text
-    # The full suite's own methods are named as not run, not tabled as empty cells.
     # The full suite's own methods are named as left out, not shown as failing.
-    assert "(gmr-bic, ibe-paper: not run in this suite)" in text and "| gmr-bic |" not in text
+    left_out = ", ".join(sorted(FULL_SUITE_ONLY))
+    assert f"({left_out}: not run in this suite)" in text and "| gmr-bic |" not in text
     straight = next(line for line in lines if line.startswith("| straight |"))
     k = sum(r.success for r in results if r.method == "straight")
     assert f"| {k}/1 = " in straight

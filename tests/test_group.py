@@ -56,12 +56,16 @@ def committed(keys: set[tuple[str, str, int]]) -> dict[tuple[str, str, int], Epi
     ],
 )
 def test_a_group_reproduces_the_committed_cells_bit_for_bit(case_id, seed):
-    # gmr-bic fits every K with its own EM and shares nothing with the group, at ~25 s a
-    # group over K 2-60: one group checks its bits.
+    # The costliest methods share little with the group (gmr-bic fits every K with its own
+    # EM, ~33 s a cell; ibe-paper the whole table, ~47 s; cv-ll a fit per left-out
+    # demonstration, ~5 s): one group each checks their bits.
     on_file = committed_methods()
-    labels = [
-        m for m in METHODS if m in on_file and (m != "gmr-bic" or case_id == "case2_obstacles")
-    ]
+    costly = {
+        "gmr-bic": "case2_obstacles",
+        "ibe-paper": "case1_conveyor",
+        "cv-ll": "case3_narrow_passage",
+    }
+    labels = [m for m in METHODS if m in on_file and costly.get(m, case_id) == case_id]
     results = run_group(load_case(case_id), seed, [METHODS[m] for m in labels])
     assert [r.method for r in results] == labels
     golden = committed({r.key for r in results})

@@ -45,6 +45,19 @@ def realism_section(results: Results) -> list[str]:
             value = study["cases"][case][key][0]
             cells.append(f"{value:.3g} ({value / med:.2f})" if med else f"{value:.3g}")
         rows.append([label, f"{med:.3g} ({low:.3g}-{high:.3g})", *cells])
+    tremor = []
+    paper = study.get("paper_tremor")
+    key = "band_8_12_mm"
+    if paper is not None and key in real:
+        value, (med, _, high) = paper["stats"][key][0], real[key]
+        tremor = [
+            "The paper's trembling regime, the difficulty study's level "
+            f"`tremor={paper['level']:g}` (lfd-sim 0.2's hand tremor), records on "
+            f"{paper['case']} an 8-12 Hz deviation of "
+            f"{value:.3g} mm over the motion: {value / med:.0f} x the real recordings' median and "
+            f"{value / high:.0f} x the most trembling of them ({high:.3g} mm).",
+            "",
+        ]
     return [
         "### The demonstrations against real recordings",
         "",
@@ -57,6 +70,7 @@ def realism_section(results: Results) -> list[str]:
         "through the simulated arm (`realism.json`), with its ratio to the real median:",
         "",
         *md_table(["statistic", "real UR5e", *cases], rows),
+        *tremor,
     ]
 
 

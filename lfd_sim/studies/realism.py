@@ -9,6 +9,11 @@ default hand (:data:`~lfd_sim.task.hands.DEFAULT_HAND`): the same statistics of 
 kinesthetic recordings it was fitted on, figures derived from them and shipped in the hand
 file, so that the comparison needs no recording. ``realism.json`` holds both; the report
 prints each case's medians and their ratio to the recordings' median.
+
+The paper's trembling regime, the difficulty study's ``tremor`` level
+:data:`~lfd_sim.studies.difficulty.PAPER_TREMOR_LEVEL` on the paper's first case, is
+measured the same way (``paper_tremor``), so that the report can say where that regime lies
+against the real recordings.
 """
 
 from __future__ import annotations
@@ -23,6 +28,8 @@ from lfd_sim.bench.cell_demos import record_demos
 from lfd_sim.learning.data.recording_stats import measure_recording, medians
 from lfd_sim.report.data import REALISM_FILE
 from lfd_sim.results.episodes import write_atomic
+from lfd_sim.studies.difficulty import DIFFICULTY_CASES, PAPER_TREMOR_LEVEL
+from lfd_sim.task.axes import derive
 from lfd_sim.task.hands import DEFAULT_HAND, recorded_statistics
 from lfd_sim.task.spec import CaseSpec
 
@@ -48,16 +55,26 @@ def realism_study(
     measured: dict[str, Any] = {}
     counts: dict[str, int] = {}
     for case in cases:
-        demos = record_demos(case, seed, cache)
-        stats = [measure_recording(t, r) for r, t in zip(demos.raw, demos.times, strict=True)]
-        measured[case.id] = {k: list(v) for k, v in medians(stats).items()}
-        counts[case.id] = len(stats)
-    study = {
+        measured[case.id], counts[case.id] = _measured(case, seed, cache)
+    study: dict[str, Any] = {
         "hand": DEFAULT_HAND,
         "seed": seed,
         "recordings": {k: list(v) for k, v in recorded_statistics(DEFAULT_HAND).items()},
         "cases": measured,
         "demonstrations": counts,
     }
+    paper_case = DIFFICULTY_CASES[0]
+    if any(case.id == paper_case for case in cases):
+        level = derive(paper_case, {"tremor": PAPER_TREMOR_LEVEL})
+        stats, _ = _measured(level, seed, cache)
+        study["paper_tremor"] = {"case": paper_case, "level": PAPER_TREMOR_LEVEL, "stats": stats}
     write_atomic(Path(out) / REALISM_FILE, json.dumps(study, indent=2, sort_keys=True))
     return study
+
+
+def _measured(case: CaseSpec, seed: int, cache: Cache | None) -> tuple[dict[str, list], int]:
+    """The (median, min, max) of each recording statistic over the case's training
+    demonstrations of ``seed``, and how many there are."""
+    demos = record_demos(case, seed, cache)
+    stats = [measure_recording(t, r) for r, t in zip(demos.raw, demos.times, strict=True)]
+    return {k: list(v) for k, v in medians(stats).items()}, len(stats)

@@ -20,6 +20,7 @@ import numpy as np
 from lfd_sim.learning.search.budget import SF_SAMPLE
 from lfd_sim.report.anytime import anytime_markdown
 from lfd_sim.report.captions import caption
+from lfd_sim.report.claims.cut_in import cut_in_claim
 from lfd_sim.report.claims.execution import JOINT_SHARE_DROPPED, dynamics_table, sharp_turn_claim
 from lfd_sim.report.claims.pairs import metric_difference, sign_text, success_difference
 from lfd_sim.report.claims.paper import (
@@ -91,6 +92,7 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
     opt_lines, opt_verdicts = optimiser_table(results)
     sf_lines, sf_verdicts = sf_table(results)
     cut_lines, cut_verdict, cut_pooled = cut_in_summary(results)
+    ablation_lines, cut_verdicts, cut_reading = cut_in_claim(results, paper_cases)
 
     def med(case: str, method: str, key: str, source: str = "learning") -> float:
         return median_of(results.values(case, method, key, source))
@@ -226,8 +228,10 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         [
             claim("6").title,
             claim("6").paper,
-            "BIC and Eudis paths cut in from the offset start, pooled over cases: " + cut_pooled,
-            cut_verdict,
+            "BIC and Eudis paths cut in from the offset start, pooled over cases: "
+            + cut_pooled
+            + (f"; against the ablation: {cut_reading}" if cut_reading else ""),
+            verdict_cell(cut_verdicts, cs) if cut_verdicts else cut_verdict,
         ],
     ]
     for row, reading in zip(summary_rows, _readings(results, cs, med, success), strict=True):
@@ -331,6 +335,18 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         "the demonstrated shape:",
         "",
         *cut_lines,
+        *(
+            [
+                "Against the cut-in ablation (claim 6's rule): the same searches, the start "
+                "adapted by a straight join from the grasp to the path's start (`-join`, the "
+                "paper's redundant turn) or by the offset faded linearly along the path "
+                "(`-blend`), paired on seeds:",
+                "",
+                *ablation_lines,
+            ]
+            if ablation_lines
+            else []
+        ),
         *unit_section,
         *noise_section,
         *turn_section,

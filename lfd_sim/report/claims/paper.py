@@ -117,11 +117,14 @@ CLAIMS: tuple[Claim, ...] = (
         "6",
         "The cut-in adapts the reproduced path to a new start point",
         "Fig. 15 (one example)",
-        "pending: it needs a counterfactual, the same methods run without the cut-in (the "
-        "cut-in ablation, not yet run); until then the report gives the lower Wilson bound "
-        "of BIC's and Eudis's pooled success from the offset start, which alone cannot "
-        "credit the cut-in (the DMP's plain start reset succeeds as often)",
-        "tables.cut_in_summary",
+        "against the cut-in ablation (bic and ibe-z, each against its straight join and its "
+        "linear blend: four pairs per paper case, paired on seeds), the cut-in holds in a "
+        "pair when its success is not lower by McNemar's exact test (5 %) and it is better "
+        "in success by that test or in cycle time over the seeds both succeed (exact sign "
+        "test, Holm over the case's four pairs, 5 %); reproduced if it holds in all four "
+        "pairs, not reproduced if in none, partly otherwise; pending without the ablation's "
+        "cells (the full suite runs them)",
+        "claims.cut_in.cut_in_claim",
     ),
     Claim(
         "7",

@@ -10,7 +10,12 @@ from conftest import narrow_k
 
 from lfd_sim.learning import make_objective
 from lfd_sim.learning.search.budget import budget
-from lfd_sim.report.anytime import anytime_markdown, claim4_verdicts, pooled_curves
+from lfd_sim.report.anytime import (
+    anytime_markdown,
+    claim4_case_verdicts,
+    claim4_verdicts,
+    pooled_curves,
+)
 from lfd_sim.report.data import read_anytime
 from lfd_sim.sim import load_case
 from lfd_sim.studies.anytime import (
@@ -70,3 +75,27 @@ def test_the_study_pools_its_runs_and_reads_claim_4_paired(tmp_path):
     assert "Claim 4 re-read" in text and text.count("| ibe-z |") == len(ANYTIME_OPTIMISERS)
     figures = anytime_figures(study, tmp_path)
     assert [f.name for f in figures] == [f"anytime_{c}.png" for c in ANYTIME_CRITERIA]
+
+
+def test_claim_4_per_case_follows_mcnemar_on_every_criterion():
+    def row(hits: list[bool]) -> dict:
+        return {"final_hits": hits}
+
+    better, same = [True] * 12, [False] * 12
+    study = {
+        "criteria": ["ibe", "bic"],
+        "cases": {
+            # SA-RL hits 12 of 12 where SA hits none, on both criteria: p = 2 * 0.5**12.
+            "a": {c: {"sa-rl": row(better), "sa": row(same)} for c in ("ibe", "bic")},
+            # On bic they tie.
+            "b": {
+                "ibe": {"sa-rl": row(better), "sa": row(same)},
+                "bic": {"sa-rl": row(same), "sa": row(same)},
+            },
+            # SA hits more everywhere.
+            "c": {c: {"sa-rl": row(same), "sa": row(better)} for c in ("ibe", "bic")},
+        },
+    }
+    verdicts, reading = claim4_case_verdicts(study, ["a", "b", "c", "missing"])
+    assert verdicts == {"a": "reproduced", "b": "partly", "c": "not reproduced"}
+    assert "a: ibe SA-RL 12/12, SA 0/12 (p = 0.00049)" in reading

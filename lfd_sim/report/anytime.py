@@ -61,6 +61,30 @@ def claim4_verdicts(study: dict[str, Any]) -> dict[str, str]:
     return out
 
 
+def claim4_case_verdicts(study: dict[str, Any], cases: list[str]) -> tuple[dict[str, str], str]:
+    """Claim 4 re-read on the curves, per case of ``cases`` the study holds: on each of
+    its criteria, SA-RL against SA on the case's paired runs (the same landscape, seed and
+    sample) at the budget, by McNemar's exact test; reproduced where SA-RL hits more often
+    on every criterion, not reproduced where on none, partly otherwise. Returns the
+    verdicts and the summary's reading."""
+    a, b = CLAIM4_PAIR
+    verdicts, readings = {}, []
+    for case in [c for c in cases if c in study["cases"]]:
+        wins, parts = 0, []
+        for criterion in study["criteria"]:
+            x = study["cases"][case][criterion][a]["final_hits"]
+            y = study["cases"][case][criterion][b]["final_hits"]
+            a_only = sum(u and not v for u, v in zip(x, y, strict=True))
+            b_only = sum(v and not u for u, v in zip(x, y, strict=True))
+            p = mcnemar_two_sided(a_only, b_only)
+            wins += p < CLAIM4_ALPHA and a_only > b_only
+            parts.append(f"{criterion} SA-RL {sum(x)}/{len(x)}, SA {sum(y)}/{len(y)} (p = {p:.2g})")
+        n = len(study["criteria"])
+        verdicts[case] = "reproduced" if wins == n else "not reproduced" if not wins else "partly"
+        readings.append(f"{case}: " + ", ".join(parts))
+    return verdicts, "; ".join(readings)
+
+
 def anytime_markdown(study: dict[str, Any]) -> list[str]:
     """The curves' table per criterion and claim 4's verdicts."""
     cases = len(study["cases"])

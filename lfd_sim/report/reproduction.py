@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from lfd_sim.learning.search.budget import SF_SAMPLE
-from lfd_sim.report.anytime import anytime_markdown
+from lfd_sim.report.anytime import anytime_markdown, claim4_case_verdicts
 from lfd_sim.report.captions import caption
 from lfd_sim.report.claims.cut_in import cut_in_claim
 from lfd_sim.report.claims.execution import JOINT_SHARE_DROPPED, dynamics_table, sharp_turn_claim
@@ -93,6 +93,9 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
     sf_lines, sf_verdicts = sf_table(results)
     cut_lines, cut_verdict, cut_pooled = cut_in_summary(results)
     ablation_lines, cut_verdicts, cut_reading = cut_in_claim(results, paper_cases)
+    anytime_verdicts, anytime_reading = (
+        claim4_case_verdicts(results.anytime, paper_cases) if results.anytime else ({}, "")
+    )
 
     def med(case: str, method: str, key: str, source: str = "learning") -> float:
         return median_of(results.values(case, method, key, source))
@@ -214,8 +217,9 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
                 f"SA {results.optimisers['cases'][c]['sa']['success_rate']:.0%}"
                 for c in cs
                 if c in results.optimisers["cases"]
-            ),
-            verdict_cell(opt_verdicts, cs),
+            )
+            + (f"; anytime curves at the budget: {anytime_reading}" if anytime_reading else ""),
+            verdict_cell(anytime_verdicts or opt_verdicts, cs),
         ],
         [
             claim("5").title,

@@ -101,9 +101,14 @@ CLAIMS: tuple[Claim, ...] = (
         "4",
         "SA-RL finds the global minimum far more often than SA",
         "Table 3: SA-RL 93 % / 90 %, SA 65 % / 68 %",
+        "on the anytime curves (every seed's landscape of the case, each run paired with "
+        "SA's on the same landscape, seed and sample): reproduced if SA-RL reaches the "
+        "exhaustive minimum at the budget more often than SA by McNemar's exact test (5 %) "
+        "on every criterion of the study (ibe, ibe-z, bic), not reproduced if on none, partly "
+        "otherwise; without the curves, on the seed-0 landscape of Table 3's study: "
         "reproduced if SA-RL's Wilson interval lies wholly above SA's, partly if SA-RL only "
         "has more hits",
-        "tables.optimiser_table",
+        "anytime.claim4_case_verdicts",
     ),
     Claim(
         "5",

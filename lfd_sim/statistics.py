@@ -19,7 +19,9 @@ interval by its own formula.
   differ);
 - :func:`median_interval`: one sample's median with the same distribution-free interval;
 - :func:`holm`: Holm's step-down correction of a family of p-values (statsmodels'
-  ``multipletests``).
+  ``multipletests``);
+- :func:`rank_correlation`: Spearman's rank correlation of two samples and its p-value
+  (``spearmanr``).
 """
 
 from __future__ import annotations
@@ -337,3 +339,17 @@ def holm(pvalues: Sequence[float]) -> list[float]:
     finally:
         gc.unfreeze()
     return [float(p) for p in adjusted]
+
+
+def rank_correlation(x: Sequence[float], y: Sequence[float]) -> tuple[float, float] | None:
+    """Spearman's rank correlation of paired samples ``x`` and ``y`` and its two-sided
+    p-value (``scipy.stats.spearmanr``); None with fewer than 3 pairs or a constant sample
+    (no rank order to correlate)."""
+    if len(x) != len(y):
+        raise InvalidInputError(f"samples of {len(x)} and {len(y)} values are not paired")
+    if len(x) < 3 or len(set(x)) < 2 or len(set(y)) < 2:
+        return None
+    from scipy import stats
+
+    result = stats.spearmanr(x, y)
+    return float(result.statistic), float(result.pvalue)

@@ -61,6 +61,7 @@ from lfd_sim.report.tables import (
     cut_in_summary,
     exhaustive_k_table,
     failure_table,
+    ibe_forms_table,
     ibe_term,
     ibe_terms_table,
     k_table,
@@ -330,6 +331,15 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
     ]
     for c in results.cases:
         lines += link(f"{c}_k_sf")
+    forms = ibe_forms_table(results, paper_cases)
+    if forms:
+        lines += [
+            "The paper's IBE as written against the sweep's: `ibe-paper` computes sf over the "
+            "whole table, as the paper's pseudo-code states, then searches; `ibe` estimates sf "
+            "from a 15-index sample within its budget (seeds 0-9, where both ran):",
+            "",
+            *forms,
+        ]
     lines += [
         "### 6. Cut-in",
         "",

@@ -18,7 +18,7 @@ from lfd_sim.report.claims.paper import (
 )
 from lfd_sim.report.data import GMR_METHODS, Results
 from lfd_sim.report.markdown import md_table, median_ci, median_of, rate, spread
-from lfd_sim.statistics import wilson_interval
+from lfd_sim.statistics import rank_correlation, wilson_interval
 
 
 def success_table(results: Results) -> list[str]:
@@ -320,6 +320,42 @@ def exhaustive_k_table(results: Results) -> list[str]:
         row.append(spread(np.array(z, float), "{:g}"))
         rows.append(row)
     return md_table(["case", "seeds", "bic", "eudis", "lnk-bic", "ibe", "ibe-z"], rows)
+
+
+def ibe_forms_table(results: Results, cases: list[str]) -> list[str]:
+    """The paper's IBE as written (``ibe-paper``: sf over the whole table) beside the
+    sweep's (``ibe``: sf from a sample), seed by seed on the seeds both ran: each one's sf,
+    K and outcome; and per case how closely ibe's K follows its sf (Spearman, every seed).
+    [] without ibe-paper's cells."""
+    rows, notes = [], []
+    for case in cases:
+        paper = {r.seed: r for r in results.get(case, "ibe-paper")}
+        sampled = {r.seed: r for r in results.get(case, "ibe")}
+        if not paper or not sampled:
+            continue
+        for seed in sorted(set(paper) & set(sampled)):
+            row: list[str | int] = [case, seed]
+            for r in (sampled[seed], paper[seed]):
+                sf, k = r.learning.get("sf"), r.learning.get("n_components")
+                outcome = "success" if r.success else (r.reason or "failed")
+                row += ["-" if sf is None else f"{sf:.3g}", "-" if k is None else k, outcome]
+            rows.append(row)
+        pairs = [
+            (float(r.learning["sf"]), float(r.learning["n_components"]))
+            for r in sampled.values()
+            if r.learning.get("sf") is not None and r.learning.get("n_components") is not None
+        ]
+        rho = rank_correlation([p[0] for p in pairs], [p[1] for p in pairs])
+        if rho is not None:
+            notes.append(
+                f"{case}: ibe's K against its sampled sf over its {len(pairs)} seeds, Spearman "
+                f"{rho[0]:.2f} (p = {rho[1]:.2g})"
+            )
+    if not rows:
+        return []
+    header = ["case", "seed", "ibe: sf (sample)", "K", "outcome"]
+    header += ["ibe-paper: sf (whole table)", "K", "outcome"]
+    return [*md_table(header, rows), "; ".join(notes) + ".", ""]
 
 
 def cut_in_summary(results: Results) -> tuple[list[str], str, str]:

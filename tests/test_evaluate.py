@@ -14,6 +14,7 @@ from lfd_sim.errors import DemonstrationError, InvalidInputError
 from lfd_sim.report.evaluation import read_evaluation
 from lfd_sim.report.leaderboard import (
     _significance_ranks,
+    dataset_markdown,
     dataset_rows,
     leaderboard,
     leaderboard_markdown,
@@ -204,3 +205,38 @@ def test_without_the_datasets_extra_lasa_is_one_line_naming_the_install(
     assert main(["evaluate", "--dataset", "lasa", "--out", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "lfd-sim[datasets]" in err
+
+
+def test_the_literal_ibe_also_runs_in_mm_and_the_summary_counts_fits_at_the_bound(tmp_path):
+    # In metres ln K * BIC / sf is a small term and the literal IBE climbs to the range's
+    # bound; on the same demonstrations in mm it is a large one and IBE picks a small K
+    # (claim 7). The mm rows are scored in the same unit as every other row.
+    summary = read_evaluation(
+        evaluate_dataset("lasa", tmp_path, [METHODS["ibe"]], repetitions=1, shapes=["Line"])
+    )
+    assert summary is not None and summary["k_range"] == [2, 21]
+    metres, mm = summary["methods"]["ibe"], summary["methods"]["ibe in mm"]
+    assert metres["median_k"] > mm["median_k"]
+    assert metres["k_at_bound"] == [int(metres["median_k"] == 21), 1]
+    assert mm["k_at_bound"] == [0, 1] and 0 < mm["dtw_mm"]["mean"] < 50
+    rows = dataset_rows(summary)
+    assert {r["method"] for r in rows} == {"ibe", "ibe in mm"}
+    text = "\n".join(dataset_markdown({"k_range": summary["k_range"], "rows": rows}))
+    assert "fits at K = 21" in text
+
+
+def test_rows_an_older_install_made_are_redone(tmp_path):
+    methods = [METHODS["mean-demo"]]
+    evaluate_dataset("lasa", tmp_path, methods, repetitions=1, shapes=["Line"])
+    rows_file = tmp_path / "lasa" / "rows.jsonl"
+    (line,) = [json.loads(t) for t in rows_file.read_text().splitlines()]
+    line["versions"] = {**line["versions"], "lfd-sim": "0.2.0"}
+    rows_file.write_text(json.dumps(line) + "\n")
+    evaluate_dataset("lasa", tmp_path, methods, repetitions=1, shapes=["Line"])
+    lines = [json.loads(t) for t in rows_file.read_text().splitlines()]
+    assert len(lines) == 2 and lines[1]["versions"]["lfd-sim"] != "0.2.0"
+
+    def timeless(rows: list[dict]) -> list[dict]:
+        return [{k: v for k, v in r.items() if k != "fit_s"} for r in rows]
+
+    assert timeless(lines[1]["rows"]) == timeless(line["rows"])  # redone, the same errors

@@ -26,6 +26,7 @@ import numpy as np
 
 from lfd_sim.errors import ResultsFileError
 from lfd_sim.report.evaluation import ERRORS, SUMMARY_FILE, read_evaluation
+from lfd_sim.report.k_range import MAX_AT_BOUND
 from lfd_sim.report.markdown import md_table
 from lfd_sim.results.episodes import EpisodeResult, load_results
 from lfd_sim.results.paired import RANKING_RULE, REFERENCE_LEARNERS, Comparison, compare
@@ -157,6 +158,7 @@ def dataset_rows(summary: dict[str, Any]) -> list[dict[str, Any]]:
             "median_k": entry.get("median_k"),
             "median_fit_s": entry.get("median_fit_s"),
             "repetitions": entry.get("repetitions"),
+            "k_at_bound": entry.get("k_at_bound"),
         }
         for key in ERRORS:
             value = entry.get(key)
@@ -274,6 +276,7 @@ def leaderboard(
                 "source": source,
                 "shapes": len(summary["shapes"]),
                 "protocol": summary["protocol"],
+                "k_range": summary.get("k_range"),
                 "rows": dataset_rows(summary),
             }
             for source, summary in datasets
@@ -402,8 +405,15 @@ def dataset_markdown(dataset: dict[str, Any]) -> list[str]:
                 if r[key] is None
                 else f"{fmt.format(r[key])} [{fmt.format(ci[0])}, {fmt.format(ci[1])}]"
             )
+        at = r.get("k_at_bound")
+        bound = (
+            "–"
+            if not at
+            else f"{at[0]}/{at[1]}" + ("" if at[0] <= MAX_AT_BOUND * at[1] else " (**> 10 %**)")
+        )
         cells += [
             _num(r["median_k"], "{:g}"),
+            bound,
             _num(r["median_fit_s"], "{:.2f}"),
             f"{r['shapes']}" + (f" ({r['failed_shapes']} failed)" if r["failed_shapes"] else ""),
         ]
@@ -415,10 +425,19 @@ def dataset_markdown(dataset: dict[str, Any]) -> list[str]:
         "Fréchet [mm] [95 %]",
         "SEA x-y [mm²] [95 %]",
         "median K",
+        "fits at K = " + (str(dataset["k_range"][1]) if dataset.get("k_range") else "k_max"),
         "median fit [s]",
         "shapes",
     )
     table = md_table(header, rows)
+    if any(r.get("k_at_bound") for r in dataset["rows"]):
+        table += [
+            "Fits at the K range's upper bound: the shipped cases' rule allows at most "
+            f"{MAX_AT_BOUND:.0%} of a method's fits there (a range that binds chooses in the "
+            "criterion's stead). Rows `in mm` are the literal IBE on the demonstrations in "
+            "mm, beside the protocol's metres: its choice depends on the unit (claim 7).",
+            "",
+        ]
     if any(r["rank"] is None for r in dataset["rows"]):
         table += [
             "",

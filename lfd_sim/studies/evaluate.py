@@ -13,6 +13,11 @@ max(1, floor(3n/7)) are held out (3 of 7, as on LASA).
   ``promp``, ``gmr-bic`` and the trivial baselines as in the cells, a plug-in with a
   :class:`~lfd_sim.bench.learners.LearnerContext` without obstacles.
   ``ibe-constrained`` is left out: a dataset has no obstacles to keep clear of.
+* The literal IBE's choice depends on the unit of length (claim 7): ``ibe`` and
+  ``ibe-paper`` also run on the demonstrations in mm (:data:`UNIT_SENSITIVE`, rows labelled
+  ``ibe in mm``), beside the protocol's metres; every other method is unit-free here.
+* Each summary counts a method's fits at the K range's upper bound (:data:`K_RANGE`'s 21),
+  which the report holds to the shipped cases' rule (at most 10 % of them).
 * Repetitions reseed a method's own randomness (fits, search); the deterministic
   methods (``dmp``, ``promp``, the trivial baselines) are run once, their repetitions
   would be copies.
@@ -23,8 +28,9 @@ max(1, floor(3n/7)) are held out (3 of 7, as on LASA).
 * Intervals: a bootstrap over shapes (2000 resamples of the per-shape means, seeded, so
   the table is reproducible), percentile 95 %.
 
-Files: ``OUT/<dataset>/rows.jsonl`` (one line per shape and method: its rows, appended
-as each shape finishes, so a run resumes) and ``OUT/<dataset>/evaluation.json`` (the
+Files: ``OUT/<dataset>/rows.jsonl`` (one line per shape and method: its rows and the
+package versions that made them, appended as each shape finishes, so a run resumes; a
+line of other versions is stale and redone) and ``OUT/<dataset>/evaluation.json`` (the
 summary the report and the leaderboard read).
 """
 
@@ -54,9 +60,11 @@ from lfd_sim.learning import (
     learn_path,
     single_threaded,
 )
+from lfd_sim.learning.learn import K_RANGE
 from lfd_sim.report.evaluation import ERRORS, EVALUATION_VERSION, ROWS_FILE, SUMMARY_FILE
 from lfd_sim.results.episodes import write_atomic
 from lfd_sim.studies.datasets import LASA, Shape, lasa_shapes, load_file, load_lasa
+from lfd_sim.versions import versions
 
 #: LASA's protocol: repetitions per (shape, stochastic method).
 REPETITIONS = 10
@@ -64,6 +72,10 @@ REPETITIONS = 10
 N_POINTS = 200
 #: Methods that do not apply to a dataset, and why.
 NOT_APPLICABLE = {"ibe-constrained": "a dataset has no obstacles to keep clear of"}
+#: Methods run in mm too (the literal IBE, whose choice depends on the unit), and the
+#: suffix of those rows' label.
+UNIT_SENSITIVE = ("ibe", "ibe-paper")
+MM_LABEL = " in mm"
 #: Bootstrap resamples of the intervals, and their seed.
 BOOTSTRAP = 2000
 BOOTSTRAP_SEED = 0
@@ -80,6 +92,15 @@ def split(n_demos: int) -> tuple[tuple[int, ...], tuple[int, ...]]:
         raise InvalidInputError(f"evaluating needs at least 3 demonstrations, got {n_demos}")
     n_test = max(1, (3 * n_demos) // 7)
     return tuple(range(n_demos - n_test)), tuple(range(n_demos - n_test, n_demos))
+
+
+def variants(method: Method) -> list[tuple[str, float]]:
+    """(row label, scale from [m]) of each unit the protocol runs ``method`` in: metres,
+    and millimetres for :data:`UNIT_SENSITIVE`."""
+    out = [(method.label, 1.0)]
+    if method.name in UNIT_SENSITIVE:
+        out.append((method.label + MM_LABEL, 1000.0))
+    return out
 
 
 def stochastic(method: Method) -> bool:
@@ -149,17 +170,18 @@ def evaluate_shape(
     base = zlib.crc32(shape.name.encode())
     rows: list[dict[str, Any]] = []
     with single_threaded():
-        for method in methods:
+        for method, (label, scale) in [(m, v) for m in methods for v in variants(m)]:
             for rep in range(repetitions if stochastic(method) else 1):
                 seed = int(np.random.SeedSequence([base, rep]).generate_state(1)[0])
-                row_base = {"shape": shape.name, "method": method.label, "repetition": rep}
+                row_base = {"shape": shape.name, "method": label, "repetition": rep}
                 t0 = time.perf_counter()
                 try:
-                    adapt, chosen = learner(method, train, seed, shape.name)
+                    adapt, chosen = learner(method, train * scale, seed, shape.name)
                     fit_s = None
                     for test, points in zip(test_idx, tests, strict=True):
                         reference = _padded(points)
-                        reproduction = adapt(reference[0])
+                        # Learned in the variant's unit, compared in metres.
+                        reproduction = adapt(reference[0] * scale) / scale
                         # The fit and the first reproduction (a plug-in fits at the start).
                         fit_s = fit_s if fit_s is not None else time.perf_counter() - t0
                         errors = shape_errors(reproduction, reference)
@@ -181,9 +203,12 @@ def _bootstrap(values: np.ndarray, rng: np.random.Generator) -> tuple[float, flo
     return float(low), float(high)
 
 
-def summarise(rows: Sequence[dict[str, Any]], methods: Sequence[str]) -> dict[str, Any]:
+def summarise(
+    rows: Sequence[dict[str, Any]], methods: Sequence[str], k_max: int = K_RANGE[1]
+) -> dict[str, Any]:
     """Per method: the mean over shapes of each error's per-shape mean with its bootstrap
-    95 % interval, the shapes that failed, the median K and fit time."""
+    95 % interval, the shapes that failed, the median K and fit time, and its fits (shape,
+    repetition) at the K range's upper bound ``k_max`` as ``[at the bound, fits]``."""
     out: dict[str, Any] = {}
     for label in methods:
         mine = [r for r in rows if r["method"] == label]
@@ -203,8 +228,12 @@ def summarise(rows: Sequence[dict[str, Any]], methods: Sequence[str]) -> dict[st
             entry[key] = {"mean": float(per_shape.mean()), "ci95": [low, high]}
         ks = [r["n_components"] for r in mine if "n_components" in r]
         entry["median_k"] = float(np.median(ks)) if ks else None
-        fits = [r["fit_s"] for r in mine if "fit_s" in r]
-        entry["median_fit_s"] = float(np.median(fits)) if fits else None
+        fits = {
+            (r["shape"], r["repetition"]): r["n_components"] for r in mine if "n_components" in r
+        }
+        entry["k_at_bound"] = [sum(k >= k_max for k in fits.values()), len(fits)] if fits else None
+        fit_s = [r["fit_s"] for r in mine if "fit_s" in r]
+        entry["median_fit_s"] = float(np.median(fit_s)) if fit_s else None
         entry["repetitions"] = max((r["repetition"] for r in mine), default=-1) + 1
         out[label] = entry
     return out
@@ -252,24 +281,25 @@ def evaluate_dataset(
     where = out / dataset_name(dataset)
     where.mkdir(parents=True, exist_ok=True)
     rows_file = where / ROWS_FILE
-    stored = _read_rows(rows_file, repetitions)
+    current = versions()
+    stored = _read_rows(rows_file, repetitions, current)
     resumed = bool(stored)  # rows of an earlier run: its wall time counts too
-    labels = [m.label for m in methods]
+    labels = [label for m in methods for label, _ in variants(m)]
     pending = []
     for shape in todo_shapes:
-        missing = [m for m in methods if (shape.name, m.label) not in stored]
+        missing = [m for m in methods if any((shape.name, v) not in stored for v, _ in variants(m))]
         if missing:
             pending.append((shape, missing))
     t0 = time.perf_counter()
     with rows_file.open("a") as sink:
 
         def keep(shape: Shape, missing: list[Method], rows: list[dict[str, Any]]) -> None:
-            for m in missing:
-                mine = [r for r in rows if r["method"] == m.label]
-                line = {"version": EVALUATION_VERSION, "shape": shape.name, "method": m.label}
-                line.update(repetitions=repetitions, rows=mine)
+            for label in [v for m in missing for v, _ in variants(m)]:
+                mine = [r for r in rows if r["method"] == label]
+                line = {"version": EVALUATION_VERSION, "shape": shape.name, "method": label}
+                line.update(repetitions=repetitions, versions=current, rows=mine)
                 sink.write(json.dumps(line) + "\n")
-                stored[(shape.name, m.label)] = mine
+                stored[(shape.name, label)] = mine
             sink.flush()
             if note is not None:
                 note(f"{shape.name}: {len(missing)} methods")
@@ -298,6 +328,7 @@ def evaluate_dataset(
             "bootstrap": BOOTSTRAP,
         },
         "shapes": names,
+        "k_range": list(K_RANGE),
         "methods": summarise(rows, labels),
         # Summed over the runs that built the rows: a resume that had nothing to do must
         # not report its own few milliseconds as the protocol's cost.
@@ -318,9 +349,12 @@ def _earlier_wall_s(summary_file: Path, resumed: bool) -> float:
         return 0.0
 
 
-def _read_rows(path: Path, repetitions: int) -> dict[tuple[str, str], list[dict[str, Any]]]:
-    """The rows on file per (shape, method), of this version and repetition count (a
-    torn last line, from a stop mid-write, is dropped and rerun)."""
+def _read_rows(
+    path: Path, repetitions: int, current: dict[str, str]
+) -> dict[tuple[str, str], list[dict[str, Any]]]:
+    """The rows on file per (shape, method), of this format, repetition count and the
+    ``current`` package versions (rows an older install made are redone; a torn last line,
+    from a stop mid-write, is dropped and rerun)."""
     stored: dict[tuple[str, str], list[dict[str, Any]]] = {}
     if not path.exists():
         return stored
@@ -329,6 +363,10 @@ def _read_rows(path: Path, repetitions: int) -> dict[tuple[str, str], list[dict[
             line = json.loads(text)
         except json.JSONDecodeError:
             continue
-        if line.get("version") == EVALUATION_VERSION and line.get("repetitions") == repetitions:
+        if (
+            line.get("version") == EVALUATION_VERSION
+            and line.get("repetitions") == repetitions
+            and line.get("versions") == current
+        ):
             stored[(line["shape"], line["method"])] = line["rows"]
     return stored

@@ -76,7 +76,7 @@ def test_methods_parse_and_list_valid_names():
     assert parse_method("ibe:sa").optimiser == "sa" and parse_method("ibe:sa").label == "ibe:sa"
     assert parse_method("ibe").label == "ibe"
     with pytest.raises(InvalidInputError, match="valid methods: bic, eudis"):
-        parse_method("aic")
+        parse_method("aicc")
     # Every part of a label gets the same "did you mean" as the registries themselves.
     with pytest.raises(InvalidInputError, match=r"did you mean 'sa-rl'.*valid optimisers"):
         parse_method("ibe:sarl")
@@ -197,7 +197,7 @@ def test_a_degraded_method_fails_the_gate(tmp_path):
     ("args", "message"),
     [
         (["run", "--case", "case9"], "shipped cases: case1_conveyor"),
-        (["run", "--case", "case1_conveyor", "--method", "aic"], "valid methods"),
+        (["run", "--case", "case1_conveyor", "--method", "aicc"], "valid methods"),
         (["bench", "--seeds", "0", "--out", "/tmp/x"], "--seeds: expected an integer >= 1"),
     ],
 )

@@ -34,7 +34,7 @@ def test_ibe_and_sf():
     assert criterion_value("ibe", 3, 100.0, 7.0, sf=2.0) == pytest.approx(np.log(3) * 50 + 7)
     assert criterion_value("lnk-bic", 3, 100.0, 7.0) == pytest.approx(np.log(3) * 100)
     with pytest.raises(InvalidInputError, match="registered criteria"):
-        criterion_value("aic", 3, 1.0, 1.0)
+        criterion_value("aicc", 3, 1.0, 1.0)
     with pytest.raises(InvalidInputError, match="undefined"):
         scaling_factor([1.0, 2.0], [5.0, 5.0])
 

@@ -46,7 +46,9 @@ def test_ibe_paper_runs_in_the_full_suite_only_and_is_named_apart_from_ibe():
     assert METHODS["ibe-paper"] in suite_methods(full=True)
     assert METHODS["ibe-paper"] not in suite_methods()
     paper, sampled = METHODS["ibe-paper"], METHODS["ibe"]
-    assert dataclasses.replace(paper, name="ibe", sf_scope="sample", description="") == (
-        dataclasses.replace(sampled, description="")
-    )
+    # The same method but for sf's scope, and the seeds it runs on (those of the sf study).
+    assert paper.max_seeds == 10 and sampled.max_seeds is None
+    assert dataclasses.replace(
+        paper, name="ibe", sf_scope="sample", description="", max_seeds=None
+    ) == dataclasses.replace(sampled, description="")
     assert "whole index table" in paper.description and "sample" in sampled.description

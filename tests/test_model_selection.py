@@ -100,6 +100,7 @@ def test_cross_validation_keeps_the_k_of_the_best_held_out_likelihood():
 
 
 def test_the_costly_baselines_run_in_the_full_suite_on_stated_seeds():
-    assert {"dp-gmm", "cv-ll"} <= set(FULL_SUITE_ONLY) and "aic" not in FULL_SUITE_ONLY
+    # cv-ll's refits cost it a place in the other suites; dp-gmm and aic run everywhere.
+    assert "cv-ll" in FULL_SUITE_ONLY and not {"dp-gmm", "aic"} & set(FULL_SUITE_ONLY)
     assert METHODS["cv-ll"].max_seeds == 10 and METHODS["dp-gmm"].max_seeds is None
     assert METHODS["aic"].space is not None and not METHODS["aic"].noise  # like bic

@@ -23,7 +23,13 @@ from lfd_sim.report.figure_data import (
 )
 from lfd_sim.sim import load_case
 from lfd_sim.studies.figure_data import write_figure_data
-from lfd_sim.viz.figures import METHOD_STYLES, _zero_markers, curvature_along_length, write_report
+from lfd_sim.viz.figures import (
+    FAILURE_MARKER,
+    METHOD_STYLES,
+    _zero_markers,
+    curvature_along_length,
+    write_report,
+)
 
 USER_CASE = "my_conveyor"
 
@@ -185,6 +191,10 @@ def test_figure_data_tells_what_the_sweep_found_for_seed_0(results):
         assert data.labels[row["method"]] == f"{row['method']} (K={k})"
     box = load_case("case1_conveyor").box  # the user's case is case 1 under another id
     for name, outcome in data.outcomes.items():
+        # A path the IK cannot reach is refused before the carry: nothing was carried.
+        if outcome == "unreachable":
+            assert len(data.carries_m[name]) == 0, name
+            continue
         assert len(data.carries_m[name]) > 50, name
         end = data.object_end_m[name]
         inside = bool(
@@ -230,6 +240,8 @@ def test_method_styles_differ_in_colour_dashes_and_marker_and_in_lightness():
     styles = list(METHOD_STYLES.values())
     for attribute in ("colour", "marker"):
         assert len({getattr(s, attribute) for s in styles}) == len(styles)
+    # No method wears the marker of a failed carry's end.
+    assert FAILURE_MARKER not in {s.marker for s in styles}
     assert len({str(s.dashes) for s in styles}) == len(styles) - 1  # two solid: bic, ibe-z
 
     def lightness(colour: str) -> float:  # CIELAB L* from sRGB

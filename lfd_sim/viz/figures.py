@@ -95,10 +95,12 @@ METHOD_STYLES = {
     "mean-demo": MethodStyle("#3f007d", (0, (4, 1, 1, 1)), "<"),  # L* 18
     "nearest-demo": MethodStyle("#d9f0a3", (0, (4, 1, 1, 1, 1, 1, 1, 1)), ">"),  # L* 92
     "straight": MethodStyle("#9c5a1e", (0, (10, 2, 2, 2)), "d"),  # L* 45
-    # The model-selection baselines beside the criteria.
-    "aic": MethodStyle("#f46d43", (0, (2, 1)), "o"),  # red-orange, L* 62
-    "dp-gmm": MethodStyle("#66c2a5", (0, (6, 1)), "X"),  # teal, L* 73
-    "cv-ll": MethodStyle("#5e3c99", (0, (1, 2)), "8"),  # violet, L* 34
+    # The model-selection baselines beside the criteria, each in a gap of the others'
+    # lightness (more than 5 L* from every other style, for greyscale print).
+    "aic": MethodStyle("#f24b18", (0, (2, 1)), "H"),  # red-orange, L* 56.1
+    # Not "X": that marks a failed carry's end in the figures.
+    "dp-gmm": MethodStyle("#235748", (0, (6, 1)), "p"),  # dark teal, L* 33.2
+    "cv-ll": MethodStyle("#201534", (0, (1, 2)), "8"),  # near-black violet, L* 9.7
 }
 #: Methods outside the palette (a plug-in, a given path) get these colours, by label.
 _SPARE = ("#555555", "#8c510a", "#35978f", "#7b3294")
@@ -111,7 +113,7 @@ def method_style(method: str) -> MethodStyle:
     base = method.split(":", 1)[0]
     if base in METHOD_STYLES:
         return METHOD_STYLES[base]
-    return MethodStyle(_SPARE[sum(map(ord, method)) % len(_SPARE)], "-", "p")
+    return MethodStyle(_SPARE[sum(map(ord, method)) % len(_SPARE)], "-", "x")
 
 
 def colour(method: str) -> str:

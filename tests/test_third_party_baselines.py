@@ -119,7 +119,12 @@ def test_promp_and_gmr_bic_run_through_the_physics_with_held_out_errors(case1_tr
         # The commanded carry starts at the grasp, not at a held-out demo's start: the
         # held-out reproductions leave the trace as the test episode made it.
         carry = trace.outcome.target[[p == "carry" for p in trace.outcome.phase]]
-        np.testing.assert_allclose(trace.adapted[0], carry[0], atol=1e-4)
+        if result.reason == "unreachable":
+            # The IK refused the path before the carry (promp on the calibrated demos:
+            # its conditioned path runs out of reach, README): nothing was carried.
+            assert carry.size == 0, name
+        else:
+            np.testing.assert_allclose(trace.adapted[0], carry[0], atol=1e-4)
         assert result.metrics["heldout_demos"] == 2
         assert 0.0 < result.metrics["heldout_dtw_mm"] <= result.metrics["heldout_frechet_mm"]
     k = case1_traced[1][0].learning["n_components"]

@@ -80,10 +80,13 @@ class StandInCell:
 
 def stand_in_spec(cells: int) -> SweepSpec:
     """At least ``cells`` cells: every shipped case x every method x as many seeds as
-    that takes (10,000 cells: 5 x 14 x 143 = 10,010)."""
+    that takes, the methods with ``max_seeds`` on their first seeds only, as in a sweep
+    (10,000 cells: 110 seeds, 10,050 cells with lfd-sim 0.3's 21 methods)."""
     cases = tuple(load_case_file(c) for c in shipped_cases())
     methods = tuple(METHODS.values())
     seeds = max(1, math.ceil(cells / (len(cases) * len(methods))))
+    while len(SweepSpec(cases, tuple(range(seeds)), methods).cells()) < cells:
+        seeds += 1
     return SweepSpec(cases, tuple(range(seeds)), methods)
 
 

@@ -55,7 +55,8 @@ case 2 (the quick suite's 8 seeds, successes) and no single cell's cycle time li
 the crowd of cycle times (12 s: cells end at 11.99 and 12.00 s) flips outcomes when a platform
 shifts a cycle by one step. On the pinned platform's cells (lfd-sim 0.3, the calibrated
 hand) that is 11.9 s (the nearest cell 20 ms away; dmp, ibe and ibe-constrained 3 of 8,
-ibe-z and ibe-z-nonoise 2, every other method 0; it was 11.85 s on lfd-sim 0.2's cells);
+ibe-z and ibe-z-nonoise 2, dp-gmm 1, every other method 0; it was 11.85 s on lfd-sim 0.2's
+cells);
 ``tests/test_gate_levels.py`` checks the rule on the committed baseline."""
 
 SUITE_LAYOUTS: dict[str, tuple[str, ...]] = {

@@ -115,6 +115,10 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         default=0,
     )
     seeds = sorted({r.seed for r in results.episodes})
+    # Methods that ran on fewer seeds than the sweep's (Method.max_seeds): said in the scope.
+    seeds_of = {m: {r.seed for r in results.episodes if r.method == m} for m in results.methods}
+    partial = [m for m in results.methods if len(seeds_of[m]) < len(seeds)]
+    partial_seeds = sorted(set().union(*(seeds_of[m] for m in partial))) if partial else []
     lines = ["# lfd-sim reproduction report", ""]
     lines += [
         "Paper: Wang, Hu, El Zaatari, Li, Zhou, *Optimised Learning from Demonstrations for "
@@ -133,7 +137,13 @@ def render_report(results: Results, figures: dict[str, str], source: str | None 
         "Versions: " + ", ".join(f"{k} {v}" for k, v in versions.items()),
         "",
         f"Scope: {len(results.cases)} cases x {len(results.methods)} methods x "
-        f"{len(seeds)} seeds = {len(results.episodes)} episodes; optimiser study "
+        f"{len(seeds)} seeds"
+        + (
+            f" ({', '.join(partial)} on seeds {min(partial_seeds)}-{max(partial_seeds)} only)"
+            if partial
+            else ""
+        )
+        + f" = {len(results.episodes)} episodes; optimiser study "
         f"{n_opt} runs per optimiser and case; sf study "
         f"{max((len(s) for s in results.sf['cases'].values()), default=0)} seeds per case.",
         "",

@@ -190,18 +190,18 @@ def third_party_section(results: Results, success: Success) -> list[str]:
     return [
         "### Third-party baselines: ProMP and the gmr package's GMM/GMR",
         "",
-        "`gmr-bic` fits the gmr package's GMM (its own EM, k-means++ start) for every K of "
-        "the case's range and keeps the least BIC, then the same cut-in; it checks the "
-        "project's EM and `bic` method against an independent implementation. `promp` is "
+        "`gmr-bic` fits the gmr package's GMM (its own EM, k-means++ start) for the case's "
+        "Ks in order until 20 in a row do not lower the least BIC, keeps the least BIC, "
+        "then the same cut-in (seeds 0-9, for its cost); it checks the project's EM and "
+        "`bic` method against an independent implementation. `promp` is "
         "movement_primitives' ProMP, its weight distribution learned from the 5 "
-        "demonstrations and conditioned on the grasp point at phase 0. The test start lies "
-        "5 cm from the demonstrated pick (the demos' own starts scatter by 1.5 cm), and a "
-        "weight covariance estimated from 5 demonstrations carries spurious correlations "
-        "between the start and the rest of the path, which the condition extrapolates: "
-        "the commanded path is longer than the DMP's, and the carry fails. From the "
-        "held-out demonstrations' own starts, inside the demonstrated spread, its "
-        "reproductions stay within a few mm of the others' (next section): what fails is "
-        "the extrapolation, not the fit.",
+        "demonstrations and conditioned exactly on the grasp point at phase 0. The test "
+        "start lies a few cm from the demonstrated pick, and a weight covariance estimated "
+        "from 5 demonstrations carries spurious correlations between the start and the "
+        "rest of the path, which the exact condition extrapolates: the commanded path is "
+        "longer than the DMP's (last column), and the carry fails. From the held-out "
+        "demonstrations' own starts, inside the demonstrated spread, what it reproduces "
+        "is scored in the next section: what fails here is the extrapolation.",
         "",
         *md_table(header, rows),
     ]

@@ -115,12 +115,14 @@ def test_a_malformed_record_is_a_clear_error():
 
 
 def test_every_committed_cell_of_the_sweeps_carries_the_held_out_errors():
-    # The full and the min-jerk sweeps were run with the held-out demonstrations: every
-    # method's every cell is scored against them (the difficulty study's earlier cells,
-    # run before they existed, are not).
-    for name in ("episodes.jsonl", "min-jerk/episodes.jsonl"):
-        for line in (RESULTS / name).read_text().splitlines():
-            row = json.loads(line)
-            metrics = row["metrics"]
-            assert metrics["heldout_demos"] == 2, (name, row["case"], row["method"], row["seed"])
-            assert metrics["heldout_frechet_mm"] >= metrics["heldout_dtw_mm"] > 0.0
+    # Every sweep of the reproduction ran with the held-out demonstrations: every method's
+    # every cell is scored against them and against what they meant, but a discarded draw,
+    # whose demonstrations or shared pick failed before anything was learned or carried.
+    for row in _committed():
+        if row.get("discarded"):
+            continue
+        metrics = row["metrics"]
+        where = (row["case"], row["method"], row["seed"])
+        assert metrics["heldout_demos"] == 2, where
+        assert metrics["heldout_frechet_mm"] >= metrics["heldout_dtw_mm"] > 0.0, where
+        assert metrics["intended_frechet_mm"] >= metrics["intended_dtw_mm"] > 0.0, where

@@ -190,3 +190,35 @@ def test_the_readmes_numbers_from_the_full_suite_are_what_its_results_give():
         f"{pairs['separated']} of the {len(pairs['pairs'])} pairs of the methods run on all "
         "50 seeds are separated" in text
     )
+
+
+def test_the_definitions_sim_vs_real_table_is_the_committed_realism_study():
+    """DEFINITIONS' table of what the default demonstrator records is realism.json's."""
+    import json
+
+    study = json.loads((ROOT / "benchmarks" / "reproduction" / "realism.json").read_text())
+    text = (ROOT / "docs" / "DEFINITIONS.md").read_text(encoding="utf-8")
+    table = text[text.index("What the default demonstrator records through the simulated arm") :]
+    rows = [line for line in table.splitlines() if line.startswith("| ")][1:12]  # no header
+    keys = (
+        "band_0.5_1_mm",
+        "band_1_4_mm",
+        "band_4_8_mm",
+        "band_8_12_mm",
+        "band_12_30_mm",
+        "peak_speed_m_s",
+        "mean_to_peak_speed",
+        "duration_per_m_s",
+        "idle_before_s",
+        "idle_after_s",
+        "motion_share",
+    )
+    assert len(rows) == len(keys)
+    for key, row in zip(keys, rows, strict=True):
+        real = study["recordings"][key][0]
+        cells = [c.strip() for c in row.strip("|").split("|")][2:]
+        want = [
+            f"{v:.3g} ({v / real:.2f})"
+            for v in (study["cases"][c][key][0] for c in sorted(study["cases"]))
+        ]
+        assert cells == want, key

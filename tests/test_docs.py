@@ -200,19 +200,10 @@ def test_the_definitions_sim_vs_real_table_is_the_committed_realism_study():
     text = (ROOT / "docs" / "DEFINITIONS.md").read_text(encoding="utf-8")
     table = text[text.index("What the default demonstrator records through the simulated arm") :]
     rows = [line for line in table.splitlines() if line.startswith("| ")][1:12]  # no header
-    keys = (
-        "band_0.5_1_mm",
-        "band_1_4_mm",
-        "band_4_8_mm",
-        "band_8_12_mm",
-        "band_12_30_mm",
-        "peak_speed_m_s",
-        "mean_to_peak_speed",
-        "duration_per_m_s",
-        "idle_before_s",
-        "idle_after_s",
-        "motion_share",
-    )
+    from lfd_sim.learning.data.recording_stats import STATISTIC_LABELS
+
+    # The table's rows: every statistic over the motion, in the statistics' own order.
+    keys = [key for key, _ in STATISTIC_LABELS if "_whole_" not in key]
     assert len(rows) == len(keys)
     for key, row in zip(keys, rows, strict=True):
         real = study["recordings"][key][0]

@@ -27,6 +27,7 @@ from lfd_sim.sim import load_case
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = ROOT / "benchmarks" / "baseline.json"
 GENERALISATION = ROOT / "benchmarks" / "reproduction" / "generalisation" / "episodes.jsonl"
+DIFFICULTY = ROOT / "benchmarks" / "reproduction" / "difficulty" / "episodes.jsonl"
 LEVEL = "case2_obstacles@takt=11.9"
 
 
@@ -64,6 +65,27 @@ def test_the_quick_suites_takt_level_is_the_one_its_rule_picks():
     grid = [round(11.5 + 0.05 * i, 2) for i in range(31)]
     picked = min((t for t in grid if admissible(t)), key=lambda t: (abs(t - 12.0), t))
     assert LEVEL == f"case2_obstacles@takt={picked:g}"
+
+
+def test_the_quick_suites_offset_level_is_the_one_its_rule_picks():
+    # The rule (SUITE_LEVELS' docstring), applied to the committed difficulty study's case-2
+    # offset levels on the quick suite's seeds, over the methods the quick suite runs.
+    results, _ = load_results(DIFFICULTY)
+    names = {m.label for m in suite_methods()}
+    prefix = "case2_obstacles@offset="
+    cells: dict[str, dict[str, list[bool]]] = {}
+    for r in results:
+        if r.case.startswith(prefix) and r.seed < SUITES["quick"] and r.method in names:
+            if not r.discarded:
+                cells.setdefault(r.case, {}).setdefault(r.method, []).append(r.success)
+    assert len(cells) >= 5  # the study's offset levels are on file
+    admissible = [
+        case
+        for case, methods in cells.items()
+        if not any(all(s) for s in methods.values()) and any(map(any, methods.values()))
+    ]
+    picked = sorted(admissible, key=lambda c: float(c.removeprefix(prefix)))[:1]
+    assert tuple(picked) == tuple(c for c in SUITE_LEVELS["quick"] if c.startswith(prefix))
 
 
 def test_the_quick_suites_layouts_are_the_ones_its_rule_picks():

@@ -38,15 +38,23 @@ draws of seed 0 per family), not the shipped cases. Their verdicts say whether a
 results on five hand-written layouts generalise."""
 
 SUITE_LEVELS: dict[str, tuple[str, ...]] = {
-    "quick": ("case2_obstacles@takt=11.9", "case2_obstacles@offset=0.15"),
+    "quick": ("case2_obstacles@takt=11.9",),
     "full": (),
     "generalisation": (),
 }
 """Difficulty levels (``CASE@axis=value``) a suite runs besides the shipped cases, every
-method at the suite's seeds. The quick suite's are two levels on case 2 where no method
-reaches 100 %: a start 15 cm up the belt (the cut-in meets the machine: most methods at 4-5
-of 8) and a takt time, where cycle time decides. A method getting a little worse flips
-seeds there, so the gate sees it where the shipped cases saturate.
+method at the suite's seeds. The quick suite's is a level on case 2 where no method reaches
+100 %: a takt time, where cycle time decides. A method getting a little worse flips seeds
+there, so the gate sees it where the shipped cases saturate.
+
+A start offset up the belt was the second level (0.15 m on lfd-sim 0.2's cells, most
+methods at 4-5 of 8), by the rule: the smallest offset level of case 2 in the committed
+difficulty study at which, on the quick suite's 8 seeds, no method succeeds in every draw
+the demonstrator could record and some method succeeds in one. On lfd-sim 0.3's cells (the
+calibrated hand) no level meets it: at 0.15 and 0.2 m the draws that can be recorded (4
+and 3 of 8; the others are discarded) all succeed for every strong method, and at 0.25 m
+none does. So the quick suite runs no offset level (``tests/test_gate_levels.py`` applies
+the rule to ``benchmarks/reproduction/difficulty``).
 
 The takt level is placed by one rule, for every method alike and not for a winner: of the
 takts from 11.50 to 13.00 s in 0.05 s steps, those at which no method's median cycle time on
@@ -60,7 +68,7 @@ cells);
 ``tests/test_gate_levels.py`` checks the rule on the committed baseline."""
 
 SUITE_LAYOUTS: dict[str, tuple[str, ...]] = {
-    "quick": ("narrow-passage-s0-010",),
+    "quick": ("narrow-passage-s0-011",),
     "full": (),
     "generalisation": (),
 }
@@ -70,10 +78,11 @@ from the generalisation suite's committed results (2 seeds a layout): of the lay
 where some cell succeeds (one where none does tells nothing apart), the one on which the
 fewest methods succeed at both seeds, the first by id on a tie (``tests/test_gate_levels.py``
 applies the rule to ``benchmarks/reproduction/generalisation``). It came out a narrow
-passage where 1 of 12 methods did: there a method getting a little worse flips seeds.
-One layout, because a layout's 8 seeds add ~40 s to a gate meant to take 5 min at most on
-2 cores; with K 2 to 60 it takes ~4.4 min (README), so the next by the rule,
-narrow-passage-s0-076 (2 of 12), would bring it to ~5.1 min."""
+passage where 1 of 14 methods did at both seeds on lfd-sim 0.3's cells (nearest-demo;
+8 more succeed at one seed; on 0.2's cells it was narrow-passage-s0-010, 1 of 12): there a
+method getting a little worse flips seeds. One layout, because a layout's 8 seeds add ~1 min
+to a gate meant to take minutes on 2 cores (README); the next by the rule,
+narrow-passage-s0-032, ties at 1 of 14."""
 
 __all__ = [
     "GENERATED_SUITES",

@@ -240,18 +240,17 @@ METHODS: dict[str, Method] = {
 
 #: Methods only the full suite runs (``bench --suite full``, the reproduction's sweep):
 #: the quick and generalisation suites and the difficulty study leave them out, for
-#: their cost alone. gmr-bic fits every K of the case's range with the gmr package's EM,
-#: which runs its 100 iterations at every K >= 5 (its stopping rule on the
-#: responsibilities is not met) at ~12.5 ms x K a fit: over K 2 to 60, 22 s of CPU a
-#: cell, against 9 s for the other 12 methods of the group together (case 2, seed 1).
-#: In the gate it alone would add ~9 min to a 5 min budget.
+#: their cost alone. Their learning takes a median, over the five cases, of 63.4 s a cell
+#: (ibe-paper), 54.5 s (gmr-bic) and 9.2 s (cv-ll) in the compute study
+#: (``benchmarks/reproduction/compute.json``: each method alone, lfd-sim 0.3), against
+#: 0-8.2 s for each method the suites run (eudis the dearest, bic 2.1 s).
+#: gmr-bic fits every K of the case's range with the gmr package's EM, which runs its 100
+#: iterations at most K (its stopping rule on the responsibilities is rarely met).
 #: ibe-paper evaluates the whole index table of its case (1475 indices over K 2 to 60)
 #: before its search, where the sampled methods of the group fit ~25 % of it.
-#: cv-ll refits every K it scores once per left-out demonstration: a median 5.4 s of
-#: learning a cell in the full sweep, four times bic's 1.3 s, ~80 min of CPU more in the
-#: difficulty study. dp-gmm (a median 1.2 s a cell there) runs in every suite. The cut-in
-#: ablations are claim 6's, which reads the full suite: four more methods in the quick
-#: suite would add a third to the gate's time.
+#: cv-ll refits every K it scores once per left-out demonstration. dp-gmm runs in every
+#: suite. The cut-in ablations are claim 6's, which reads the full suite: four more
+#: methods in the quick suite would add a third to the gate's time.
 FULL_SUITE_ONLY: tuple[str, ...] = (
     "gmr-bic",
     "ibe-paper",

@@ -253,8 +253,9 @@ def difficulty_study(
     """Run (or resume) the study's sweep into ``out/DIFFICULTY_DIR`` and write
     ``out/DIFFICULTY_FILE``; return its content.
 
-    4800 cells with the 12 methods of ``suite_methods()`` and 10 seeds: ~32 min on 2
-    cores from scratch (K 2 to 60; gmr-bic, which would add ~22 s a cell, is left out).
+    9,520 cells (68 level cases, the 14 methods of ``suite_methods()``, 10 seeds): 86 min
+    on 2 cores from scratch (K 2 to 60, lfd-sim 0.3; ``sweep_time.json`` records it), the
+    full suite's costly methods left out (:data:`~lfd_sim.bench.methods.FULL_SUITE_ONLY`).
     """
     methods = suite_methods() if methods is None else methods
     cases = tuple(load_case_file(c) for c in DIFFICULTY_CASES) if cases is None else cases

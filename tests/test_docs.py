@@ -192,6 +192,88 @@ def test_the_readmes_numbers_from_the_full_suite_are_what_its_results_give():
     )
 
 
+def test_the_readmes_numbers_from_the_difficulty_study_are_what_it_gives():
+    """The README quotes the committed difficulty study: each quoted number is recomputed."""
+    import json
+
+    text = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    study = json.loads((ROOT / "benchmarks" / "reproduction" / "difficulty.json").read_text())
+    case1, case2 = study["cases"]["case1_conveyor"], study["cases"]["case2_obstacles"]
+
+    def row(case: dict, axis: str, method: str, level: str) -> dict:
+        return case[axis]["methods"][method]["levels"][level]
+
+    def held(case: dict, axis: str, method: str) -> float | None:
+        return case[axis]["methods"][method]["breaking_point"]["level"]
+
+    takt = [row(case2, "takt", m, "12")["successes"] for m in ("bic", "eudis", "ibe-z", "dmp")]
+    takt.append(row(case2, "takt", "mean-demo", "12")["successes"])
+    quoted = [
+        "a takt time of 12 s fails most cycles (bic {}, eudis {}, ibe-z {}, dmp {}, "
+        "`mean-demo` {} of 10)".format(*takt),
+        f"({row(case1, 'tremor', 'ibe', '256')['successes']} of 10 at 256x)",
+        f"({row(case1, 'spread', 'ibe', '0.016')['successes']} of 10 at 16 mm)",
+    ]
+    for method, label in (("bic", "bic"), ("eudis", "eudis"), ("dmp", "`dmp`")):
+        hard = row(case2, "tremor", method, "512")["median_cycle_time_s"]
+        own = row(case2, "tremor", method, "1")["median_cycle_time_s"]
+        quoted.append(f"{label} {'takes ' if method == 'bic' else ''}{hard:.2f} s ({own:.2f} s")
+    hard = row(case2, "tremor", "mean-demo", "512")["median_cycle_time_s"]
+    own = row(case2, "tremor", "mean-demo", "1")["median_cycle_time_s"]
+    quoted.append(f"the demos' own mean {hard:.2f} s ({own:.2f} s)")
+    missing = [q for q in quoted if q not in text]
+    assert not missing, missing
+    assert len(study["methods"]) == 14 and study["seeds"] == 10
+    # The breaking levels the README states.
+    strong = ("bic", "eudis", "ibe", "ibe-z", "ibe-z-nonoise", "ibe-constrained", "dmp")
+    for axis in ("tremor", "wander", "spread", "demos", "outlier"):
+        assert all(case2[axis]["methods"][m]["breaking_point"]["held"] for m in strong), axis
+    assert {held(case2, "offset", m) for m in strong} == {0.2}
+    for method in ("ibe", "ibe-constrained", "lnk-bic"):
+        assert held(case1, "tremor", method) == 128
+    assert held(case1, "spread", "ibe") == held(case1, "spread", "ibe-constrained") == 0.008
+    assert held(case1, "wander", "lnk-bic") == 4
+
+
+def test_the_readmes_numbers_from_the_generalisation_suite_are_what_it_gives():
+    """The README quotes the committed generalisation suite: each number is recomputed."""
+    from collections import Counter
+
+    from lfd_sim.results.episodes import load_results
+
+    text = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    path = ROOT / "benchmarks" / "reproduction" / "generalisation" / "episodes.jsonl"
+    results, _ = load_results(path)
+    total: Counter[str] = Counter()
+    family: Counter[tuple[str, str]] = Counter()
+    for r in results:
+        if r.success:
+            total[r.method] += 1
+            family[(r.method, r.case.rsplit("-s", 1)[0])] += 1
+    assert len(results) == 200 * 14 and not any(r.discarded for r in results)
+
+    def fam(method: str, name: str) -> str:
+        return f"{family[(method, name)]}/40"
+
+    quoted = [
+        f"`nearest-demo` succeeds in {total['nearest-demo']}/200, then `ibe-z-nonoise` "
+        f"{total['ibe-z-nonoise']}, `eudis` {total['eudis']}, `ibe-z` {total['ibe-z']}",
+        f"`aic` {total['aic']}",
+        f"{fam('bic', 'narrow-passage')} left for `bic`, {fam('nearest-demo', 'narrow-passage')}"
+        " for `nearest-demo`)",
+        f"passes {fam('dp-gmm', 'narrow-passage')} narrow passages",
+        f"the straight line ({family[('straight', 'slalom')]}/40 each)",
+        f"`lnk-bic` ({fam('lnk-bic', 'slalom')} and {fam('lnk-bic', 'narrow-passage')})",
+        f"the literal `ibe` succeeds in {fam('ibe', 'cup')} cups, {fam('ibe', 'slalom')} "
+        f"slaloms and {fam('ibe', 'narrow-passage')} slots",
+    ]
+    assert total["bic"] == total["dmp"] == total["mean-demo"]
+    assert f"`bic`, `dmp` and `mean-demo` {total['bic']}" in text
+    assert family[("straight", "narrow-passage")] == family[("straight", "slalom")]
+    missing = [q for q in quoted if q not in text]
+    assert not missing, missing
+
+
 def test_the_definitions_sim_vs_real_table_is_the_committed_realism_study():
     """DEFINITIONS' table of what the default demonstrator records is realism.json's."""
     import json

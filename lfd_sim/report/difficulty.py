@@ -228,7 +228,10 @@ def difficulty_markdown(study: dict[str, Any], episodes: Sequence[EpisodeResult]
         "demonstrator's failure, before any learning): they are left out of k/n and of "
         "every rate; `*` marks the case's own "
         "value. The takt levels are read from the case's own cells (a takt adds only the "
-        "last predicate, cycle time <= takt).",
+        "last predicate, cycle time <= takt). One demonstration axis is not built yet: "
+        "`routes`, the share of the demonstrations that pass an obstacle on its other side "
+        "(where averaging two routes collides). No shipped case or generated family defines "
+        "a second route around an obstacle, so it has no levels and no breaking points.",
         "",
         discrimination_line(study, episodes),
         "",

@@ -274,6 +274,38 @@ def test_the_readmes_numbers_from_the_generalisation_suite_are_what_it_gives():
     assert not missing, missing
 
 
+def test_the_readmes_numbers_from_the_lasa_protocol_are_what_it_gives():
+    """The README quotes the committed LASA evaluation: each number is recomputed."""
+    import json
+
+    text = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    path = ROOT / "benchmarks" / "reproduction" / "datasets" / "lasa" / "evaluation.json"
+    methods = json.loads(path.read_text())["methods"]
+
+    def dtw(m: str) -> str:
+        return f"{methods[m]['dtw_mm']['mean']:.2f}"
+
+    def bound(names: tuple[str, ...]) -> str:
+        shares = [methods[m]["k_at_bound"][0] / methods[m]["k_at_bound"][1] for m in names]
+        return f"{100 * min(shares):.0f}-{100 * max(shares):.0f} %"
+
+    gmr = ("bic", "eudis", "lnk-bic", "ibe", "ibe-z", "ibe-z-nonoise", "aic", "gmr-bic")
+    quoted = [
+        f"(DTW {min(map(dtw, gmr))}-{max(map(dtw, gmr))} mm per point",
+        f"`nearest-demo` ({dtw('nearest-demo')}), `promp` ({dtw('promp')}) and `dmp` "
+        f"({dtw('dmp')})",
+        f"`dp-gmm` ({dtw('dp-gmm')}), `cv-ll` ({dtw('cv-ll')}) and the literal IBE on the "
+        f"shapes in mm ({dtw('ibe in mm')}, median K 2)",
+        f"K = 21 in {bound(('bic', 'aic', 'lnk-bic', 'gmr-bic', 'ibe', 'ibe-paper'))} of their "
+        "260 fits",
+        f"ibe-z, ibe-z-nonoise) in {bound(('eudis', 'ibe-z', 'ibe-z-nonoise'))}",
+    ]
+    assert methods["ibe in mm"]["median_k"] == 2 and methods["ibe in mm"]["k_at_bound"][0] == 0
+    assert all(methods[m]["k_at_bound"][1] == 260 for m in gmr)
+    missing = [q for q in quoted if q not in text]
+    assert not missing, missing
+
+
 def test_the_definitions_sim_vs_real_table_is_the_committed_realism_study():
     """DEFINITIONS' table of what the default demonstrator records is realism.json's."""
     import json

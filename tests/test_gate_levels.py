@@ -88,7 +88,7 @@ def test_the_quick_suites_offset_level_is_the_one_its_rule_picks():
     assert tuple(picked) == tuple(c for c in SUITE_LEVELS["quick"] if c.startswith(prefix))
 
 
-def test_the_quick_suites_layouts_are_the_ones_its_rule_picks():
+def test_the_quick_suites_layouts_are_the_ones_its_rule_picks(tmp_path):
     # The rule (SUITE_LAYOUTS' docstring), applied to the committed generalisation suite.
     results, _ = load_results(GENERALISATION)
     cells: dict[str, dict[str, list[bool]]] = {}
@@ -97,8 +97,20 @@ def test_the_quick_suites_layouts_are_the_ones_its_rule_picks():
             cells.setdefault(r.case, {}).setdefault(r.method, []).append(r.success)
     some = {case: methods for case, methods in cells.items() if any(map(any, methods.values()))}
     both = {case: sum(all(s) for s in methods.values()) for case, methods in some.items()}
-    picked = [min(sorted(both), key=both.__getitem__)]
-    assert tuple(picked) == SUITE_LAYOUTS["quick"]
+    order = sorted(sorted(both), key=both.__getitem__)
+    (picked,) = SUITE_LAYOUTS["quick"]
+    skipped = order[: order.index(picked)]
+    assert skipped == ["narrow-passage-s0-011"]
+    # A skipped layout lets some method succeed in all of the quick suite's seeds
+    # (the docstring names nearest-demo; the baseline shows the picked one does not).
+    spec = SweepSpec(
+        tuple(load_case(c) for c in skipped),
+        tuple(range(SUITES["quick"])),
+        (METHODS["nearest-demo"],),
+    )
+    run_sweep(spec, tmp_path / "skipped", workers=1)
+    ran, _ = load_results(tmp_path / "skipped" / "episodes.jsonl")
+    assert len(ran) == SUITES["quick"] and all(r.success for r in ran)
 
 
 def test_the_quick_suites_layouts_leave_every_method_below_100_percent():

@@ -68,21 +68,23 @@ cells);
 ``tests/test_gate_levels.py`` checks the rule on the committed baseline."""
 
 SUITE_LAYOUTS: dict[str, tuple[str, ...]] = {
-    "quick": ("narrow-passage-s0-011",),
+    "quick": ("narrow-passage-s0-032",),
     "full": (),
     "generalisation": (),
 }
 """Generated layouts (``lfd_sim/cases/generated/``, by id) a suite runs besides its cases
 and levels, every method at the suite's seeds. The quick suite's is chosen by one rule
 from the generalisation suite's committed results (2 seeds a layout): of the layouts
-where some cell succeeds (one where none does tells nothing apart), the one on which the
-fewest methods succeed at both seeds, the first by id on a tie (``tests/test_gate_levels.py``
-applies the rule to ``benchmarks/reproduction/generalisation``). It came out a narrow
-passage where 1 of 14 methods did at both seeds on lfd-sim 0.3's cells (nearest-demo;
-8 more succeed at one seed; on 0.2's cells it was narrow-passage-s0-010, 1 of 12): there a
-method getting a little worse flips seeds. One layout, because a layout's 8 seeds add ~1 min
-to a gate meant to take minutes on 2 cores (README); the next by the rule,
-narrow-passage-s0-032, ties at 1 of 14."""
+where some cell succeeds (one where none does tells nothing apart), ordered by how many
+methods succeed at both seeds, fewest first, then by id, the first on which no method
+succeeds in all of the quick suite's 8 seeds (two seeds cannot promise that, so it is
+checked by running the layout). On lfd-sim 0.3's cells the first in that order,
+narrow-passage-s0-011 (1 of 14 methods at both seeds), gives nearest-demo 8 of 8; the
+next, narrow-passage-s0-032 (1 of 14), leaves every method below: nearest-demo 7 of 8, the
+GMR criteria, dmp and mean-demo 4-5 (``tests/test_gate_levels.py`` applies the rule to
+``benchmarks/reproduction/generalisation`` and re-runs the skipped layout). On 0.2's cells
+it was narrow-passage-s0-010, 1 of 12. There a method getting a little worse flips seeds.
+One layout, because a layout's 8 seeds add ~45 s to the gate on 2 cores (README)."""
 
 __all__ = [
     "GENERATED_SUITES",

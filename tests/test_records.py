@@ -43,7 +43,10 @@ def test_every_committed_learning_record_round_trips_exactly():
             assert record.search is None and record.n_weights_per_dim == 20
         elif row["method"] in (*TRIVIAL_LEARNERS, "promp", *OWN_K):
             assert record.search is None and record.learner == row["method"]
-            assert record.criterion is None and record.variance is not None
+            assert record.criterion is None
+            # A discarded draw (every method failed before the carry: the start offset's
+            # cut-in meets the machine) ends before the path's variance is measured.
+            assert record.variance is not None or row.get("discarded"), (row["case"], row["seed"])
             if row["method"] == "promp":
                 assert record.n_weights_per_dim == 20
             # The model-selection baselines' own K, from the case's range (2 to 60).

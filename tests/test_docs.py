@@ -138,11 +138,16 @@ def test_the_readme_gym_example_succeeds(tmp_path):
     assert done.stdout.strip().splitlines()[-1] == "1.0 None", done.stderr[-2000:]
 
 
+def _readme_words() -> str:
+    """The README's text with every run of whitespace one space (quotes span lines)."""
+    return " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+
+
 def test_the_readmes_numbers_from_the_full_suite_are_what_its_results_give():
     """The README quotes the committed full suite: each quoted number is recomputed."""
     from lfd_sim.report.leaderboard import leaderboard
 
-    text = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    text = _readme_words()
     board = leaderboard([ROOT / "benchmarks" / "reproduction"])
     rows = {r["method"]: r for r in board["suites"][0]["rows"]}
 
@@ -196,7 +201,7 @@ def test_the_readmes_numbers_from_the_difficulty_study_are_what_it_gives():
     """The README quotes the committed difficulty study: each quoted number is recomputed."""
     import json
 
-    text = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    text = _readme_words()
     study = json.loads((ROOT / "benchmarks" / "reproduction" / "difficulty.json").read_text())
     case1, case2 = study["cases"]["case1_conveyor"], study["cases"]["case2_obstacles"]
 
@@ -241,7 +246,7 @@ def test_the_readmes_numbers_from_the_generalisation_suite_are_what_it_gives():
 
     from lfd_sim.results.episodes import load_results
 
-    text = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    text = _readme_words()
     path = ROOT / "benchmarks" / "reproduction" / "generalisation" / "episodes.jsonl"
     results, _ = load_results(path)
     total: Counter[str] = Counter()
@@ -278,7 +283,7 @@ def test_the_readmes_numbers_from_the_lasa_protocol_are_what_it_gives():
     """The README quotes the committed LASA evaluation: each number is recomputed."""
     import json
 
-    text = " ".join((ROOT / "README.md").read_text(encoding="utf-8").split())
+    text = _readme_words()
     path = ROOT / "benchmarks" / "reproduction" / "datasets" / "lasa" / "evaluation.json"
     methods = json.loads(path.read_text())["methods"]
 

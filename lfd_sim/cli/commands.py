@@ -664,6 +664,19 @@ def cmd_check(args: argparse.Namespace) -> int:
     return 1
 
 
+def cmd_compact(args: argparse.Namespace) -> int:
+    from lfd_sim.results.compaction import compact
+
+    for target in args.results:
+        done = compact(Path(target), drop_stale=args.stale, dry_run=args.dry_run)
+        verb = "would drop" if args.dry_run else "dropped"
+        print(
+            f"{done.path}: {done.cells} cells; {verb} {done.superseded} superseded, "
+            f"{done.unreadable} unreadable and {done.stale} stale lines"
+        )
+    return 0
+
+
 def cmd_platform(args: argparse.Namespace) -> int:
     from lfd_sim.numerics import describe, fingerprint, pinned_environment
 

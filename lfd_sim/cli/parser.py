@@ -457,6 +457,21 @@ def build_parser() -> argparse.ArgumentParser:
         "results (a part of the suite)",
     )
     p = command(
+        "compact",
+        "rewrite results files with one line per cell: drop superseded and unreadable lines "
+        "(and, with --stale, cells made by other package versions)",
+        "lfd-sim compact benchmarks/reproduction benchmarks/reproduction/difficulty",
+        commands.cmd_compact,
+    )
+    p.add_argument("results", nargs="+", help="results directories or episodes.jsonl files")
+    p.add_argument(
+        "--stale",
+        action="store_true",
+        help="also drop the cells whose package versions are not the installed ones (a "
+        "resumed sweep would re-run them)",
+    )
+    p.add_argument("--dry-run", action="store_true", help="count what would go; write nothing")
+    p = command(
         "platform",
         "print this process's numerical platform (what decides a cell's last bits), or with "
         "--env the variables that pin it for a process that loads numpy first",

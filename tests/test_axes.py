@@ -6,14 +6,17 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import tomllib
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
+import tomlkit
 
+import lfd_sim
 from lfd_sim.bench import METHODS, run_cell
-from lfd_sim.bench.cell_demos import record_demos
+from lfd_sim.bench.cell_demos import record_demos, record_heldout
 from lfd_sim.errors import CaseFileError
 from lfd_sim.learning.data.synthetic import HandMotionModel, smooth_path
 from lfd_sim.learning.path.geometry import min_clearance
@@ -21,7 +24,9 @@ from lfd_sim.results.episodes import EpisodeResult
 from lfd_sim.sim import load_case
 from lfd_sim.studies.difficulty import DIFFICULTY_LEVELS, PAPER_TREMOR_LEVEL
 from lfd_sim.task.axes import GAP_PATH_SAMPLES, GAP_TOLERANCE_M, paper_tremor, parse_axes
+from lfd_sim.task.case import load_case_file
 from lfd_sim.task.obstacles import obstacle_primitives
+from lfd_sim.task.spec import demonstration_hash
 
 
 def test_a_derived_case_has_a_canonical_id_and_its_own_hash():
@@ -109,6 +114,8 @@ def test_gap_scales_every_obstacles_clearance_to_the_demonstrated_path(case_id, 
         ("case1_conveyor@", "no axis"),
         ("case1_conveyor@tremor", "not axis=value"),
         ("case1_conveyor@gap=2", "no obstacles"),
+        ("case1_conveyor@routes=0.2", "no second route"),
+        ("two-routes-s0-000@routes=1.5", "routes must lie in"),
         ("case1_conveyor@offset=0.5", "test.start_offset"),
         ("case9@tremor=2", "unknown case"),
     ],
@@ -169,3 +176,53 @@ def test_a_case_file_whose_name_holds_an_at_sign_is_still_a_file(tmp_path):
     path = tmp_path / "mine@v2.toml"
     path.write_text(raw.replace('id = "case1_conveyor"', 'id = "mine"'))
     assert load_case(str(path)).id == "mine"
+
+
+def _passes(path: np.ndarray, point: tuple[float, ...]) -> float:
+    """How near a path (N, 3) [m] comes to a point, [m]."""
+    return float(np.min(np.linalg.norm(path - np.asarray(point), axis=1)))
+
+
+def test_routes_sends_the_first_of_the_set_round_the_other_side_and_keeps_held_out_sets():
+    base = load_case("two-routes-s0-000")
+    level = load_case("two-routes-s0-000@routes=0.4")
+    assert base.demos.routes == 0 and level.demos.routes == 0.4
+    assert level.demos.on_alternative_route == 2  # 0.4 x 5
+    assert [
+        load_case(f"two-routes-s0-000@routes={s}").demos.on_alternative_route for s in (0.2, 0.6, 1)
+    ] == [1, 3, 5]  # rounded half up
+    # The bends round the column are where the two routes part.
+    bend, other = base.demos.via[3], base.demos.alt_via[3]
+    assert np.linalg.norm(np.subtract(bend, other)) > 0.2
+    recorded = record_demos(level, 0)
+    assert recorded.intended is not None
+    for i, path in enumerate(recorded.intended):
+        near, far = (other, bend) if i < 2 else (bend, other)
+        assert _passes(path, near) < 0.005 and _passes(path, far) > 0.1, i
+    # Held-out sets keep the layout's own route, and are the base case's bit for bit.
+    held, held_base = record_heldout(level, 0), record_heldout(base, 0)
+    assert held is not None and held_base is not None and held.intended is not None
+    assert all(_passes(path, bend) < 0.005 for path in held.intended)
+    np.testing.assert_array_equal(held.demos.positions, held_base.demos.positions)
+    # routes = 0 is the layout itself: the same demonstrations and hash of demonstrations.
+    zero = load_case("two-routes-s0-000@routes=0")
+    assert demonstration_hash(zero) == demonstration_hash(base)
+    assert demonstration_hash(level) != demonstration_hash(base)
+
+
+@pytest.mark.parametrize(
+    "demos, message",
+    [
+        ({"alt_via": [[0.45, -0.35, 0.07], [0.3, 0.2, 0.3], [0.0, 0.5, 0.2]]}, "same pick"),
+        ({"routes": 0.5}, "no second route"),
+    ],
+)
+def test_a_second_route_must_join_the_same_pick_and_release(tmp_path, demos, message):
+    raw = tomllib.loads((Path(lfd_sim.__file__).parent / "cases/case1_conveyor.toml").read_text())
+    raw["id"] = "my_routes"
+    raw["demos"].update(demos)
+    path = tmp_path / "my_routes.toml"
+    path.write_text(tomlkit.dumps(raw))
+    with pytest.raises(CaseFileError, match=message) as raised:
+        load_case_file(path)
+    assert "\n" not in str(raised.value)

@@ -17,7 +17,9 @@ from lfd_sim.sim import load_case
 from lfd_sim.statistics import discrimination, wilson_interval
 from lfd_sim.studies.difficulty import (
     DIFFICULTY_LEVELS,
+    ROUTES_LAYOUTS,
     _cell_rows,
+    applies,
     breaking_point,
     difficulty_study,
     level_cases,
@@ -86,6 +88,15 @@ def test_each_level_runs_the_case_itself_at_its_own_value_else_a_derived_case():
     assert runs[("gap", 0.5)].id == "case2_obstacles@gap=0.5"
     assert runs[("demos", 2.0)].demos.n == 2
     assert not any(axis == "gap" for axis, _ in level_cases(load_case("case1_conveyor")))
+    # The paper's cases give no second route; the routes layouts are studied along it alone.
+    assert not any(axis == "routes" for axis, _ in runs)
+    for layout in ROUTES_LAYOUTS:
+        two = load_case(layout)
+        levels = level_cases(two)
+        assert set(levels) == {("routes", v) for v in DIFFICULTY_LEVELS["routes"]}
+        assert levels[("routes", 0.0)] is two
+        assert levels[("routes", 0.6)].demos.on_alternative_route == 3
+        assert applies(two, "routes") and not applies(two, "tremor") and not applies(two, "takt")
 
 
 def test_a_small_study_end_to_end_and_resumed(tmp_path):

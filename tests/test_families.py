@@ -18,6 +18,7 @@ from lfd_sim.errors import CaseFileError
 from lfd_sim.learning.data.synthetic import smooth_path
 from lfd_sim.learning.path.geometry import min_clearance
 from lfd_sim.sim import load_case
+from lfd_sim.studies.difficulty import ROUTES_LAYOUTS
 from lfd_sim.studies.generate import (
     STAGES,
     case_text,
@@ -27,7 +28,9 @@ from lfd_sim.studies.generate import (
     pick_failure,
 )
 from lfd_sim.task.families import (
+    BLOCKER_MIN_RADIUS_M,
     FAMILIES,
+    GENERALISATION_FAMILIES,
     SLALOM_MIN_GAP_M,
     DrawRejected,
     approach_blocked,
@@ -86,6 +89,32 @@ def test_slalom_columns_block_the_corner_cuts_and_leave_the_demonstrated_path_ro
             chords = [np.linspace(via[i - 1], via[i + 1], 200) for i in range(2, len(via) - 2)]
             assert min(min_clearance(c, [primitive]) for c in chords) < 0
             assert obs.pos[2] + obs.size[1] > carry_z  # no way over it
+
+
+def test_two_routes_pass_the_column_on_either_side_and_their_average_runs_into_it():
+    draws = kept_draws("two-routes", 40)
+    assert len(draws) >= 5
+    for _, _raw, case in draws:
+        (column,) = case.obstacles
+        (primitive,) = obstacle_primitives(case)
+        via, alt = np.array(case.demos.via), np.array(case.demos.alt_via)
+        assert np.array_equal(via[[0, -1]], alt[[0, -1]])  # one pick, one release
+        routes = [smooth_path(v, 600) for v in (via, alt)]
+        sides = []
+        for hand in routes:
+            gap = np.min(np.linalg.norm(hand[:, :2] - column.pos[:2], axis=1)) - column.size[0]
+            assert gap >= SLALOM_MIN_GAP_M - 1e-4
+            assert np.min(np.linalg.norm(hand[:, :2], axis=1)) >= BLOCKER_MIN_RADIUS_M - 1e-4
+            # Which side: the sign of the cross product of the course's direction at the
+            # column with the route's bend seen from the column.
+            course = via[4, :2] - via[2, :2]
+            bend = hand[np.argmin(np.linalg.norm(hand[:, :2] - column.pos[:2], axis=1)), :2]
+            offset = bend - column.pos[:2]
+            sides.append(np.sign(course[0] * offset[1] - course[1] * offset[0]))
+        assert sides[0] == -sides[1]  # two homotopy classes round the column
+        # The pointwise average of the two routes (their mean demonstration) collides.
+        assert min_clearance(0.5 * (routes[0] + routes[1]), [primitive]) < 0
+        assert column.pos[2] + column.size[1] > via[1, 2]  # no way over it
 
 
 def test_narrow_passage_slots_are_wider_than_the_cube_and_along_y():
@@ -179,7 +208,12 @@ def test_the_shipped_layouts_are_their_draws_and_their_records():
     layouts = generated_layouts()
     for name in FAMILIES:
         mine = generated_layouts(name)
-        assert len(mine) >= 20, name
+        # The generalisation suite's families ship 20 layouts; two-routes the routes
+        # axis's two, the first feasible draws.
+        if name in GENERALISATION_FAMILIES:
+            assert len(mine) >= 20, name
+        else:
+            assert tuple(p.stem for p in mine) == ROUTES_LAYOUTS
         record = json.loads((mine[0].parent / generation_file(0)).read_text())
         kept = {f["id"] for f in record["fates"] if f["stage"] is None}
         assert kept == {p.stem for p in mine}
@@ -190,7 +224,8 @@ def test_the_shipped_layouts_are_their_draws_and_their_records():
             # The file is the draw's text: regenerating it gives the same bytes.
             assert path.read_text() == case_text(raw, name, seed, index)
             assert tomllib.loads(path.read_text())["id"] == case.id
-    assert len(layouts) == sum(len(generated_layouts(n)) for n in FAMILIES)
+    assert len(layouts) == sum(len(generated_layouts(n)) for n in GENERALISATION_FAMILIES)
+    assert set(GENERALISATION_FAMILIES) == set(FAMILIES) - {"two-routes"}
 
 
 def test_layout_ids_sort_with_their_draws():

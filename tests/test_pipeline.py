@@ -186,3 +186,20 @@ def test_the_wall_time_line_takes_a_resumed_stage_s_time_from_its_files():
     assert "total 23.7 min." in line and "Resumed: lasa, figures found work" in line
     plain = stage_times_line({"stages": {"sweep": {"wall_s": 60.0, "invocations": 1}}}, {})
     assert plain.endswith("sweep 1.0 min; total 1.0 min.")
+
+
+def test_the_committed_studies_carry_todays_key():
+    # A reproduction reuses a study only under today's key (versions, case specs, code
+    # defaults, size). The committed ones must be current: a new case field that entered
+    # every case's digest would make `make reproduce` redo every study for nothing.
+    from pathlib import Path
+
+    from lfd_sim.task.case import SHIPPED
+
+    plan = ReproductionPlan(
+        out=Path(__file__).parent.parent / "benchmarks" / "reproduction",
+        cases=tuple(load_case(c) for c in SHIPPED),
+    )
+    pending = [name for name, _ in stages(plan)]
+    keyed = {"realism", "optimisers", "anytime", "compute", "sf", "units"}
+    assert not keyed & set(pending), pending

@@ -363,7 +363,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = command(
         "study",
         "a study on the paper's two cases: 'difficulty' runs every method along each axis "
-        "(tremor, wander, spread, demos, offset, gap, takt) to its breaking point; "
+        "(tremor, wander, spread, demos, outlier, offset, gap, takt; and routes, on two "
+        "two-routes layouts) to its breaking point; "
         "'k-tradeoff' the GMR path at fixed K from 2 to 60, no search",
         "lfd-sim study difficulty --out results/difficulty --seeds 10",
         commands.cmd_study,

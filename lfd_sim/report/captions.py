@@ -42,6 +42,7 @@ _CAPTIONS = {
     "difficulty_spread": "{axis_sentence}",
     "difficulty_demos": "{axis_sentence}",
     "difficulty_outlier": "{axis_sentence}",
+    "difficulty_routes": "{axis_sentence}",
     "difficulty_offset": "{axis_sentence}",
     "difficulty_gap": "{axis_sentence}",
     "difficulty_takt": "{axis_sentence}",

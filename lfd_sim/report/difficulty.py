@@ -35,6 +35,7 @@ AXIS_UNITS = {
     "spread": "m",
     "demos": "demos",
     "outlier": "of the demos",
+    "routes": "of the demos",
     "offset": "m",
     "gap": "x",
     "takt": "s",
@@ -53,6 +54,7 @@ def axis_label(axis: str) -> str:
         "spread": "via-point spread [m]",
         "demos": "demonstrations",
         "outlier": "failed or hesitant demonstrations",
+        "routes": "share of the demonstrations on the other route",
         "offset": "start offset [m]",
         "gap": "obstacle gap (x the case's)",
         "takt": "takt time [s]",
@@ -81,7 +83,7 @@ def breaking_point_table(study: dict[str, Any], case: str) -> list[str]:
 
 #: Axes whose levels are cells of their own (a takt level re-judges the case's own cells
 #: against the takt, so its pairs are those of the case: no paired rank of its own).
-PAIRED_AXES = ("tremor", "wander", "spread", "demos", "outlier", "offset", "gap")
+PAIRED_AXES = ("tremor", "wander", "spread", "demos", "outlier", "routes", "offset", "gap")
 
 
 def level_cells(
@@ -228,10 +230,13 @@ def difficulty_markdown(study: dict[str, Any], episodes: Sequence[EpisodeResult]
         "demonstrator's failure, before any learning): they are left out of k/n and of "
         "every rate; `*` marks the case's own "
         "value. The takt levels are read from the case's own cells (a takt adds only the "
-        "last predicate, cycle time <= takt). One demonstration axis is not built yet: "
-        "`routes`, the share of the demonstrations that pass an obstacle on its other side "
-        "(where averaging two routes collides). No shipped case or generated family defines "
-        "a second route around an obstacle, so it has no levels and no breaking points.",
+        "last predicate, cycle time <= takt). The `routes` axis, the share of the "
+        "demonstrations that pass an obstacle on its other side, needs a layout with room on "
+        "both sides of an obstacle, which the paper's cases do not give: it is studied on the "
+        "first two feasible layouts of the `two-routes` family (seed 0; a column on the carry "
+        "and a demonstrated route round each side), along that axis alone. At a share s, "
+        "the first 5 s of the five demonstrations (rounded half up: 1, 2, 3) take the other "
+        "route; the held-out demonstrations and the intended path keep the layout's own.",
         "",
         discrimination_line(study, episodes),
         "",

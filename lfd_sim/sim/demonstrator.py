@@ -216,7 +216,9 @@ def generate_demonstrations(
     record_states: bool = False,
 ) -> Demonstrations:
     """Record ``n_demos`` (default: the case's) trembling demonstrations; the case's set
-    (``n_demos`` not given) ends with its ``outliers`` failed or hesitant attempts.
+    (``n_demos`` not given) ends with its ``outliers`` failed or hesitant attempts and
+    starts with the demonstrations that take its second route
+    (:meth:`~lfd_sim.task.spec.DemoSpec.route`).
 
     The hand path is sampled at the control rate (``motion.sample_rate_hz`` sets it).
     ``record_states`` also keeps MuJoCo's states and controls per sample (for a
@@ -241,7 +243,8 @@ def generate_demonstrations(
     physics: list[tuple[np.ndarray, np.ndarray]] | None = [] if record_states else None
     rejected = 0
     while len(raw) < n:
-        via = np.array(spec.via, dtype=np.float64)
+        # The route: the first of the training set may take the layout's other one.
+        via = np.array(spec.route(len(raw), training=n_demos is None), dtype=np.float64)
         via[0, :2] += gen.normal(0.0, spec.start_jitter_m, size=2)
         # The last ``outliers`` of the set are failed or hesitant attempts, the kinds in
         # turn; recorded after the sound ones, they leave those as they were.

@@ -46,6 +46,11 @@ from lfd_sim.task.spec import CaseSpec
 PAPER_TREMOR_LEVEL = 64.3
 #: The paper's two cases.
 DIFFICULTY_CASES = ("case1_conveyor", "case2_obstacles")
+#: The layouts of the ``routes`` axis, which the paper's cases do not allow (no obstacle
+#: there stands free with room on both sides): the first two feasible draws of the
+#: ``two-routes`` family under seed 0 (``lfd_sim/cases/generated/two-routes/``), taken in
+#: the family's order, not chosen. Along the other axes they would repeat the slalom.
+ROUTES_LAYOUTS = ("two-routes-s0-000", "two-routes-s0-004")
 #: Levels per axis, from easy to hard.
 DIFFICULTY_LEVELS: dict[str, tuple[float, ...]] = {
     # 8-12 Hz tremor RMS from the calibrated hand's 0.023 mm (what a real UR5e records
@@ -73,6 +78,10 @@ DIFFICULTY_LEVELS: dict[str, tuple[float, ...]] = {
     # Obstacle clearance to the demonstrated path from twice the case's to a quarter (the
     # held cube is 40 mm wide: at a quarter the machine's gap is ~29 mm). Obstacle cases.
     "gap": (2.0, 1.5, 1.0, 0.75, 0.5, 0.25),
+    # The share of the five demonstrations that pass the column on its other side: none,
+    # one, two, and three (the majority switches route). Like the outliers, the second
+    # route is the training set's alone: the held-out and intended paths keep the first.
+    "routes": (0.0, 0.2, 0.4, 0.6),
     # Takt times from 16 s to 10 s: slower than every learned cycle of the shipped cases to
     # faster than the fastest GMR cycle (10.7 s in the quick suite).
     "takt": (16.0, 14.0, 13.0, 12.0, 11.0, 10.0),
@@ -86,6 +95,8 @@ HARDEST_LEVEL_LIMITS: dict[str, str] = {
     "spread": "routes 64 mm apart (8 x the cases' spread)",
     "demos": "the fewest a GMM over time needs",
     "outlier": "one sound demonstration of five",
+    "routes": "three of five demonstrations on the other route: past it, the other route "
+    "is the layout's",
     "offset": "five times the shipped offset; the belt would hold the object to ~40 cm, a "
     "range not studied",
     "gap": "the machine's gap is then ~29 mm for the 40 mm cube",
@@ -105,6 +116,7 @@ def own_value(case: CaseSpec, axis: str) -> float | None:
         "spread": float(case.demos.motion.via_jitter_m),
         "demos": float(case.demos.n),
         "outlier": float(case.demos.outliers),
+        "routes": float(case.demos.routes),
         "offset": float(np.linalg.norm(case.test.start_offset)),
         "gap": 1.0,
         "takt": case.test.takt_s,
@@ -113,7 +125,10 @@ def own_value(case: CaseSpec, axis: str) -> float | None:
 
 def applies(case: CaseSpec, axis: str) -> bool:
     """Whether an axis applies to a case (``gap`` needs obstacles, ``wander`` a hand that
-    wanders)."""
+    wanders, ``routes`` a second route; a layout with a second route is studied along
+    ``routes`` alone: the paper's cases carry the other axes)."""
+    if axis == "routes" or case.demos.alt_via:
+        return axis == "routes" and bool(case.demos.alt_via)
     if axis == "gap":
         return bool(case.obstacles)
     if axis == "wander":
@@ -249,16 +264,24 @@ def difficulty_study(
     methods: tuple[Method, ...] | None = None,
     progress: Callable | None = None,
     cases: tuple[CaseSpec, ...] | None = None,
+    routes_layouts: tuple[str, ...] | None = None,
 ) -> dict[str, Any]:
     """Run (or resume) the study's sweep into ``out/DIFFICULTY_DIR`` and write
-    ``out/DIFFICULTY_FILE``; return its content.
+    ``out/DIFFICULTY_FILE``; return its content. ``cases`` default to the paper's two,
+    and ``routes_layouts`` (studied along ``routes``) to :data:`ROUTES_LAYOUTS` when
+    ``cases`` is not given, to none when it is.
 
-    9,520 cells (68 level cases, the 14 methods of ``suite_methods()``, 10 seeds): 86 min
-    on 2 cores from scratch (K 2 to 60, lfd-sim 0.3; ``sweep_time.json`` records it), the
-    full suite's costly methods left out (:data:`~lfd_sim.bench.methods.FULL_SUITE_ONLY`).
+    10,640 cells (68 level cases of the paper's two and 8 of the routes layouts, the 14
+    methods of ``suite_methods()``, 10 seeds): 105 min on 2 cores from scratch (86 for
+    the paper's cases, 19 for the routes axis; K 2 to 60, lfd-sim 0.3; ``sweep_time.json``
+    records it), the full suite's costly methods left out
+    (:data:`~lfd_sim.bench.methods.FULL_SUITE_ONLY`).
     """
     methods = suite_methods() if methods is None else methods
+    if routes_layouts is None:
+        routes_layouts = ROUTES_LAYOUTS if cases is None else ()
     cases = tuple(load_case_file(c) for c in DIFFICULTY_CASES) if cases is None else cases
+    cases = (*cases, *(load_case_file(c) for c in routes_layouts))
     # Derived once: a gap level moves obstacles by a scan and a bisection.
     levels = {case.id: level_cases(case) for case in cases}
     runs: list[CaseSpec] = []

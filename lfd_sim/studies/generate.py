@@ -5,7 +5,8 @@ the first ``count`` feasible ones are written. A draw is feasible when
 
 1. it keeps its family's geometric rule and passes every case-file check (stage
    ``geometry``);
-2. the demonstrator records its seed-0 demonstrations, collision-free (stage ``demos``);
+2. the demonstrator records its seed-0 demonstrations, collision-free (stage ``demos``;
+   for a layout with a second route, ``demos.alt_via``, on each route, as in 3);
 3. the intended path succeeds from the demonstrated start (stage ``reference``): the
    smooth path through the layout's via-points, what the demonstrator means before its
    hand's tremor, wander and jerks, carried with the test object placed at the
@@ -13,8 +14,9 @@ the first ``count`` feasible ones are written. A draw is feasible when
    layout whose own intention cannot be carried tests nothing. (Until lfd-sim 0.3 the
    reference was ``mean-demo``, which favoured the methods that average; the record
    counts the draws either rule keeps.)
-4. the pick and the lift hold at each seed the generalisation suite runs, from that
-   seed's own test start (stage ``pick``): the pick is every method's, so a layout where
+4. the pick and the lift hold at each seed the generalisation suite runs (the difficulty
+   study, for the ``two-routes`` family: :func:`pick_seeds`), from that seed's own test
+   start (stage ``pick``): the pick is every method's, so a layout where
    it fails would score no learner.
 
 Every draw's fate is recorded in ``FAMILY/generation-sSEED.json`` next to the case files,
@@ -46,7 +48,13 @@ from lfd_sim.learning import cut_in
 from lfd_sim.learning.data.synthetic import smooth_path
 from lfd_sim.results.episodes import write_atomic
 from lfd_sim.sim.episode import EpisodeOutcome, PickAndPlace
-from lfd_sim.task.families import DrawRejected, draw_table, family, layout_id
+from lfd_sim.task.families import (
+    GENERALISATION_FAMILIES,
+    DrawRejected,
+    draw_table,
+    family,
+    layout_id,
+)
 from lfd_sim.task.spec import CaseSpec
 from lfd_sim.versions import versions
 
@@ -108,6 +116,27 @@ def intended_outcome(case: CaseSpec) -> EpisodeOutcome:
     return episode.place(lambda grasp: cut_in(path, grasp).points)
 
 
+#: Seeds the difficulty study runs per level (``lfd-sim reproduce``'s default): the
+#: ``two-routes`` layouts are its ``routes`` axis's, so their pick holds at those seeds.
+ROUTES_STUDY_SEEDS = 10
+
+
+def pick_seeds(name: str) -> int:
+    """How many seeds (0, 1, ...) a family's layouts run, where the pick is checked: the
+    generalisation suite's, or the difficulty study's for the ``routes`` axis's family."""
+    return SUITES["generalisation"] if name in GENERALISATION_FAMILIES else ROUTES_STUDY_SEEDS
+
+
+def second_route(case: CaseSpec) -> CaseSpec | None:
+    """``case`` with its second route (``demos.alt_via``) as its only one, every
+    demonstration on it, or None when it has none: generation checks that the
+    demonstrator records it and that its intended path succeeds, as for the first."""
+    demos = case.demos
+    if not demos.alt_via:
+        return None
+    return replace(case, demos=replace(demos, via=demos.alt_via, alt_via=(), routes=0.0))
+
+
 def pick_failure(case: CaseSpec, seed: int) -> str | None:
     """Why the pick and lift fail at ``seed``'s test start (as a suite's cell starts), or
     None when they hold."""
@@ -128,11 +157,20 @@ def _reference_fate(
     earlier = run_cell(demonstrated_start(case), 0, METHODS[EARLIER_REFERENCE_METHOD])
     if earlier.discarded:
         return Draw(index, cid, "demos", f"{earlier.reason}: {earlier.detail}"), ""
-    intended = intended_outcome(case)
-    if not intended.success:
-        reason = f"{intended.reason}: {intended.detail}"
-        return Draw(index, cid, "reference", reason, earlier.success), ""
-    for suite_seed in range(SUITES["generalisation"]):
+    second = second_route(case)
+    if second is not None:
+        other = run_cell(demonstrated_start(second), 0, METHODS[EARLIER_REFERENCE_METHOD])
+        if other.discarded:
+            why = f"on the second route: {other.reason}: {other.detail}"
+            return Draw(index, cid, "demos", why), ""
+    for route, layout in (("", case), ("on the second route: ", second)):
+        if layout is None:
+            continue
+        intended = intended_outcome(layout)
+        if not intended.success:
+            reason = f"{route}{intended.reason}: {intended.detail}"
+            return Draw(index, cid, "reference", reason, earlier.success), ""
+    for suite_seed in range(pick_seeds(name)):
         failure = pick_failure(case, suite_seed)
         if failure is not None:
             return Draw(index, cid, "pick", f"seed {suite_seed}: {failure}", earlier.success), ""
@@ -149,9 +187,11 @@ def case_text(raw: dict[str, Any], name: str, seed: int, index: int) -> str:
     doc = tomlkit.document()
     doc.update(raw)
     # One via-point per line: the carry reads top to bottom.
-    via = tomlkit.array()
-    via.extend(raw["demos"]["via"])
-    doc["demos"]["via"] = via.multiline(True)
+    for key in ("via", "alt_via"):
+        if key in raw["demos"]:
+            via = tomlkit.array()
+            via.extend(raw["demos"][key])
+            doc["demos"][key] = via.multiline(True)
     return header + tomlkit.dumps(doc)
 
 

@@ -49,7 +49,7 @@ from lfd_sim.results.episodes import write_atomic
 from lfd_sim.studies.anytime import ANYTIME_SEEDS, anytime_study
 from lfd_sim.studies.compute import compute_study
 from lfd_sim.studies.datasets import LASA, lasa_shapes
-from lfd_sim.studies.difficulty import DIFFICULTY_CASES, difficulty_study
+from lfd_sim.studies.difficulty import DIFFICULTY_CASES, ROUTES_LAYOUTS, difficulty_study
 from lfd_sim.studies.evaluate import NOT_APPLICABLE, evaluate_dataset
 from lfd_sim.studies.figure_data import write_figure_data
 from lfd_sim.studies.generate import generation_file
@@ -238,6 +238,7 @@ def stages(
                     cache=cache,
                     progress=progress,
                     cases=paper,
+                    routes_layouts=ROUTES_LAYOUTS,
                 ),
             )
         )

@@ -65,6 +65,23 @@ def code_defaults() -> dict[str, Any]:
     }
 
 
+#: Demonstration fields added after studies were keyed, each left out of a case's digest
+#: at its default (as the demonstration hash leaves them out): a case that does not use
+#: them keys as it did before they existed, and its studies stay fresh.
+LATER_DEMO_FIELDS: dict[str, object] = {"alt_via": (), "routes": 0.0}
+
+
+def case_fields(case: CaseSpec) -> dict[str, Any]:
+    """The case spec as a dict, for its digest, without :data:`LATER_DEMO_FIELDS` at
+    their defaults."""
+    fields = asdict(case)
+    demos = fields["demos"]
+    for name, default in LATER_DEMO_FIELDS.items():
+        if demos[name] == default:
+            del demos[name]
+    return fields
+
+
 def study_key(cases: Sequence[CaseSpec], size: int) -> dict[str, Any]:
     """The key of a study of ``cases`` at ``size`` (seeds or runs) made by this code.
 
@@ -73,7 +90,7 @@ def study_key(cases: Sequence[CaseSpec], size: int) -> dict[str, Any]:
     """
     return {
         "versions": versions(),
-        "cases": {case.id: digest(asdict(case)) for case in cases},
+        "cases": {case.id: digest(case_fields(case)) for case in cases},
         "defaults": digest(code_defaults()),
         "size": size,
     }

@@ -17,6 +17,9 @@ The axes (:data:`AXES`):
 - ``demos``: the number of demonstrations;
 - ``outlier``: how many of them are failed or hesitant attempts (a stop midway, an
   overshoot past the release, a second grasp), the last ones of the set;
+- ``routes``: the share of the demonstrations that take the layout's second route, past
+  an obstacle on its other side (cases with ``demos.alt_via``: the ``two-routes``
+  family's layouts); averaging the two routes runs into the obstacle;
 - ``offset``: the test start's distance from the demonstrated pick, in [m], along the
   case's own offset direction (+y when the case has none);
 - ``gap``: scales each obstacle's clearance to the demonstrated hand path (the via-points'
@@ -121,6 +124,15 @@ def _demos(raw: dict[str, Any], n: float, case: CaseSpec) -> None:
 
 def _outlier(raw: dict[str, Any], count: float, case: CaseSpec) -> None:
     _table(raw, "demos")["outliers"] = int(count)
+
+
+def _routes(raw: dict[str, Any], share: float, case: CaseSpec) -> None:
+    if not case.demos.alt_via:
+        raise CaseFileError(
+            f"case {case.id} gives no second route (demos.alt_via): the routes axis applies "
+            "to layouts that do, as the two-routes family's"
+        )
+    _table(raw, "demos")["routes"] = float(share)
 
 
 def _offset(raw: dict[str, Any], distance: float, case: CaseSpec) -> None:
@@ -242,6 +254,15 @@ AXES: dict[str, Axis] = {
             49,
             True,
             _outlier,
+        ),
+        Axis(
+            "routes",
+            "",
+            "share of the demonstrations that take the layout's second route (demos.alt_via)",
+            0,
+            1,
+            False,
+            _routes,
         ),
         Axis(
             "offset",

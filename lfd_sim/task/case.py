@@ -428,6 +428,8 @@ def _demos(table: Any, where: _Where) -> DemoSpec:
             "outliers": lambda v, k: _number(
                 v, k, where, integer=True, minimum=0, maximum=MAX_DEMOS - 1
             ),
+            "alt_via": via_points,
+            "routes": lambda v, k: _number(v, k, where, minimum=0, maximum=1),
         },
     )
 
@@ -513,7 +515,9 @@ def check_case(spec: CaseSpec) -> None:
     """Checks across keys, after each key was checked alone.
 
     Raises:
-        CaseFileError: the K range is empty or exceeds the fitted points, the index space
+        CaseFileError: every demonstration is an outlier, a second route does not join the
+            pick and the release of the first (or a share takes one that is not given),
+            the K range is empty or exceeds the fitted points, the index space
             is too large, an obstacle stands in the robot's base, the test's object would
             start off the belt, or the pick point, a via-point, the test start or the box
             lies beyond the UR5e's reach.
@@ -527,6 +531,18 @@ def check_case(spec: CaseSpec) -> None:
             "demos.outliers",
             f"fewer than demos.n = {spec.demos.n} (at least one demonstration is sound)",
             spec.demos.outliers,
+        )
+    d = spec.demos
+    if d.alt_via and (d.alt_via[0] != d.via[0] or d.alt_via[-1] != d.via[-1]):
+        raise where.fail(
+            "demos.alt_via",
+            "a second route from the same pick to the same release (its first and last "
+            "points those of demos.via)",
+            [list(d.alt_via[0]), list(d.alt_via[-1])],
+        )
+    if d.routes > 0 and not d.alt_via:
+        raise where.fail(
+            "demos.routes", "0 when the case gives no second route (demos.alt_via)", d.routes
         )
     s = spec.search
     if s.k_min > s.k_max:
@@ -556,12 +572,13 @@ def check_case(spec: CaseSpec) -> None:
                 list(obs.pos),
             )
     shoulder = base + [0.0, 0.0, UR5E_SHOULDER_HEIGHT_M]
-    for i, point in enumerate(spec.demos.via):
+    routes = [("via", spec.demos.via), ("alt_via", spec.demos.alt_via)]
+    for key, i, point in ((k, i, p) for k, via in routes for i, p in enumerate(via)):
         # math.dist scales: a finite but huge coordinate gives a huge distance, no overflow.
         reach = math.dist(point, shoulder)
         if reach > UR5E_REACH_M:
             raise where.fail(
-                f"demos.via[{i}]",
+                f"demos.{key}[{i}]",
                 f"a point within the UR5e's {UR5E_REACH_M * 1000:.0f} mm reach of its shoulder "
                 f"(this one is {reach * 1000:.0f} mm away)",
                 list(point),

@@ -25,7 +25,13 @@ Families (:data:`FAMILIES`):
   towards the base) that the direct route meets, so skipping the slot collides;
 - ``moving-conveyor``: the belt moves at a drawn speed and the test object starts
   upstream of the demonstrated pick;
-- ``cup``: the open cup holding a loose ball of ``case5_open_cup``, set down low in the box.
+- ``cup``: the open cup holding a loose ball of ``case5_open_cup``, set down low in the box;
+- ``two-routes``: one column on the carry's course (not necessarily on the direct route,
+  which the course's arc round the base passes inside), and two demonstrated routes round
+  it, one on each side (``demos.alt_via``), each passing it with a clearance of at least
+  :data:`SLALOM_MIN_GAP_M`: the layouts of the ``routes`` difficulty axis, where averaging
+  the routes runs into the column. They are not among the generalisation suite's
+  (:data:`GENERALISATION_FAMILIES`).
 
 Files written by ``lfd-sim cases generate`` are shipped for the generalisation suite under
 ``lfd_sim/cases/generated/FAMILY/``; :func:`generated_layouts` lists them.
@@ -384,6 +390,60 @@ def _draw_passage(raw: dict[str, Any], rng: np.random.Generator) -> None:
     raw["description"] += f"; slot {width * 1000:.0f} mm wide"
 
 
+def _draw_two_routes(raw: dict[str, Any], rng: np.random.Generator) -> None:
+    from lfd_sim.learning.data.synthetic import smooth_path
+
+    p = _layout(raw, rng)
+    pick, box, z = p.pick, p.box, p.apex_z - 0.04
+    lift = _lift(pick, z)
+    spine = _spine(lift, box)
+    # The column stands on the course's middle; each route bends round it, one to each
+    # side, by the slalom's displacement (10-16 cm), through the course at a quarter and
+    # three quarters: their average runs along the course, into the column. Its top is 5 cm
+    # above the carry, so going over it is no third route.
+    centre = spine(0.5)
+    radius = rng.uniform(0.03, 0.05)
+    shift = rng.uniform(0.10, 0.16) * _normal(spine, 0.5)
+    above = np.array([box[0], box[1], z])
+    release = np.array([box[0], box[1], RELEASE_Z_M])
+
+    def route(side: float) -> list[np.ndarray]:
+        middle = [np.array([*spine(t), z]) for t in (0.25, 0.75)]
+        bend = np.array([*(centre + side * shift), z])
+        return [pick, lift, middle[0], bend, middle[1], above, release]
+
+    first = 1.0 if rng.random() < 0.5 else -1.0
+    via, alt = route(first), route(-first)
+    top = z + 0.05
+    raw["obstacles"] = [
+        {
+            "name": "column",
+            "kind": "cylinder",
+            "pos": _vec([*centre, top / 2]),
+            "size": _vec([radius, top / 2]),
+        }
+    ]
+    raw["demos"] = {"via": [_vec(v) for v in via], "alt_via": [_vec(v) for v in alt]}
+    _test(raw, rng, (0.03, 0.08))
+    for name, points in (("via", via), ("alt_via", alt)):
+        hand = smooth_path(np.array([_vec(v) for v in points]), PATH_SAMPLES)
+        gap = float(np.min(np.linalg.norm(hand[:, :2] - centre, axis=1))) - radius
+        if gap < SLALOM_MIN_GAP_M:
+            raise DrawRejected(
+                f"the demonstrated route {name} passes the column {gap * 1000:.0f} mm away "
+                f"(< {SLALOM_MIN_GAP_M * 1000:.0f} mm)"
+            )
+        inner = float(np.min(np.linalg.norm(hand[:, :2], axis=1)))
+        if inner < BLOCKER_MIN_RADIUS_M:
+            raise DrawRejected(
+                f"the demonstrated route {name} passes {inner:.2f} m from the base's axis "
+                f"(< {BLOCKER_MIN_RADIUS_M:.2f} m: the arm's shoulder sweeps there)"
+            )
+    raw["description"] += (
+        f"; column {radius * 1000:.0f} mm, routes {np.linalg.norm(shift) * 2000:.0f} mm apart"
+    )
+
+
 FAMILIES: dict[str, Family] = {
     f.name: f
     for f in (
@@ -405,8 +465,17 @@ FAMILIES: dict[str, Family] = {
             _draw_moving,
         ),
         Family("cup", "an open cup holding a loose ball, set down low in the box", _draw_cup),
+        Family(
+            "two-routes",
+            "a column on the carry, a demonstrated route round each side (the routes axis)",
+            _draw_two_routes,
+        ),
     )
 }
+#: The families whose layouts the generalisation suite runs. ``two-routes`` is the
+#: ``routes`` axis's (the difficulty study's), not a sixth family of that suite: its
+#: layouts at ``routes = 0`` are the slalom's task with one column.
+GENERALISATION_FAMILIES = ("open-carry", "slalom", "narrow-passage", "moving-conveyor", "cup")
 
 
 def family(name: str) -> Family:
@@ -554,13 +623,13 @@ def generated_layout(case_id: str) -> Path:
 
 
 def generated_layouts(name: str | None = None) -> tuple[Path, ...]:
-    """The generated case files shipped with the package (the generalisation suite's
-    layouts), of one family or of every family, sorted by path.
+    """The generated case files shipped with the package, of one family or of the
+    generalisation suite's (:data:`GENERALISATION_FAMILIES`), sorted by path.
 
     Raises:
         CaseFileError: unknown family.
     """
-    names = list(FAMILIES) if name is None else [family(name).name]
+    names = list(GENERALISATION_FAMILIES) if name is None else [family(name).name]
     root = generated_root()
     out: list[Path] = []
     for fam in names:

@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import math
 from dataclasses import dataclass, field
 
 from lfd_sim.learning.data.synthetic import HandMotionModel
@@ -49,11 +50,14 @@ class DemoSpec:
     """Demonstrator: via-points of the nominal hand path [m] (first = pick point on the
     belt, last = release point above the box), count, spread and human motion model;
     ``outliers``: how many of the ``n`` are failed or hesitant attempts (the last ones,
-    :data:`~lfd_sim.learning.data.synthetic.OUTLIER_KINDS` in turn).
+    :data:`~lfd_sim.learning.data.synthetic.OUTLIER_KINDS` in turn); ``alt_via``: a second
+    route from the same pick to the same release, passing an obstacle on its other side
+    (empty: the layout has one); ``routes``: the share of the ``n`` that take it
+    (:meth:`route`).
 
-    ``outliers`` is left out of the dataclass's repr, which the demonstration hash reads:
-    a case without outliers hashes as it did before the field existed
-    (:func:`demonstration_hash` adds it when it is not 0)."""
+    ``outliers``, ``alt_via`` and ``routes`` are left out of the dataclass's repr, which
+    the demonstration hash reads: a case without them hashes as it did before the fields
+    existed (:func:`demonstration_hash` adds them when they change a demonstration)."""
 
     via: tuple[tuple[float, ...], ...]
     n: int = 5
@@ -61,6 +65,22 @@ class DemoSpec:
     n_points: int = 200
     motion: HandMotionModel = field(default_factory=HandMotionModel)
     outliers: int = field(default=0, repr=False)
+    alt_via: tuple[tuple[float, ...], ...] = field(default=(), repr=False)
+    routes: float = field(default=0.0, repr=False)
+
+    @property
+    def on_alternative_route(self) -> int:
+        """How many of the training set's ``n`` demonstrations take ``alt_via``:
+        ``routes * n`` rounded half up (0.2, 0.4 and 0.6 of five: 1, 2 and 3)."""
+        return int(math.floor(self.routes * self.n + 0.5)) if self.alt_via else 0
+
+    def route(self, index: int, training: bool = True) -> tuple[tuple[float, ...], ...]:
+        """The via-points demonstration ``index`` of a set follows: the first
+        :attr:`on_alternative_route` of the training set take ``alt_via``, every other
+        one ``via``. Like the outliers, the other route belongs to the training set: a
+        held-out set (``training`` False) and the intended path keep the layout's own
+        route, so their errors measure one shape."""
+        return self.alt_via if training and index < self.on_alternative_route else self.via
 
 
 @dataclass(frozen=True)
@@ -189,5 +209,7 @@ def demonstration_hash(case: CaseSpec) -> str:
     parts: dict[str, object] = {"seed_id": case.seed_id, "case": repr(kept)}
     if case.demos.outliers:
         parts["outliers"] = case.demos.outliers
+    if case.demos.on_alternative_route:
+        parts["routes"] = [case.demos.routes, [list(p) for p in case.demos.alt_via]]
     text = json.dumps(parts)
     return hashlib.sha256(text.encode()).hexdigest()

@@ -53,7 +53,8 @@ bench: $(STAMP)
 
 # The paper reproduction: full suite (50 seeds), optimiser, sf and unit studies, figures,
 # the difficulty study, the LASA protocol, the README's gallery and benchmarks/REPORT.md.
-# About 3.2 hours on 2 cores from scratch (the full sweep 1.7 h of it); resumes.
+# About 5.1 hours on 2 cores from scratch (the full sweep 1.5 h of it, the difficulty study
+# 1.75 h; README, performance); resumes.
 reproduce: $(STAMP)
 	$(LFD) reproduce --out benchmarks/reproduction --figures benchmarks/report \
 		--report benchmarks/REPORT.md --media benchmarks/media

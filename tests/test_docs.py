@@ -240,6 +240,36 @@ def test_the_readmes_numbers_from_the_difficulty_study_are_what_it_gives():
     assert held(case1, "wander", "lnk-bic") == 4
 
 
+def test_the_readmes_numbers_from_the_routes_axis_are_what_it_gives():
+    """The README quotes the routes axis of the committed difficulty study, recomputed."""
+    import json
+
+    from lfd_sim.studies.difficulty import ROUTES_LAYOUTS
+
+    text = _readme_words()
+    study = json.loads((ROOT / "benchmarks" / "reproduction" / "difficulty.json").read_text())
+    tables = [study["cases"][layout]["routes"]["methods"] for layout in ROUTES_LAYOUTS]
+
+    def at(method: str, level: str) -> list[int]:
+        return [t[method]["levels"][level]["successes"] for t in tables]
+
+    averaging = {"bic": "bic", "eudis": "eudis", "ibe-z": "ibe-z", "dmp": "dmp"}
+    averaging["mean-demo"] = "`mean-demo`"
+    one = [f"{label} {' and '.join(map(str, at(m, '0.2')))}" for m, label in averaging.items()]
+    one[0] += " of 10"
+    quoted = "one demonstration of five on the other route leaves " + ", ".join(one[:-1])
+    assert quoted + f" and {one[-1]} (each 10 of 10 with one route)" in text
+    for method in averaging:
+        assert at(method, "0") == [10, 10], method
+        assert at(method, "0.4") == at(method, "0.6") == [0, 0], method  # none succeeds
+    assert all(at("nearest-demo", f"{v:g}") == [10, 10] for v in study["levels"]["routes"])
+    straight = [
+        all(t["straight"]["levels"][f"{v:g}"]["successes"] == 10 for v in study["levels"]["routes"])
+        for t in tables
+    ]
+    assert straight == [False, True]  # the layout whose direct route passes the column
+
+
 def test_the_readmes_numbers_from_the_generalisation_suite_are_what_it_gives():
     """The README quotes the committed generalisation suite: each number is recomputed."""
     from collections import Counter

@@ -58,11 +58,12 @@ def test_every_committed_learning_record_round_trips_exactly():
         n += 1
     # The full sweep (every method, those with max_seeds on their first seeds only), the
     # min-jerk sweep (10 seeds x 5 cases x its 5 methods), the difficulty study (68 case
-    # levels x 10 seeds) and the generalisation suite (100 layouts x 2 seeds), these two of
-    # every method but the full suite's own (methods.FULL_SUITE_ONLY).
+    # levels of the paper's cases and 2 routes layouts x 4 levels, x 10 seeds) and the
+    # generalisation suite (100 layouts x 2 seeds), these two of every method but the full
+    # suite's own (methods.FULL_SUITE_ONLY).
     full = sum(5 * min(50, m.max_seeds or 50) for m in METHODS.values())
     others = len(suite_methods())
-    assert n == full + 10 * 5 * 5 + 680 * others + 200 * others
+    assert n == full + 10 * 5 * 5 + (680 + 2 * 4 * 10) * others + 200 * others
 
 
 def test_a_record_of_a_failure_before_learning_writes_nothing():

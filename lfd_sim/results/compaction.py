@@ -23,11 +23,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from lfd_sim.errors import ResultsFileError
-from lfd_sim.results.episodes import EpisodeResult, write_atomic
+from lfd_sim.results.episodes import EPISODES_FILE, EpisodeResult, write_atomic
 from lfd_sim.versions import versions
-
-#: The results file a directory's cells are in.
-EPISODES = "episodes.jsonl"
 
 
 @dataclass(frozen=True)
@@ -64,7 +61,7 @@ def compact(path: Path, drop_stale: bool = False, dry_run: bool = False) -> Comp
     """
     path = Path(path)
     if path.is_dir():
-        path = path / EPISODES
+        path = path / EPISODES_FILE
     try:
         lines = path.read_bytes().splitlines(keepends=True)
     except OSError as exc:

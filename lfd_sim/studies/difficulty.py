@@ -51,6 +51,8 @@ DIFFICULTY_CASES = ("case1_conveyor", "case2_obstacles")
 #: ``two-routes`` family under seed 0 (``lfd_sim/cases/generated/two-routes/``), taken in
 #: the family's order, not chosen. Along the other axes they would repeat the slalom.
 ROUTES_LAYOUTS = ("two-routes-s0-000", "two-routes-s0-004")
+#: Seeds per level (the study's and ``lfd-sim reproduce``'s default).
+DIFFICULTY_SEEDS = 10
 #: Levels per axis, from easy to hard.
 DIFFICULTY_LEVELS: dict[str, tuple[float, ...]] = {
     # 8-12 Hz tremor RMS from the calibrated hand's 0.023 mm (what a real UR5e records
@@ -257,7 +259,7 @@ def tabulate(
 
 def difficulty_study(
     out: Path,
-    seeds: int = 10,
+    seeds: int = DIFFICULTY_SEEDS,
     workers: int = 1,
     scheduler: str | None = None,
     cache: Cache | None = None,

@@ -48,6 +48,7 @@ from lfd_sim.learning import cut_in
 from lfd_sim.learning.data.synthetic import smooth_path
 from lfd_sim.results.episodes import write_atomic
 from lfd_sim.sim.episode import EpisodeOutcome, PickAndPlace
+from lfd_sim.studies.difficulty import DIFFICULTY_SEEDS
 from lfd_sim.task.families import (
     GENERALISATION_FAMILIES,
     DrawRejected,
@@ -116,15 +117,11 @@ def intended_outcome(case: CaseSpec) -> EpisodeOutcome:
     return episode.place(lambda grasp: cut_in(path, grasp).points)
 
 
-#: Seeds the difficulty study runs per level (``lfd-sim reproduce``'s default): the
-#: ``two-routes`` layouts are its ``routes`` axis's, so their pick holds at those seeds.
-ROUTES_STUDY_SEEDS = 10
-
-
 def pick_seeds(name: str) -> int:
     """How many seeds (0, 1, ...) a family's layouts run, where the pick is checked: the
-    generalisation suite's, or the difficulty study's for the ``routes`` axis's family."""
-    return SUITES["generalisation"] if name in GENERALISATION_FAMILIES else ROUTES_STUDY_SEEDS
+    generalisation suite's, or the difficulty study's for the ``routes`` axis's family
+    (whose layouts are that axis's)."""
+    return SUITES["generalisation"] if name in GENERALISATION_FAMILIES else DIFFICULTY_SEEDS
 
 
 def second_route(case: CaseSpec) -> CaseSpec | None:

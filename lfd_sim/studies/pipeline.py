@@ -49,7 +49,12 @@ from lfd_sim.results.episodes import write_atomic
 from lfd_sim.studies.anytime import ANYTIME_SEEDS, anytime_study
 from lfd_sim.studies.compute import compute_study
 from lfd_sim.studies.datasets import LASA, lasa_shapes
-from lfd_sim.studies.difficulty import DIFFICULTY_CASES, ROUTES_LAYOUTS, difficulty_study
+from lfd_sim.studies.difficulty import (
+    DIFFICULTY_CASES,
+    DIFFICULTY_SEEDS,
+    ROUTES_LAYOUTS,
+    difficulty_study,
+)
 from lfd_sim.studies.evaluate import NOT_APPLICABLE, evaluate_dataset
 from lfd_sim.studies.figure_data import write_figure_data
 from lfd_sim.studies.generate import generation_file
@@ -105,7 +110,7 @@ class ReproductionPlan:
     runs: int = 100
     sf_seeds: int = 10
     unit_seeds: int = 1
-    difficulty_seeds: int = 10
+    difficulty_seeds: int = DIFFICULTY_SEEDS
     k_tradeoff_seeds: int = 10
     anytime_seeds: int = ANYTIME_SEEDS
     compute: bool = True

@@ -45,6 +45,37 @@ def test_reset_gives_the_benchmark_cells_demonstrations_and_is_reproducible():
     assert a["n_obstacles"] == 2 and info["episode_seed"] == 3
 
 
+def test_a_reset_to_a_seed_seen_before_records_nothing_again(monkeypatch):
+    from lfd_sim.envs import path_task
+
+    recorded: list[int] = []
+    real = path_task.generate_demonstrations
+
+    def counting(cell, rng):
+        recorded.append(1)
+        return real(cell, rng)
+
+    monkeypatch.setattr(path_task, "generate_demonstrations", counting)
+    monkeypatch.setattr(path_task, "RECORDINGS_KEPT", 2)
+    env = path_task.PathTaskEnv("case1_conveyor")
+    first, info = env.reset(seed=5)
+    first["demos"][:] = 0.0  # the caller's copy: what the environment keeps is untouched
+    again, again_info = env.reset(seed=5)
+    assert len(recorded) == 1 and again_info == info
+    case = load_case("case1_conveyor")
+    fresh = generate_demonstrations(
+        cached_cell(case), np.random.default_rng(cell_seeds(case.id, 5).demos)
+    )
+    np.testing.assert_array_equal(again["demos"], fresh.demos.positions)
+    env.reset(seed=6)
+    env.reset(seed=5)  # the most recently used stays
+    env.reset(seed=7)  # the third seed evicts the least recently used, 6
+    assert len(recorded) == 3
+    env.reset(seed=5)
+    env.reset(seed=6)
+    assert len(recorded) == 4
+
+
 def test_the_mean_demonstration_succeeds_and_a_path_into_an_obstacle_does_not():
     env = gym.make(IDS[1])
     obs, _ = env.reset(seed=0)

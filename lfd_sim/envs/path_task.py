@@ -4,7 +4,10 @@ and answers with a carry path, which physics then executes and scores.
 - ``reset(seed=s)`` records the case's demonstrations for seed s, exactly as the
   benchmark's cell (case, s) does (same seeds, same start point), so an agent and the
   benchmark's methods can be compared on the same episodes. Without a seed, the episode
-  seed is drawn from the environment's generator.
+  seed is drawn from the environment's generator. The recording is a function of the
+  case and the seed alone, so the environment keeps the last :data:`RECORDINGS_KEPT`
+  seeds' demonstrations: a reset to a seed seen before (an evaluation over fixed seeds,
+  Gymnasium's own checker) simulates no demonstrator again, with the same bits.
 - Observation (a Dict, lengths in m): ``demos`` (n, T, 3); ``start`` (3,), the object's
   centre on the belt (the gripper grasps it there, or downstream on a moving belt, and
   the episode joins the grasp point to the path's first point); ``goal`` (3,), the
@@ -26,6 +29,7 @@ and answers with a carry path, which physics then executes and scores.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from typing import Any
 
 import gymnasium as gym
@@ -58,6 +62,9 @@ MAX_OBSTACLES = 8
 RENDER_FPS = 30
 _KINDS = {"box": 1.0, "cylinder": 2.0, "human": 3.0}
 _BOUND = 10.0  # [m]: generous finite bounds of the observation boxes
+#: Episode seeds whose recorded demonstrations an environment keeps (least recently used
+#: first out): ~24 kB each for 5 demonstrations of 200 points.
+RECORDINGS_KEPT = 32
 
 
 def env_id(case_id: str) -> str:
@@ -116,6 +123,23 @@ class PathTaskEnv(gym.Env):
         self._start_xy: np.ndarray | None = None
         self._renderer: FrameRenderer | None = None
         self._frames: list[np.ndarray] = []
+        # Episode seed -> (demonstrations (n, T, 3) [m], read-only; demos rejected).
+        self._recordings: OrderedDict[int, tuple[np.ndarray, int]] = OrderedDict()
+
+    def _recorded(self, episode: int) -> tuple[np.ndarray, int]:
+        """The case's demonstrations of episode seed ``episode``, (n, T, 3) in [m], and how
+        many demonstrations the recording rejected: recorded once per seed while kept."""
+        if episode in self._recordings:
+            self._recordings.move_to_end(episode)
+            return self._recordings[episode]
+        seeds = cell_seeds(self.case.seed_id, episode)
+        recorded = generate_demonstrations(self._cell, np.random.default_rng(seeds.demos))
+        positions = recorded.demos.positions.copy()
+        positions.flags.writeable = False
+        self._recordings[episode] = (positions, recorded.rejected)
+        if len(self._recordings) > RECORDINGS_KEPT:
+            self._recordings.popitem(last=False)
+        return positions, recorded.rejected
 
     def reset(
         self, *, seed: int | None = None, options: dict | None = None
@@ -123,7 +147,7 @@ class PathTaskEnv(gym.Env):
         super().reset(seed=seed)
         episode = int(seed) if seed is not None else int(self.np_random.integers(2**31 - 1))
         seeds = cell_seeds(self.case.seed_id, episode)
-        recorded = generate_demonstrations(self._cell, np.random.default_rng(seeds.demos))
+        demos, rejected = self._recorded(episode)
         self._start_xy = episode_start_xy(self.case, np.random.default_rng(seeds.test))
         b = self.case.box
         obstacles = np.zeros((MAX_OBSTACLES, 7))
@@ -139,7 +163,7 @@ class PathTaskEnv(gym.Env):
                 centre[2] += o.size[1] / 2
             obstacles[i] = [*centre, *half, _KINDS[o.kind]]
         self._obs = {
-            "demos": recorded.demos.positions.copy(),
+            "demos": demos.copy(),
             "start": object_start_position(self._cell, self._start_xy),
             "goal": np.array([b.pos[0], b.pos[1], b.pos[2] + b.height]),
             "obstacles": obstacles,
@@ -152,7 +176,7 @@ class PathTaskEnv(gym.Env):
             start.reset(HOME_Q, self._obs["start"])
             overlay = Overlay(demos_m=self._obs["demos"], caption=f"{self.case.id} seed {episode}")
             self._frames = [self._render_state(start.data.qpos.copy(), overlay)]
-        return self._copy_obs(), {"episode_seed": episode, "rejected_demos": recorded.rejected}
+        return self._copy_obs(), {"episode_seed": episode, "rejected_demos": rejected}
 
     def step(self, action: np.ndarray) -> tuple[dict[str, Any], float, bool, bool, dict[str, Any]]:
         if self._obs is None or self._start_xy is None:

@@ -100,11 +100,19 @@ class CellSim:
         d.ctrl[self._act_pos] = q_ref
         d.ctrl[self._act_vel] = v_ref
         d.ctrl[self._act_grip] = grip
-        watch = self._has_obstacles and self.contact.time is None
-        for _ in range(self.n_sub):
-            mujoco.mj_step(m, d)
-            if watch and d.ncon and self._watched_pair[d.contact.geom @ self._pair_key].any():
-                watch = not self._watch_contacts()
+        if self._has_obstacles and self.contact.time is None:
+            for done in range(1, self.n_sub + 1):
+                mujoco.mj_step(m, d)
+                if d.ncon and self._watched_pair[d.contact.geom @ self._pair_key].any():
+                    if self._watch_contacts():
+                        # The first contact is on record: the rest is stepped unwatched.
+                        if done < self.n_sub:
+                            mujoco.mj_step(m, d, self.n_sub - done)
+                        break
+        else:
+            # No contact to watch: the substeps in one call, the same steps bit for bit
+            # without a Python round trip per substep.
+            mujoco.mj_step(m, d, self.n_sub)
         bad_qacc = d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number > 0
         return bool(np.all(np.isfinite(d.qpos)) and not bad_qacc)
 

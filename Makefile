@@ -26,10 +26,12 @@ lint: $(STAMP)
 	$(PY) -m mypy
 
 # The unit suite on every core (pytest-xdist): its tests share no files and results do not
-# depend on the order or the process a test runs in. TEST_JOBS=0 runs it in this process.
+# depend on the order or the process a test runs in. Tests that read one module-scoped run
+# are marked as an xdist_group, which `--dist loadgroup` keeps on one worker so the run is
+# made once. TEST_JOBS=0 runs the suite in this process.
 TEST_JOBS ?= auto
 unit: $(STAMP)
-	$(PY) -m pytest -q -n $(TEST_JOBS)
+	$(PY) -m pytest -q -n $(TEST_JOBS) --dist loadgroup
 
 # The regression gate: the quick suite from scratch, checked against the committed baseline.
 gate: $(STAMP)
@@ -78,7 +80,7 @@ test-py312:
 	test -x .venv312/bin/python || PYENV_VERSION=3.12.1 $(PYTHON312) -m venv .venv312
 	.venv312/bin/python -m pip install --quiet --upgrade pip
 	.venv312/bin/python -m pip install --quiet -e '.[test]' -c $(LOCK)
-	.venv312/bin/python -m pytest -q -n $(TEST_JOBS)
+	.venv312/bin/python -m pytest -q -n $(TEST_JOBS) --dist loadgroup
 
 clean:
 	rm -rf $(VENV) .venv312 build .pytest_cache .hypothesis

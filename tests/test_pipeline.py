@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 
+import pytest
 from conftest import narrow_k
 
 from lfd_sim.bench import METHODS
@@ -17,9 +18,16 @@ from lfd_sim.studies.pipeline import ReproductionPlan, reproduce, stages
 from lfd_sim.studies.staleness import KEY_FIELD, study_key
 from lfd_sim.task.families import generated_layouts
 
+#: The small reproduction's tests share its one run: on one xdist worker (make unit runs
+#: ``--dist loadgroup``), the fixture runs once for the module.
+pytestmark = pytest.mark.xdist_group("small-reproduction")
 
-def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
-    out = tmp_path / "repro"
+
+@pytest.fixture(scope="module")
+def small_reproduction(tmp_path_factory):
+    """(plan, run.json, the stages announced, the extra stage's calls) of a reproduction
+    of every stage on one case, K up to 21, one seed."""
+    out = tmp_path_factory.mktemp("small") / "repro"
     plan = ReproductionPlan(
         out=out,
         cases=(narrow_k(load_case("case4_moving_conveyor")),),
@@ -39,11 +47,17 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
         cache=Cache.at(out / ".cache"),
         command="test",
     )
-    extra_calls = []
-    announced = []
+    extra_calls: list[int] = []
+    announced: list[str] = []
     run = reproduce(
         plan, extra=[("extra", lambda: extra_calls.append(1))], announce=announced.append
     )
+    return plan, run, announced, extra_calls
+
+
+def test_a_small_reproduction_runs_every_stage_and_resumes(small_reproduction):
+    plan, run, announced, extra_calls = small_reproduction
+    out = plan.out
     assert announced == [
         "sweep",
         "min-jerk",
@@ -87,7 +101,7 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
         "datasets/lasa/rows.jsonl",
     )
     before = {p: (out / p).read_bytes() for p in kept}
-    announced.clear()
+    announced = []
     run = reproduce(plan, announce=announced.append)
     assert announced == ["sweep", "min-jerk", "generalisation", "lasa", "figure-data"]
     assert {p: (out / p).read_bytes() for p in before} == before
@@ -110,30 +124,25 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(tmp_path):
     assert again["cases"]["case4_moving_conveyor"]["sa-rl-polish"]["version"] == 2
 
 
-def test_the_generalisation_stage_records_its_families_and_the_report_reads_them(tmp_path):
-    out = tmp_path / "repro"
-    layout = generated_layouts("slalom")[0]
-    plan = ReproductionPlan(
-        out=out,
-        cases=(),
-        generalisation_seeds=1,
-        generalisation_layouts=(layout,),
-        workers=1,
-    )
-    # Only the generalisation stage: the sweep over no cases and the studies are empty.
-    (_, work) = next(s for s in stages(plan) if s[0] == "generalisation")
-    work()
+def test_the_generalisation_stage_records_its_families_and_the_report_reads_them(
+    small_reproduction,
+):
+    # The small reproduction's generalisation stage: one open-carry layout, one seed.
+    plan, *_ = small_reproduction
+    out = plan.out
+    (layout,) = plan.generalisation_layouts
     families = json.loads((out / "generalisation" / "families.json").read_text())
-    assert list(families) == ["slalom"] and "fates" not in families["slalom"]
-    assert families["slalom"]["kept"] == len(generated_layouts("slalom"))
-    assert families["slalom"]["layouts"] == [layout.stem] and families["slalom"]["seeds"] == [0]
+    family = "open-carry"
+    assert list(families) == [family] and "fates" not in families[family]
+    assert families[family]["kept"] == len(generated_layouts(family))
+    assert families[family]["layouts"] == [layout.stem] and families[family]["seeds"] == [0]
     results, _ = load_results(out / "generalisation" / "episodes.jsonl")
     assert {r.case for r in results} == {layout.stem} and len(results) == len(suite_methods())
     lines = generalisation_markdown(
         results, families, sorted(METHODS), {m: (1, 1) for m in METHODS}
     )
     text = "\n".join(lines)
-    assert "| slalom |" in text and "shipped cases" in text
+    assert f"| {family} |" in text and "shipped cases" in text
     # The full suite's own methods are named as left out, not shown as failing.
     left_out = ", ".join(sorted(FULL_SUITE_ONLY))
     assert f"({left_out}: not run in this suite)" in text and "| gmr-bic |" not in text

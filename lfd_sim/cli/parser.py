@@ -557,11 +557,23 @@ def build_parser() -> argparse.ArgumentParser:
         "which",
         nargs="*",
         default=["learning", "sim", "work"],
-        choices=["learning", "sim", "work", "video", "profile", "scale", "gmr-bic"],
+        choices=[
+            "learning",
+            "sim",
+            "work",
+            "video",
+            "profile",
+            "scale",
+            "gmr-bic",
+            "em-tolerance",
+            "floor",
+        ],
         help="which benchmarks (default: learning sim work; video needs an OpenGL platform; "
         "profile: where one (case, seed) group's time goes, stage by stage and by function; "
         "scale: 10,000 stand-in cells through Dask, the result files and a killed client; "
-        "gmr-bic: its stopping rule over K against the full scan)",
+        "gmr-bic: its stopping rule over K against the full scan; em-tolerance: looser EM "
+        "tolerances against the committed cells, by the equal-verdicts rule; floor: the "
+        "committed reproduction's CPU, simulation against learning, from its cells)",
     )
     p.add_argument("--out", default="benchmarks/results")
     p.add_argument("--quick", action="store_true", help="fewer repeats")

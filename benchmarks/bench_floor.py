@@ -19,18 +19,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from lfd_sim.results.episodes import load_results
+from lfd_sim.report.stage_times import SWEEP_STAGE_DIRS
+from lfd_sim.results.episodes import EPISODES_FILE, load_results
 
 REPRODUCTION = Path(__file__).resolve().parent / "reproduction"
-#: The sweeps of the reproduction, each a directory of cells.
-SWEEPS = ("", "difficulty", "generalisation", "min-jerk", "k_tradeoff")
-#: Stages of run.json that run cells (the rest are learning or drawing alone).
-CELL_STAGES = ("sweep", "difficulty", "generalisation", "min-jerk", "k-tradeoff")
 
 
 def sweep_cpu(directory: Path) -> dict[str, float]:
     """CPU seconds of one sweep's cells: demonstrations, episodes and learning."""
-    results, _ = load_results(directory / "episodes.jsonl")
+    results, _ = load_results(directory / EPISODES_FILE)
     groups: dict[tuple[str, int], float] = {}
     episode = learning = 0.0
     for r in results:
@@ -50,13 +47,14 @@ def sweep_cpu(directory: Path) -> dict[str, float]:
 def main(quick: bool = False) -> dict:
     run = json.loads((REPRODUCTION / "run.json").read_text())
     workers = int(run.get("workers") or 1)
-    sweeps = {name or "sweep": sweep_cpu(REPRODUCTION / name) for name in SWEEPS}
+    # The stages that run cells, each into its own directory; the rest run none.
+    sweeps = {stage: sweep_cpu(REPRODUCTION / where) for stage, where in SWEEP_STAGE_DIRS.items()}
     simulation = sum(s["demonstrations_s"] + s["episodes_s"] for s in sweeps.values())
     learning = sum(s["learning_s"] for s in sweeps.values())
     studies = {
         name: round(stage["wall_s"] / 60, 1)
         for name, stage in run["stages"].items()
-        if name not in CELL_STAGES
+        if name not in SWEEP_STAGE_DIRS
     }
     return {
         "workers": workers,

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from lfd_sim.results.episodes import EpisodeResult, append_result
+from lfd_sim.report.stage_times import SWEEP_STAGE_DIRS
+from lfd_sim.results.episodes import EPISODES_FILE, EpisodeResult, append_result
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -41,7 +42,7 @@ def test_a_groups_demonstrations_count_once_and_each_cells_work_once(floor, tmp_
         _cell("c", 1, "bic", 4.0, 5.0, 1.0),
         _cell("c@takt=12", 0, "bic", 0.0, 0.0, 0.0),
     ):
-        append_result(tmp_path / "episodes.jsonl", cell)
+        append_result(tmp_path / EPISODES_FILE, cell)
     got = floor.sweep_cpu(tmp_path)
     assert got == {
         "cells": 4,
@@ -55,7 +56,7 @@ def test_a_groups_demonstrations_count_once_and_each_cells_work_once(floor, tmp_
 def test_the_committed_reproduction_adds_up(floor):
     result = floor.main()
     for name, sweep in result["sweeps"].items():
-        where = floor.REPRODUCTION / ("" if name == "sweep" else name) / "episodes.jsonl"
+        where = floor.REPRODUCTION / SWEEP_STAGE_DIRS[name] / EPISODES_FILE
         assert sweep["cells"] == len(where.read_text().splitlines()), name
     simulation = sum(s["demonstrations_s"] + s["episodes_s"] for s in result["sweeps"].values())
     assert result["simulation_cpu_min"] == round(simulation / 60, 1)

@@ -126,14 +126,14 @@ class PathTaskEnv(gym.Env):
         # Episode seed -> (demonstrations (n, T, 3) [m], read-only; demos rejected).
         self._recordings: OrderedDict[int, tuple[np.ndarray, int]] = OrderedDict()
 
-    def _recorded(self, episode: int) -> tuple[np.ndarray, int]:
-        """The case's demonstrations of episode seed ``episode``, (n, T, 3) in [m], and how
-        many demonstrations the recording rejected: recorded once per seed while kept."""
+    def _recorded(self, episode: int, demos_seed: np.random.SeedSequence) -> tuple[np.ndarray, int]:
+        """The case's demonstrations of episode seed ``episode`` (drawn from its cell seed
+        ``demos_seed``), (n, T, 3) in [m], and how many demonstrations the recording
+        rejected: recorded once per seed while kept."""
         if episode in self._recordings:
             self._recordings.move_to_end(episode)
             return self._recordings[episode]
-        seeds = cell_seeds(self.case.seed_id, episode)
-        recorded = generate_demonstrations(self._cell, np.random.default_rng(seeds.demos))
+        recorded = generate_demonstrations(self._cell, np.random.default_rng(demos_seed))
         positions = recorded.demos.positions.copy()
         positions.flags.writeable = False
         self._recordings[episode] = (positions, recorded.rejected)
@@ -147,7 +147,7 @@ class PathTaskEnv(gym.Env):
         super().reset(seed=seed)
         episode = int(seed) if seed is not None else int(self.np_random.integers(2**31 - 1))
         seeds = cell_seeds(self.case.seed_id, episode)
-        demos, rejected = self._recorded(episode)
+        demos, rejected = self._recorded(episode, seeds.demos)
         self._start_xy = episode_start_xy(self.case, np.random.default_rng(seeds.test))
         b = self.case.box
         obstacles = np.zeros((MAX_OBSTACLES, 7))

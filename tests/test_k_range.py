@@ -5,7 +5,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from lfd_sim.bench.methods import FULL_SUITE_ONLY, METHODS, suite_methods
+from lfd_sim.learning import default_space
+from lfd_sim.learning.learn import K_GRID, K_RANGE
 from lfd_sim.report.data import Results
 from lfd_sim.report.k_range import MAX_AT_BOUND, at_upper_bound, k_bound_markdown
 from lfd_sim.results.episodes import EpisodeResult
@@ -41,6 +45,17 @@ def test_the_rule_allows_exactly_its_share():
     cells = [_cell("a", "bic", s, 60 if s < 1 else 30) for s in range(10)]
     table = "\n".join(k_bound_markdown(at_upper_bound(cells, {"a": 60}), [60]))
     assert "| bic | 1/10 = 10.0% | yes |" in table
+
+
+def test_learn_paths_default_grid_is_every_k_to_20_then_one_ratio_to_100():
+    assert K_GRID[:19] == tuple(range(2, 21)) and K_RANGE == (2, 100)
+    steps = np.array(K_GRID[18:], dtype=float)
+    ratios = steps[1:] / steps[:-1]
+    assert len(ratios) == 12 and np.all(np.abs(ratios - 5 ** (1 / 12)) < 0.035), ratios
+    assert all(np.diff(K_GRID) > 0)
+    # Fewer points than the grid's top: the grid stops at the number of points.
+    demos = np.random.default_rng(0).normal(size=(2, 20, 2))
+    assert default_space(demos).n_components == tuple(k for k in K_GRID if k <= 40)
 
 
 def test_every_shipped_case_has_the_default_range():

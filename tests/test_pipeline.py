@@ -79,6 +79,7 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(small_reproduction):
         "realism.json",
         "run.json",
         "datasets/lasa/evaluation.json",
+        "datasets/lasa/reach.json",
         "generalisation/episodes.jsonl",
         "generalisation/families.json",
     )
@@ -99,6 +100,7 @@ def test_a_small_reproduction_runs_every_stage_and_resumes(small_reproduction):
         "sf.json",
         "figure_data/case4_moving_conveyor.npz",
         "datasets/lasa/rows.jsonl",
+        "datasets/lasa/reach.json",
     )
     before = {p: (out / p).read_bytes() for p in kept}
     announced = []

@@ -45,6 +45,7 @@ from lfd_sim.learning import (
     even_in_length,
     reproduction_variance,
 )
+from lfd_sim.learning.learn import K_GRID
 from lfd_sim.learning.path.geometry import Obstacle
 from lfd_sim.results.records import AxisValues, LearningRecord, PathCurvature
 
@@ -88,22 +89,23 @@ class LearnerSetting:
         gmr: The GMR criteria's search and cut-in (see :data:`GmrLearner`).
         case_id: The case (or dataset shape) learned on.
         seed: The cell's seed (a given path's file is chosen by it).
-        k_range: gmr-bic's K range, (k_min, k_max).
+        k_values: The Ks gmr-bic and cv-ll choose from, ascending; dp-gmm's upper bound
+            is the greatest (a case's k_min to k_max; a dataset's, the default grid's).
         gmr_bic_seed: gmr-bic's EM seed.
         plugin_seed: A plug-in's seed (``LearnerContext.seed``).
         obstacles: The case's obstacles, for a plug-in (none on a dataset).
-        gmr_bic_fits: gmr-bic's fitted policy per K range, shared by the cases of a
+        gmr_bic_fits: gmr-bic's fitted policy per K values, shared by the cases of a
             sibling group (their demonstrations are the same).
     """
 
     gmr: GmrLearner
     case_id: str
     seed: int = 0
-    k_range: tuple[int, int] = (2, 21)
+    k_values: tuple[int, ...] = K_GRID
     gmr_bic_seed: int = 0
     plugin_seed: int = 0
     obstacles: tuple[Obstacle, ...] = ()
-    gmr_bic_fits: dict[tuple[int, int], GMRBICPolicy] = field(default_factory=dict)
+    gmr_bic_fits: dict[tuple[int, ...], GMRBICPolicy] = field(default_factory=dict)
 
 
 def adapt_for(
@@ -206,12 +208,12 @@ def _learn_gmr_bic(demos: DemonstrationSet, sink: LearningSink, setting: Learner
     """Fit the gmr package's GMM over the K range (stopped by :data:`BENCHMARK_PATIENCE`),
     keep the least BIC; the cut-in adapts its GMR path at the grasp, as for the project's
     GMR methods."""
-    ks = setting.k_range
+    ks = setting.k_values
     policy = setting.gmr_bic_fits.get(ks)
     if policy is None:
         policy = fit_gmr_bic(
             demos,
-            range(ks[0], ks[1] + 1),
+            ks,
             seed=setting.gmr_bic_seed,
             patience=BENCHMARK_PATIENCE,
         )
@@ -230,13 +232,12 @@ def _learn_model_selection(
     learner: str, demos: DemonstrationSet, sink: LearningSink, setting: LearnerSetting
 ) -> Adapt:
     """A model-selection baseline (the Dirichlet-process GMM, or K by cross-validated
-    likelihood) over the case's K range; the cut-in adapts its GMR path at the grasp."""
-    k_min, k_max = setting.k_range
+    likelihood) over the setting's K values; the cut-in adapts its GMR path at the grasp."""
     policy: DPGMMPolicy | CVLikelihoodPolicy
     if learner == "dp-gmm":
-        policy = fit_dp_gmm(demos, k_max, seed=setting.gmr_bic_seed)
+        policy = fit_dp_gmm(demos, max(setting.k_values), seed=setting.gmr_bic_seed)
     else:
-        policy = fit_cv_likelihood(demos, range(k_min, k_max + 1), seed=setting.gmr_bic_seed)
+        policy = fit_cv_likelihood(demos, setting.k_values, seed=setting.gmr_bic_seed)
     path_m = policy.reproduce()
     _baseline_record(sink, learner, path_m, demos, n_components=policy.n_components)
 

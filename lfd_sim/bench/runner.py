@@ -308,7 +308,7 @@ class _SharedFits:
         self._noise_free: dict[int, FittedGMM] = {}  # shared by every evaluator here
         self._searches: dict[Method, tuple[SearchResult, float | None]] = {}
         #: gmr-bic's policy per (k_min, k_max).
-        self.gmr_bic: dict[tuple[int, int], GMRBICPolicy] = {}
+        self.gmr_bic: dict[tuple[int, ...], GMRBICPolicy] = {}
 
     def searched(self, method: Method) -> tuple[SearchResult, float | None]:
         """The method's :func:`search` on its evaluator, run once per group."""
@@ -524,7 +524,7 @@ def _learn(
             gmr=lambda m, sink: _learn_gmr(case, m, recorded, seeds, plan, shared.get(m), searched),
             case_id=case.id,
             seed=seed,
-            k_range=(case.search.k_min, case.search.k_max),
+            k_values=tuple(range(case.search.k_min, case.search.k_max + 1)),
             gmr_bic_seed=int(seeds.evaluator.generate_state(1)[0]),
             plugin_seed=int(seeds.optimiser.generate_state(1)[0]),
             obstacles=obstacle_primitives(case),

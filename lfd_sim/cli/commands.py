@@ -482,19 +482,27 @@ def cmd_learn(args: argparse.Namespace) -> int:
 
     from lfd_sim.learning import SearchSpace, learn_path
     from lfd_sim.learning.data.demo_files import read_demo_file
+    from lfd_sim.learning.learn import K_GRID
     from lfd_sim.results.episodes import write_atomic
 
     out = new_file(args.out, (".npz",))
     recordings, times = read_demo_file(args.demos)
     space = None
-    if args.mu_noise is not None or args.sigma_noise is not None or args.k_max is not None:
+    overrides = (args.mu_noise, args.sigma_noise, args.k_max)
+    if any(v is not None for v in overrides) or args.k_min != K_GRID[0]:
         from lfd_sim.learning import as_demo_array, default_space
 
         default = default_space(as_demo_array(recordings, times, args.n_points))
+        # --k-max asks for every K up to it; without it, the default grid's Ks from --k-min.
+        ks = (
+            tuple(range(args.k_min, args.k_max + 1))
+            if args.k_max is not None
+            else tuple(k for k in default.n_components if k >= args.k_min)
+        )
         space = SearchSpace(
             args.mu_noise if args.mu_noise is not None else default.mu_noise,
             args.sigma_noise if args.sigma_noise is not None else default.sigma_noise,
-            tuple(range(args.k_min, (args.k_max or max(default.n_components)) + 1)),
+            ks,
         )
     learned = learn_path(
         recordings,
@@ -564,7 +572,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     )
     summary = read_evaluation(summary_file)
     assert summary is not None  # just written
-    print("\n".join(dataset_markdown({"rows": dataset_rows(summary)})))
+    shown = {key: summary.get(key) for key in ("k_range", "k_values")}
+    print("\n".join(dataset_markdown({**shown, "rows": dataset_rows(summary)})))
     print(f"summary -> {summary_file}")
     return 0
 

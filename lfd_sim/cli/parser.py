@@ -125,8 +125,14 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="sigma_noise values, demos' unit (default: from their spread)",
     )
-    p.add_argument("--k-min", type=int_at_least(2, 1000), default=2, help="least K")
-    p.add_argument("--k-max", type=int_at_least(2, 1000), default=None, help="largest K")
+    p.add_argument("--k-min", type=int_at_least(2, 1000), default=2, help="least K (default 2)")
+    p.add_argument(
+        "--k-max",
+        type=int_at_least(2, 1000),
+        default=None,
+        help="largest K: every K from --k-min to it (default: the grid 2-20, then ~14 %% "
+        "steps to 100, capped by the points)",
+    )
     p.add_argument("--out", required=True, help="the .npz path (and its .json summary)")
     p = command(
         "validate",

@@ -29,8 +29,18 @@ from lfd_sim.learning.threads import single_threaded
 #: Default noise grid, as fractions of the demonstrations' spread (see default_space).
 MU_FRACTIONS = (-0.1, -0.05, 0.0, 0.05, 0.1)
 SIGMA_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4)
-#: Default K range (capped by the number of fitted points).
-K_RANGE = (2, 21)
+#: Default K grid (capped by the number of fitted points): every K from 2 to 20, then 12
+#: steps of one ratio, 5 ** (1 / 12) ~ 1.14, to 100 (23, 26, ..., 87, 100). Why it reaches
+#: 100: on LASA's 26 shapes a noise-free fit of every K from 2 to 100 puts the least BIC at
+#: K 52-81 and the least Eudis at 13-93, so a grid that stops at 21 binds the criteria (the
+#: report's rule: at most 10 % of a method's fits at the upper bound). Why relative steps
+#: past 20: the criteria's curves are flat there and a fit's cost grows with K; the grid's
+#: summed K is 845, 3.7x that of 2-21 (230), where every K to 100 would be 5,049 (22x).
+K_GRID: tuple[int, ...] = tuple(range(2, 21)) + tuple(
+    round(20 * 5 ** (i / 12)) for i in range(1, 13)
+)
+#: The default grid's least and greatest K.
+K_RANGE = (K_GRID[0], K_GRID[-1])
 
 
 @dataclass(frozen=True, eq=False)
@@ -167,14 +177,14 @@ def default_space(demos: np.ndarray) -> SearchSpace:
 
     With s = :func:`spread` (the demonstrations' own variation): mu_noise in
     {-0.1, -0.05, 0, 0.05, 0.1} * s, sigma_noise in {0, 0.1, 0.2, 0.3, 0.4} * s, and K
-    from 2 to 21 (at most the number of points). Because it scales with the demos, the
-    grid is in their unit and the search is equivariant. Identical demonstrations
-    (s = 0) get no noise.
+    on :data:`K_GRID` (2-20, then ~14 % steps to 100; at most the number of points).
+    Because it scales with the demos, the grid is in their unit and the search is
+    equivariant. Identical demonstrations (s = 0) get no noise.
     """
     s = spread(demos)
     n, t_len, _ = demos.shape
-    k_max = max(2, min(K_RANGE[1], n * t_len))
-    ks = tuple(range(K_RANGE[0], k_max + 1))
+    k_max = max(K_GRID[0], n * t_len)
+    ks = tuple(k for k in K_GRID if k <= k_max)
     if not (s > 0 and math.isfinite(s)):
         return SearchSpace((0.0,), (0.0,), ks)
     return SearchSpace(

@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.errors import ResultsFileError
-from lfd_sim.report.evaluation import ERRORS, SUMMARY_FILE, read_evaluation
+from lfd_sim.report.evaluation import ERRORS, SUMMARY_FILE, read_evaluation, read_reach
 from lfd_sim.report.k_range import MAX_AT_BOUND
 from lfd_sim.report.markdown import md_table
 from lfd_sim.results.episodes import EpisodeResult, load_results
@@ -228,7 +228,7 @@ def _datasets(dirs: Sequence[Path]) -> list[tuple[str, dict[str, Any]]]:
                     merged["methods"] = {**summary["methods"], **found[key][1]["methods"]}
                     found[key] = (found[key][0], merged)
                 else:
-                    found[key] = (str(file.parent), summary)
+                    found[key] = (str(file.parent), {**summary, "reach": read_reach(file.parent)})
     return list(found.values())
 
 
@@ -277,6 +277,8 @@ def leaderboard(
                 "shapes": len(summary["shapes"]),
                 "protocol": summary["protocol"],
                 "k_range": summary.get("k_range"),
+                "k_values": summary.get("k_values"),
+                "reach": summary.get("reach"),
                 "rows": dataset_rows(summary),
             }
             for source, summary in datasets
@@ -392,6 +394,50 @@ def pair_matrix_markdown(pairs: dict[str, Any], order: Sequence[str]) -> list[st
     return md_table(["row vs column", *ranked], rows)
 
 
+def reach_markdown(reach: dict[str, Any]) -> list[str]:
+    """The reach study's table: each criterion's noise-free least K past the grid."""
+    top, shapes = reach["grid_top"], len(reach["shapes"])
+    rows = [
+        [
+            c,
+            f"{s['median_k']:g}",
+            f"{s['k_span'][0]}-{s['k_span'][1]}",
+            f"{s['past_grid'][0]}/{shapes}",
+        ]
+        for c, s in reach["criteria_summary"].items()
+    ]
+    return [
+        "",
+        f"How far past the grid's K = {top} the choices lie (the reach study, "
+        f"`reach.json`): on each shape's training demonstrations in m, noise-free, one fit "
+        f"per K = {_runs(reach['k_values'])}, each criterion's least K by an exhaustive "
+        "search (the literal IBE's sf over the whole table) at the first repetition's seed. "
+        "The protocol's rows search the noise grid too, so their K may differ.",
+        "",
+        *md_table(
+            ("criterion", "median least K", "least K over shapes", f"shapes past K = {top}"),
+            rows,
+        ),
+    ]
+
+
+def _runs(values: Sequence[int]) -> str:
+    """Ascending integers with their runs of consecutive values shortened:
+    (2, 3, 4, 7, 9, 10) -> "2-4, 7, 9, 10" (a run of two stays two values)."""
+    parts: list[str] = []
+    start = prev = values[0]
+    for v in [*values[1:], None]:
+        if v is not None and v == prev + 1:
+            prev = v
+            continue
+        parts += (
+            [f"{start}-{prev}"] if prev - start >= 2 else list(map(str, range(start, prev + 1)))
+        )
+        if v is not None:
+            start = prev = v
+    return ", ".join(parts)
+
+
 def dataset_markdown(dataset: dict[str, Any]) -> list[str]:
     """One dataset protocol's table."""
     rows = []
@@ -431,13 +477,18 @@ def dataset_markdown(dataset: dict[str, Any]) -> list[str]:
     )
     table = md_table(header, rows)
     if any(r.get("k_at_bound") for r in dataset["rows"]):
+        grid = dataset.get("k_values")
         table += [
             "Fits at the K range's upper bound: the shipped cases' rule allows at most "
             f"{MAX_AT_BOUND:.0%} of a method's fits there (a range that binds chooses in the "
-            "criterion's stead). Rows `in mm` are the literal IBE on the demonstrations in "
+            "criterion's stead)."
+            + (f" The methods that choose K choose from K = {_runs(grid)}." if grid else "")
+            + " Rows `in mm` are the literal IBE on the demonstrations in "
             "mm, beside the protocol's metres: its choice depends on the unit (claim 7).",
             "",
         ]
+    if dataset.get("reach"):
+        table += reach_markdown(dataset["reach"])
     if any(r["rank"] is None for r in dataset["rows"]):
         table += [
             "",

@@ -7,16 +7,17 @@ shape, learn from demonstrations 1-4, reproduce from the start of each of demons
 max(1, floor(3n/7)) are held out (3 of 7, as on LASA).
 
 * Each method learns through the cells' learner factory (:mod:`lfd_sim.bench.adapters`):
-  the GMR
-  criteria by their search on :func:`lfd_sim.learning.learn_path`'s default grid (its
-  noise scaled to the demonstrations' spread, K from 2 to 21) and the cut-in, ``dmp``,
-  ``promp``, ``gmr-bic`` and the trivial baselines as in the cells, a plug-in with a
+  the GMR criteria by their search on :func:`lfd_sim.learning.learn_path`'s default grid
+  (its noise scaled to the demonstrations' spread, K on
+  :data:`~lfd_sim.learning.learn.K_GRID`, 2 to 100) and the cut-in; ``gmr-bic`` and
+  ``cv-ll`` choose from the same Ks and ``dp-gmm`` has 100 components; ``dmp``, ``promp``
+  and the trivial baselines as in the cells; a plug-in with a
   :class:`~lfd_sim.bench.learners.LearnerContext` without obstacles.
   ``ibe-constrained`` is left out: a dataset has no obstacles to keep clear of.
 * The literal IBE's choice depends on the unit of length (claim 7): ``ibe`` and
   ``ibe-paper`` also run on the demonstrations in mm (:data:`UNIT_SENSITIVE`, rows labelled
   ``ibe in mm``), beside the protocol's metres; every other method is unit-free here.
-* Each summary counts a method's fits at the K range's upper bound (:data:`K_RANGE`'s 21),
+* Each summary counts a method's fits at the K grid's upper bound (:data:`K_RANGE`'s 100),
   which the report holds to the shipped cases' rule (at most 10 % of them).
 * Repetitions reseed a method's own randomness (fits, search); the deterministic
   methods (``dmp``, ``promp``, the trivial baselines) are run once, their repetitions
@@ -60,7 +61,7 @@ from lfd_sim.learning import (
     learn_path,
     single_threaded,
 )
-from lfd_sim.learning.learn import K_RANGE
+from lfd_sim.learning.learn import K_GRID, K_RANGE
 from lfd_sim.report.evaluation import ERRORS, EVALUATION_VERSION, ROWS_FILE, SUMMARY_FILE
 from lfd_sim.results.episodes import write_atomic
 from lfd_sim.studies.datasets import LASA, Shape, lasa_shapes, load_file, load_lasa
@@ -124,7 +125,8 @@ def learner(
 
     The GMR criteria search :func:`~lfd_sim.learning.learn_path`'s default grid (noise-free
     for the methods without noise) and the cut-in adapts the chosen path; gmr-bic fits
-    K from 2 to 21, as that grid's K range; a plug-in gets no obstacles.
+    K on that grid's Ks, as do cv-ll (and dp-gmm up to its greatest); a plug-in gets no
+    obstacles.
 
     Returns:
         (start (3,) [m] -> path (N, 3) [m], what the fit chose: ``n_components``).
@@ -146,7 +148,11 @@ def learner(
 
     sink = DatasetSink()
     setting = LearnerSetting(
-        gmr=gmr, case_id=name, k_range=(2, 21), gmr_bic_seed=seed, plugin_seed=seed
+        gmr=gmr,
+        case_id=name,
+        k_values=K_GRID,
+        gmr_bic_seed=seed,
+        plugin_seed=seed,
     )
     adapt, _ = adapt_for(method, demos, sink, setting)
     k = sink.learning.n_components
@@ -329,6 +335,7 @@ def evaluate_dataset(
         },
         "shapes": names,
         "k_range": list(K_RANGE),
+        "k_values": list(K_GRID),
         "methods": summarise(rows, labels),
         # Summed over the runs that built the rows: a resume that had nothing to do must
         # not report its own few milliseconds as the protocol's cost.

@@ -8,7 +8,8 @@ optimiser curves
 (:mod:`lfd_sim.studies.difficulty`), the K trade-off study
 (:mod:`lfd_sim.studies.k_tradeoff`), the generalisation suite (every
 method on the generated layouts of :mod:`lfd_sim.task.families`), the LASA protocol
-(:mod:`lfd_sim.studies.evaluate`) and each case's figure data
+(:mod:`lfd_sim.studies.evaluate`, with the reach study :mod:`lfd_sim.studies.k_reach`)
+and each case's figure data
 (:mod:`lfd_sim.studies.figure_data`, skipped when current); a caller adds its own
 stages after them (the CLI adds the figures, which live in :mod:`lfd_sim.viz`). Every
 stage resumes: the sweeps per cell, the studies as a whole (a study file on disk is not
@@ -58,6 +59,7 @@ from lfd_sim.studies.difficulty import (
 from lfd_sim.studies.evaluate import NOT_APPLICABLE, evaluate_dataset
 from lfd_sim.studies.figure_data import write_figure_data
 from lfd_sim.studies.generate import generation_file
+from lfd_sim.studies.k_reach import reach_study
 from lfd_sim.studies.k_tradeoff import k_tradeoff_study
 from lfd_sim.studies.optimisers import run_study
 from lfd_sim.studies.realism import realism_study
@@ -338,8 +340,9 @@ def _family_record(layouts: list[Path]) -> dict[str, Any]:
 
 
 def _lasa(plan: ReproductionPlan, note: Callable[[str], None] | None) -> None:
-    """The LASA protocol for every method that applies (``lfd-sim evaluate``), into
-    ``OUT/datasets/lasa``; without the ``datasets`` extra, a note and nothing else."""
+    """The LASA protocol for every method that applies (``lfd-sim evaluate``) and the reach
+    study (:mod:`lfd_sim.studies.k_reach`), into ``OUT/datasets/lasa``; without the
+    ``datasets`` extra, a note and nothing else."""
     try:
         lasa_shapes()
     except InvalidInputError as exc:
@@ -347,7 +350,7 @@ def _lasa(plan: ReproductionPlan, note: Callable[[str], None] | None) -> None:
             note(f"LASA skipped: {exc}")
         return
     methods = [m for name, m in METHODS.items() if name not in NOT_APPLICABLE]
-    evaluate_dataset(
+    summary = evaluate_dataset(
         LASA,
         plan.out / DATASETS_DIR,
         methods,
@@ -356,6 +359,10 @@ def _lasa(plan: ReproductionPlan, note: Callable[[str], None] | None) -> None:
         shapes=plan.dataset_shapes,
         note=note,
     )
+    # How far past the grid the choices lie (noise-free, a few minutes): the table's
+    # methods at the bound are read against it.
+    shapes = list(plan.dataset_shapes) if plan.dataset_shapes else list(lasa_shapes())
+    reach_study(shapes, summary.parent, workers=plan.workers)
 
 
 def reproduce(

@@ -324,19 +324,43 @@ def test_the_readmes_numbers_from_the_lasa_protocol_are_what_it_gives():
         shares = [methods[m]["k_at_bound"][0] / methods[m]["k_at_bound"][1] for m in names]
         return f"{100 * min(shares):.0f}-{100 * max(shares):.0f} %"
 
+    within = ("bic", "eudis", "ibe-z", "ibe-z-nonoise")
+    bound_by_the_grid = ("aic", "lnk-bic", "gmr-bic", "ibe", "ibe-paper")
     gmr = ("bic", "eudis", "lnk-bic", "ibe", "ibe-z", "ibe-z-nonoise", "aic", "gmr-bic")
     quoted = [
         f"(DTW {min(map(dtw, gmr))}-{max(map(dtw, gmr))} mm per point",
         f"`nearest-demo` ({dtw('nearest-demo')}), `promp` ({dtw('promp')}) and `dmp` "
         f"({dtw('dmp')})",
         f"`dp-gmm` ({dtw('dp-gmm')}), `cv-ll` ({dtw('cv-ll')}) and the literal IBE on the "
-        f"shapes in mm ({dtw('ibe in mm')}, median K 2)",
-        f"K = 21 in {bound(('bic', 'aic', 'lnk-bic', 'gmr-bic', 'ibe', 'ibe-paper'))} of their "
-        "260 fits",
-        f"ibe-z, ibe-z-nonoise) in {bound(('eudis', 'ibe-z', 'ibe-z-nonoise'))}",
+        f"shapes in mm ({dtw('ibe in mm')}, median K {methods['ibe in mm']['median_k']:g})",
+        f"at most {max(methods[m]['k_at_bound'][0] for m in within)} of their 260 fits",
+        f"at K = 100 in {bound(bound_by_the_grid)} of their fits",
     ]
-    assert methods["ibe in mm"]["median_k"] == 2 and methods["ibe in mm"]["k_at_bound"][0] == 0
+    assert methods["ibe in mm"]["k_at_bound"][0] == 0
     assert all(methods[m]["k_at_bound"][1] == 260 for m in gmr)
+    # The sentence's split is the rule's: within it, and above it.
+    assert all(methods[m]["k_at_bound"][0] <= 0.1 * 260 for m in within)
+    assert all(methods[m]["k_at_bound"][0] > 0.1 * 260 for m in bound_by_the_grid)
+    from lfd_sim.learning.learn import K_GRID
+    from lfd_sim.studies.k_reach import reach_grid
+
+    reach = json.loads((path.parent / "reach.json").read_text())["criteria_summary"]
+    top = reach["aic"]["k_span"][1]
+    cost = sum(reach_grid(top)) / sum(K_GRID)
+
+    def span(c: str) -> str:
+        return f"{reach[c]['k_span'][0]}-{reach[c]['k_span'][1]}"
+
+    assert reach["lnk-bic"]["past_grid"] == reach["ibe"]["past_grid"]
+    assert span("lnk-bic") == span("ibe")
+    quoted += [
+        f"AIC's least K lies past 100 on {reach['aic']['past_grid'][0]} of the 26 shapes "
+        f"(median {reach['aic']['median_k']:g}, at most {reach['aic']['k_span'][1]})",
+        f"the literal IBE's on {reach['ibe']['past_grid'][0]} ({span('ibe')}) and BIC's on "
+        f"{'none' if reach['bic']['past_grid'][0] == 0 else reach['bic']['past_grid'][0]} "
+        f"({span('bic')})",
+        f"a grid that let AIC choose would reach {top}, {cost:.1f}x this grid's summed K",
+    ]
     missing = [q for q in quoted if q not in text]
     assert not missing, missing
 

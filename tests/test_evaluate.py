@@ -73,7 +73,7 @@ def test_evaluate_resumes_and_summarises(tmp_path):
     assert ibe_z["repetitions"] == 2 and summary["methods"]["dmp"]["repetitions"] == 1
     low, high = ibe_z["dtw_mm"]["ci95"]
     assert low <= ibe_z["dtw_mm"]["mean"] <= high
-    assert 2 <= ibe_z["median_k"] <= 21
+    assert 2 <= ibe_z["median_k"] <= K_GRID[-1]
     rows_file = tmp_path / "lasa" / "rows.jsonl"
     lines = rows_file.read_text().splitlines()
     assert len(lines) == 4  # (shape, method) pairs

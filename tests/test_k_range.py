@@ -89,3 +89,27 @@ def test_on_the_committed_shipped_cases_only_the_stated_methods_sit_at_the_bound
     table = "\n".join(k_bound_markdown(counts, [SearchSpec.k_max]))
     for method in BOUND_BY_THE_RANGE:
         assert f"| {method} | " in table and "**no**" in table
+
+
+#: Methods the LASA protocol's grid (K to 100) still binds, said in its table and the README:
+#: the reach study (noise-free, K to 500) puts AIC's least K past 100 on most shapes and
+#: ln K * BIC's (the literal IBE's in m follows it) at 76-114; gmr-bic (the gmr package's
+#: EM, not in the reach study) chooses 100 in a quarter of its fits. A grid to 171 would
+#: cost 1.7x this one's summed K.
+BOUND_ON_LASA = ("aic", "lnk-bic", "ibe", "ibe-paper", "gmr-bic")
+
+
+def test_on_the_committed_lasa_protocol_only_the_stated_methods_sit_at_the_bound():
+    import json
+
+    from lfd_sim.report.evaluation import read_evaluation
+
+    summary = read_evaluation(RESULTS / "datasets" / "lasa")
+    assert summary is not None and summary["k_values"] == list(K_GRID)
+    counts = {m: e["k_at_bound"] for m, e in summary["methods"].items() if e["k_at_bound"]}
+    assert set(BOUND_ON_LASA) < set(counts) and "bic" in counts and "eudis" in counts
+    for method, (at, n) in counts.items():
+        holds = at <= MAX_AT_BOUND * n
+        assert holds == (method not in BOUND_ON_LASA), (method, at, n)
+    reach = json.loads((RESULTS / "datasets" / "lasa" / "reach.json").read_text())
+    assert reach["grid_top"] == K_RANGE[1] and reach["shapes"] == summary["shapes"]

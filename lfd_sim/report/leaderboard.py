@@ -407,7 +407,6 @@ def reach_markdown(reach: dict[str, Any]) -> list[str]:
         for c, s in reach["criteria_summary"].items()
     ]
     return [
-        "",
         f"How far past the grid's K = {top} the choices lie (the reach study, "
         f"`reach.json`): on each shape's training demonstrations in m, noise-free, one fit "
         f"per K = {_runs(reach['k_values'])}, each criterion's least K by an exhaustive "
@@ -418,6 +417,7 @@ def reach_markdown(reach: dict[str, Any]) -> list[str]:
             ("criterion", "median least K", "least K over shapes", f"shapes past K = {top}"),
             rows,
         ),
+        "",
     ]
 
 

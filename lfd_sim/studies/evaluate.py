@@ -109,6 +109,14 @@ def stochastic(method: Method) -> bool:
     return method.searches or method.learner in ("gmr-bic", "plugin")
 
 
+def repetition_seed(shape: str, repetition: int) -> int:
+    """The seed of a stochastic method's ``repetition`` on ``shape``: from the shape's name
+    (its CRC-32) and the repetition, the same whatever the method or the run."""
+    return int(
+        np.random.SeedSequence([zlib.crc32(shape.encode()), repetition]).generate_state(1)[0]
+    )
+
+
 def _padded(points: np.ndarray) -> np.ndarray:
     """(..., D) -> (..., 3): planar points at z = 0 (the cut-in and the baselines are 3-D)."""
     if points.shape[-1] == 3:
@@ -173,12 +181,11 @@ def evaluate_shape(
     )
     tests = [shape.recordings[i] for i in test_idx]
     planar = train.shape[2] == 2
-    base = zlib.crc32(shape.name.encode())
     rows: list[dict[str, Any]] = []
     with single_threaded():
         for method, (label, scale) in [(m, v) for m in methods for v in variants(m)]:
             for rep in range(repetitions if stochastic(method) else 1):
-                seed = int(np.random.SeedSequence([base, rep]).generate_state(1)[0])
+                seed = repetition_seed(shape.name, rep)
                 row_base = {"shape": shape.name, "method": label, "repetition": rep}
                 t0 = time.perf_counter()
                 try:

@@ -17,7 +17,6 @@ versions or the shapes change.
 from __future__ import annotations
 
 import json
-import zlib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -30,7 +29,7 @@ from lfd_sim.learning.learn import K_GRID
 from lfd_sim.report.evaluation import REACH_FILE, REACH_VERSION
 from lfd_sim.results.episodes import write_atomic
 from lfd_sim.studies.datasets import Shape, load_lasa
-from lfd_sim.studies.evaluate import N_POINTS, split
+from lfd_sim.studies.evaluate import N_POINTS, repetition_seed, split
 from lfd_sim.versions import versions
 
 #: The criteria whose noise-free choice is measured: the likelihood ones, Eudis and the
@@ -57,8 +56,7 @@ def shape_reach(shape: Shape, criteria: Sequence[str], ks: tuple[int, ...]) -> d
     train = as_demo_array(
         [shape.recordings[i] for i in train_idx], [shape.times[i] for i in train_idx], N_POINTS
     )
-    # The protocol's first repetition's seed (lfd_sim.studies.evaluate.evaluate_shape).
-    seed = int(np.random.SeedSequence([zlib.crc32(shape.name.encode()), 0]).generate_state(1)[0])
+    seed = repetition_seed(shape.name, 0)  # the protocol's first repetition's
     space = SearchSpace((0.0,), (0.0,), ks)
     with single_threaded():
         return {

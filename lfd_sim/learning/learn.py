@@ -29,6 +29,19 @@ from lfd_sim.learning.threads import single_threaded
 #: Default noise grid, as fractions of the demonstrations' spread (see default_space).
 MU_FRACTIONS = (-0.1, -0.05, 0.0, 0.05, 0.1)
 SIGMA_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4)
+
+
+def k_grid(top: int) -> tuple[int, ...]:
+    """The default grid's rule up to ``top``: every K from 2 to 20, then steps of one ratio,
+    5 ** (1 / 12) ~ 1.14, rounded (23, 26, ...); :data:`K_GRID` is ``k_grid(100)``."""
+    steps = []
+    i = 1
+    while (k := round(20 * 5 ** (i / 12))) <= top:
+        steps.append(k)
+        i += 1
+    return tuple(range(2, min(20, top) + 1)) + tuple(steps)
+
+
 #: Default K grid (capped by the number of fitted points): every K from 2 to 20, then 12
 #: steps of one ratio, 5 ** (1 / 12) ~ 1.14, to 100 (23, 26, ..., 87, 100). Why it reaches
 #: 100: on LASA's 26 shapes a noise-free fit of every K from 2 to 100 puts the least BIC at
@@ -36,9 +49,7 @@ SIGMA_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4)
 #: report's rule: at most 10 % of a method's fits at the upper bound). Why relative steps
 #: past 20: the criteria's curves are flat there and a fit's cost grows with K; the grid's
 #: summed K is 845, 3.7x that of 2-21 (230), where every K to 100 would be 5,049 (22x).
-K_GRID: tuple[int, ...] = tuple(range(2, 21)) + tuple(
-    round(20 * 5 ** (i / 12)) for i in range(1, 13)
-)
+K_GRID: tuple[int, ...] = k_grid(100)
 #: The default grid's least and greatest K.
 K_RANGE = (K_GRID[0], K_GRID[-1])
 

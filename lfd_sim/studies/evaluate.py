@@ -109,6 +109,15 @@ def stochastic(method: Method) -> bool:
     return method.searches or method.learner in ("gmr-bic", "plugin")
 
 
+def training_demos(shape: Shape) -> np.ndarray:
+    """The protocol's training demonstrations of ``shape`` (:func:`split`'s first ones),
+    resampled to :data:`N_POINTS`: shape (n_train, N_POINTS, D), in [m]."""
+    train_idx, _ = split(len(shape.recordings))
+    return as_demo_array(
+        [shape.recordings[i] for i in train_idx], [shape.times[i] for i in train_idx], N_POINTS
+    )
+
+
 def repetition_seed(shape: str, repetition: int) -> int:
     """The seed of a stochastic method's ``repetition`` on ``shape``: from the shape's name
     (its CRC-32) and the repetition, the same whatever the method or the run."""
@@ -175,10 +184,8 @@ def evaluate_shape(
     A method that fails on a shape leaves a row with ``error`` (its message) instead of
     errors; it never stops the evaluation.
     """
-    train_idx, test_idx = split(len(shape.recordings))
-    train = as_demo_array(
-        [shape.recordings[i] for i in train_idx], [shape.times[i] for i in train_idx], N_POINTS
-    )
+    _, test_idx = split(len(shape.recordings))
+    train = training_demos(shape)
     tests = [shape.recordings[i] for i in test_idx]
     planar = train.shape[2] == 2
     rows: list[dict[str, Any]] = []

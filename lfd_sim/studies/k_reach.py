@@ -24,12 +24,12 @@ from typing import Any
 import numpy as np
 
 from lfd_sim.bench.sweep import pooled
-from lfd_sim.learning import SearchSpace, as_demo_array, learn_path, single_threaded
-from lfd_sim.learning.learn import K_GRID
-from lfd_sim.report.evaluation import REACH_FILE, REACH_VERSION
+from lfd_sim.learning import SearchSpace, learn_path, single_threaded
+from lfd_sim.learning.learn import K_GRID, k_grid
+from lfd_sim.report.evaluation import REACH_FILE, REACH_VERSION, read_reach
 from lfd_sim.results.episodes import write_atomic
 from lfd_sim.studies.datasets import Shape, load_lasa
-from lfd_sim.studies.evaluate import N_POINTS, repetition_seed, split
+from lfd_sim.studies.evaluate import repetition_seed, training_demos
 from lfd_sim.versions import versions
 
 #: The criteria whose noise-free choice is measured: the likelihood ones, Eudis and the
@@ -40,22 +40,14 @@ REACH_TOP = 500
 
 
 def reach_grid(top: int = REACH_TOP) -> tuple[int, ...]:
-    """The default grid's rule continued to ``top``: every K from 2 to 20, then steps of
-    5 ** (1 / 12) (~14 %) (the default grid's Ks are its first 31)."""
-    steps = []
-    i = 1
-    while (k := round(20 * 5 ** (i / 12))) <= top:
-        steps.append(k)
-        i += 1
-    return tuple(range(2, min(20, top) + 1)) + tuple(steps)
+    """The default grid's rule continued to ``top`` (:func:`lfd_sim.learning.learn.k_grid`;
+    the default grid's Ks are its first 31)."""
+    return k_grid(top)
 
 
 def shape_reach(shape: Shape, criteria: Sequence[str], ks: tuple[int, ...]) -> dict[str, int]:
     """Each criterion's least K on ``shape``'s training demonstrations, noise-free."""
-    train_idx, _ = split(len(shape.recordings))
-    train = as_demo_array(
-        [shape.recordings[i] for i in train_idx], [shape.times[i] for i in train_idx], N_POINTS
-    )
+    train = training_demos(shape)
     seed = repetition_seed(shape.name, 0)  # the protocol's first repetition's
     space = SearchSpace((0.0,), (0.0,), ks)
     with single_threaded():
@@ -109,12 +101,9 @@ def reach_study(
         "criteria": list(criteria),
         "k_values": list(ks),
     }
-    try:
-        on_file = json.loads(path.read_text())
-        if {k: on_file.get(k) for k in key} == key:
-            return path
-    except (OSError, ValueError):
-        pass
+    on_file = read_reach(out)
+    if on_file is not None and {k: on_file.get(k) for k in key} == key:
+        return path
     tasks = [(name, tuple(criteria), ks) for name in shapes]
     least: dict[str, dict[str, int]] = {}
     done = (

@@ -248,18 +248,18 @@ def test_learn_command_on_npz_and_csv(tmp_path, demos_mm, dims):
 
 
 def test_learn_commands_k_min_alone_keeps_the_default_grid_from_it(tmp_path, demos_mm):
-    # Without --k-max the search keeps the default grid's Ks from --k-min on (67, 76, 87,
-    # 100), not every K to 100; before, --k-min alone left the whole default grid.
+    # Without --k-max the search keeps the default grid's Ks from --k-min on (114, 131, 150,
+    # 171), not every K to 171; before, --k-min alone left the whole default grid.
     from lfd_sim.cli import main
 
     npz = tmp_path / "demos.npz"
     np.savez(npz, positions=demos_mm)
     out = tmp_path / "path.npz"
     noise_free = ["--mu-noise", "0", "--sigma-noise", "0"]
-    args = ["--criterion", "bic", "--k-min", "67", *noise_free, "--out", str(out)]
+    args = ["--criterion", "bic", "--k-min", "114", *noise_free, "--out", str(out)]
     assert main(["learn", "--demos", str(npz), *args]) == 0
     summary = json.loads(out.with_suffix(".json").read_text())
-    assert summary["space_size"] == 4 and summary["n_components"] in (67, 76, 87, 100)
+    assert summary["space_size"] == 4 and summary["n_components"] in (114, 131, 150, 171)
 
 
 @pytest.mark.parametrize(

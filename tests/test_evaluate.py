@@ -215,18 +215,19 @@ def test_the_literal_ibe_also_runs_in_mm_and_the_summary_counts_fits_at_the_boun
     summary = read_evaluation(
         evaluate_dataset("lasa", tmp_path, [METHODS["ibe"]], repetitions=1, shapes=["Line"])
     )
-    assert summary is not None and summary["k_range"] == [2, 100]
+    assert summary is not None and summary["k_range"] == [2, 171]
     assert summary["k_values"] == list(K_GRID)
     metres, mm = summary["methods"]["ibe"], summary["methods"]["ibe in mm"]
     assert metres["median_k"] > mm["median_k"]
-    assert metres["k_at_bound"] == [int(metres["median_k"] == 100), 1]
+    assert metres["k_at_bound"] == [int(metres["median_k"] == K_GRID[-1]), 1]
     assert mm["k_at_bound"] == [0, 1] and 0 < mm["dtw_mm"]["mean"] < 50
     rows = dataset_rows(summary)
     assert {r["method"] for r in rows} == {"ibe", "ibe in mm"}
     shown = {"k_range": summary["k_range"], "k_values": summary["k_values"], "rows": rows}
     text = "\n".join(dataset_markdown(shown))
-    assert "fits at K = 100" in text
-    assert "choose from K = 2-20, 23, 26, 30, 34, 39, 45, 51, 58, 67, 76, 87, 100." in text
+    assert "fits at K = 171" in text
+    grid = "2-20, 23, 26, 30, 34, 39, 45, 51, 58, 67, 76, 87, 100, 114, 131, 150, 171"
+    assert f"choose from K = {grid}." in text
 
 
 def test_rows_an_older_install_made_are_redone(tmp_path):

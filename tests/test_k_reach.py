@@ -20,7 +20,6 @@ def test_the_reach_grid_continues_the_default_grids_rule():
     assert grid[: len(K_GRID)] == K_GRID and grid[-1] == REACH_TOP
     steps = np.array(grid[18:], dtype=float)
     assert np.all(np.abs(steps[1:] / steps[:-1] - 5 ** (1 / 12)) < 0.035)
-    assert reach_grid(100) == K_GRID
 
 
 def test_the_summary_counts_the_shapes_past_the_grid():
@@ -66,4 +65,4 @@ def test_the_study_file_is_reused_and_redone_when_its_key_changes(tmp_path):
     assert read_reach(tmp_path) is None
     assert reach_study([name], tmp_path, top=6).read_bytes() == first  # redone, same bits
     text = "\n".join(reach_markdown(json.loads(first)))
-    assert "| bic | " in text and "shapes past K = 100" in text
+    assert "| bic | " in text and "shapes past K = 171" in text

@@ -131,7 +131,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=int_at_least(2, 1000),
         default=None,
         help="largest K: every K from --k-min to it (default: the grid 2-20, then ~14 %% "
-        "steps to 100, capped by the points)",
+        "steps to 171, capped by the points)",
     )
     p.add_argument("--out", required=True, help="the .npz path (and its .json summary)")
     p = command(

@@ -33,7 +33,7 @@ SIGMA_FRACTIONS = (0.0, 0.1, 0.2, 0.3, 0.4)
 
 def k_grid(top: int) -> tuple[int, ...]:
     """The default grid's rule up to ``top``: every K from 2 to 20, then steps of one ratio,
-    5 ** (1 / 12) ~ 1.14, rounded (23, 26, ...); :data:`K_GRID` is ``k_grid(100)``."""
+    5 ** (1 / 12) ~ 1.14, rounded (23, 26, ...); :data:`K_GRID` is ``k_grid(171)``."""
     steps = []
     i = 1
     while (k := round(20 * 5 ** (i / 12))) <= top:
@@ -42,14 +42,16 @@ def k_grid(top: int) -> tuple[int, ...]:
     return tuple(range(2, min(20, top) + 1)) + tuple(steps)
 
 
-#: Default K grid (capped by the number of fitted points): every K from 2 to 20, then 12
-#: steps of one ratio, 5 ** (1 / 12) ~ 1.14, to 100 (23, 26, ..., 87, 100). Why it reaches
-#: 100: on LASA's 26 shapes a noise-free fit of every K from 2 to 100 puts the least BIC at
-#: K 52-81 and the least Eudis at 13-93, so a grid that stops at 21 binds the criteria (the
-#: report's rule: at most 10 % of a method's fits at the upper bound). Why relative steps
-#: past 20: the criteria's curves are flat there and a fit's cost grows with K; the grid's
-#: summed K is 845, 3.7x that of 2-21 (230), where every K to 100 would be 5,049 (22x).
-K_GRID: tuple[int, ...] = k_grid(100)
+#: Default K grid (capped by the number of fitted points): every K from 2 to 20, then 16
+#: steps of one ratio, 5 ** (1 / 12) ~ 1.14, to 171 (23, 26, ..., 100, 114, 131, 150, 171).
+#: Why it reaches 171: on LASA's 26 shapes a noise-free fit of every K from 2 to 100 puts
+#: the least BIC at K 52-81 and the least Eudis at 13-93, and the protocol's own AIC search
+#: (noise grid, SA-RL, all 260 fits) on this rule continued to 256 chose at most K = 171
+#: (median 114), so a grid that stops at 21 or 100 binds the criteria (the report's rule:
+#: at most 10 % of a method's fits at the upper bound). Why relative steps past 20: the
+#: criteria's curves are flat there and a fit's cost grows with K; the grid's summed K is
+#: 1,411, 6.1x that of 2-21 (230), where every K to 171 would be 14,705 (64x).
+K_GRID: tuple[int, ...] = k_grid(171)
 #: The default grid's least and greatest K.
 K_RANGE = (K_GRID[0], K_GRID[-1])
 
@@ -188,7 +190,7 @@ def default_space(demos: np.ndarray) -> SearchSpace:
 
     With s = :func:`spread` (the demonstrations' own variation): mu_noise in
     {-0.1, -0.05, 0, 0.05, 0.1} * s, sigma_noise in {0, 0.1, 0.2, 0.3, 0.4} * s, and K
-    on :data:`K_GRID` (2-20, then ~14 % steps to 100; at most the number of points).
+    on :data:`K_GRID` (2-20, then ~14 % steps to 171; at most the number of points).
     Because it scales with the demos, the grid is in their unit and the search is
     equivariant. Identical demonstrations (s = 0) get no noise.
     """

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 #: Version of the rows and the summary; bumped when a change alters the numbers.
-EVALUATION_VERSION = 3
+EVALUATION_VERSION = 4
 #: The summary's error keys, each in [mm] or [mm^2].
 ERRORS = ("dtw_mm", "frechet_mm", "sea_xy_mm2")
 #: Where ``reproduce`` puts the dataset protocols: ``OUT/datasets/<dataset>/``.

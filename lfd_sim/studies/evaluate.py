@@ -9,15 +9,15 @@ max(1, floor(3n/7)) are held out (3 of 7, as on LASA).
 * Each method learns through the cells' learner factory (:mod:`lfd_sim.bench.adapters`):
   the GMR criteria by their search on :func:`lfd_sim.learning.learn_path`'s default grid
   (its noise scaled to the demonstrations' spread, K on
-  :data:`~lfd_sim.learning.learn.K_GRID`, 2 to 100) and the cut-in; ``gmr-bic`` and
-  ``cv-ll`` choose from the same Ks and ``dp-gmm`` has 100 components; ``dmp``, ``promp``
+  :data:`~lfd_sim.learning.learn.K_GRID`, 2 to 171) and the cut-in; ``gmr-bic`` and
+  ``cv-ll`` choose from the same Ks and ``dp-gmm`` has 171 components; ``dmp``, ``promp``
   and the trivial baselines as in the cells; a plug-in with a
   :class:`~lfd_sim.bench.learners.LearnerContext` without obstacles.
   ``ibe-constrained`` is left out: a dataset has no obstacles to keep clear of.
 * The literal IBE's choice depends on the unit of length (claim 7): ``ibe`` and
   ``ibe-paper`` also run on the demonstrations in mm (:data:`UNIT_SENSITIVE`, rows labelled
   ``ibe in mm``), beside the protocol's metres; every other method is unit-free here.
-* Each summary counts a method's fits at the K grid's upper bound (:data:`K_RANGE`'s 100),
+* Each summary counts a method's fits at the K grid's upper bound (:data:`K_RANGE`'s 171),
   which the report holds to the shipped cases' rule (at most 10 % of them).
 * Repetitions reseed a method's own randomness (fits, search); the deterministic
   methods (``dmp``, ``promp``, the trivial baselines) are run once, their repetitions

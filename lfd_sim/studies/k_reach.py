@@ -1,7 +1,7 @@
 """How far past the default K grid a criterion's choice lies on LASA: the reach study.
 
 The LASA protocol holds every method that chooses K to the shipped cases' rule (at most
-10 % of its fits at the grid's upper bound, 100). A method above it is bound by the grid,
+10 % of its fits at the grid's upper bound, 171). A method above it is bound by the grid,
 and the table alone cannot say how far its choice would go. This study says it, at a
 cost a reproduction can afford: per shape, the protocol's training demonstrations (in m),
 noise-free, one fit per K on :func:`reach_grid` (the default grid's rule continued to

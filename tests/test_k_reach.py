@@ -64,5 +64,10 @@ def test_the_study_file_is_reused_and_redone_when_its_key_changes(tmp_path):
     (tmp_path / REACH_FILE).write_text(json.dumps(stale))
     assert read_reach(tmp_path) is None
     assert reach_study([name], tmp_path, top=6).read_bytes() == first  # redone, same bits
+    # Counted against another default grid's top (an older grid): redone, not reused.
+    moved = json.loads(first)
+    moved["grid_top"] = K_GRID[-1] - 1
+    (tmp_path / REACH_FILE).write_text(json.dumps(moved))
+    assert reach_study([name], tmp_path, top=6).read_bytes() == first
     text = "\n".join(reach_markdown(json.loads(first)))
     assert "| bic | " in text and "shapes past K = 171" in text

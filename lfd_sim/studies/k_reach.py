@@ -87,7 +87,8 @@ def reach_study(
     top: int = REACH_TOP,
 ) -> Path:
     """Measure the reach on the LASA ``shapes`` into ``out / REACH_FILE``, unless a file of
-    this version, these package versions, shapes, criteria and grid is there.
+    this version, these package versions, shapes, criteria, grid and default grid's top is
+    there.
 
     Returns:
         The file.
@@ -100,6 +101,8 @@ def reach_study(
         "shapes": list(shapes),
         "criteria": list(criteria),
         "k_values": list(ks),
+        # The summary counts the choices past the default grid's top: a new top redoes it.
+        "grid_top": K_GRID[-1],
     }
     on_file = read_reach(out)
     if on_file is not None and {k: on_file.get(k) for k in key} == key:
@@ -116,7 +119,6 @@ def reach_study(
     least = {name: least[name] for name in shapes}
     record = {
         **key,
-        "grid_top": K_GRID[-1],
         "least_k": least,
         "criteria_summary": reach_summary(least, K_GRID[-1], criteria),
     }

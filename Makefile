@@ -55,7 +55,7 @@ bench: $(STAMP)
 
 # The paper reproduction: full suite (50 seeds), optimiser, sf and unit studies, figures,
 # the difficulty study, the LASA protocol, the README's gallery and benchmarks/REPORT.md.
-# About 6.1 hours on 2 cores from scratch (the full sweep 1.5 h of it, the difficulty study
+# About 7.1 hours on 2 cores from scratch (the full sweep 1.5 h of it, the difficulty study
 # 1.75 h; README, performance); resumes.
 reproduce: $(STAMP)
 	$(LFD) reproduce --out benchmarks/reproduction --figures benchmarks/report \

@@ -320,46 +320,45 @@ def test_the_readmes_numbers_from_the_lasa_protocol_are_what_it_gives():
     def dtw(m: str) -> str:
         return f"{methods[m]['dtw_mm']['mean']:.2f}"
 
-    def bound(names: tuple[str, ...]) -> str:
-        shares = [methods[m]["k_at_bound"][0] / methods[m]["k_at_bound"][1] for m in names]
-        return f"{100 * min(shares):.0f}-{100 * max(shares):.0f} %"
+    from lfd_sim.learning.learn import K_GRID
 
-    within = ("bic", "eudis", "ibe-z", "ibe-z-nonoise")
-    bound_by_the_grid = ("aic", "lnk-bic", "gmr-bic", "ibe", "ibe-paper")
+    top = K_GRID[-1]
     gmr = ("bic", "eudis", "lnk-bic", "ibe", "ibe-z", "ibe-z-nonoise", "aic", "gmr-bic")
+
+    def at_top(m: str) -> int:
+        return int(methods[m]["k_at_bound"][0])
+
+    choosing = [m for m, e in methods.items() if e["k_at_bound"]]
+    most = max(choosing, key=at_top)
+    also = sorted((m for m in choosing if m != most and at_top(m)), key=lambda m: -at_top(m))
     quoted = [
         f"(DTW {min(map(dtw, gmr))}-{max(map(dtw, gmr))} mm per point",
         f"`nearest-demo` ({dtw('nearest-demo')}), `promp` ({dtw('promp')}) and `dmp` "
         f"({dtw('dmp')})",
         f"`dp-gmm` ({dtw('dp-gmm')}), `cv-ll` ({dtw('cv-ll')}) and the literal IBE on the "
         f"shapes in mm ({dtw('ibe in mm')}, median K {methods['ibe in mm']['median_k']:g})",
-        f"at most {max(methods[m]['k_at_bound'][0] for m in within)} of their 260 fits",
-        f"at K = 100 in {bound(bound_by_the_grid)} of their fits",
+        f"then ~14 % steps to {top}) no method that chooses K picks K = {top} in more than "
+        f"{at_top(most)} of its 260 fits (`{most}`; "
+        + ", ".join(f"`{m}` {at_top(m)}" for m in also)
+        + ", the others none)",
     ]
-    assert methods["ibe in mm"]["k_at_bound"][0] == 0
     assert all(methods[m]["k_at_bound"][1] == 260 for m in gmr)
-    # The sentence's split is the rule's: within it, and above it.
-    assert all(methods[m]["k_at_bound"][0] <= 0.1 * 260 for m in within)
-    assert all(methods[m]["k_at_bound"][0] > 0.1 * 260 for m in bound_by_the_grid)
-    from lfd_sim.learning.learn import K_GRID
-    from lfd_sim.studies.k_reach import reach_grid
-
+    # The sentence's claim is the rule's: every method that chooses K is within it.
+    assert all(at_top(m) <= 0.1 * methods[m]["k_at_bound"][1] for m in choosing)
     reach = json.loads((path.parent / "reach.json").read_text())["criteria_summary"]
-    top = reach["aic"]["k_span"][1]
-    cost = sum(reach_grid(top)) / sum(K_GRID)
 
     def span(c: str) -> str:
         return f"{reach[c]['k_span'][0]}-{reach[c]['k_span'][1]}"
 
-    assert reach["lnk-bic"]["past_grid"] == reach["ibe"]["past_grid"]
     assert span("lnk-bic") == span("ibe")
+    past = [c for c in reach if reach[c]["past_grid"][0]]
+    assert past == ["eudis"]
     quoted += [
-        f"AIC's least K lies past 100 on {reach['aic']['past_grid'][0]} of the 26 shapes "
-        f"(median {reach['aic']['median_k']:g}, at most {reach['aic']['k_span'][1]})",
-        f"the literal IBE's on {reach['ibe']['past_grid'][0]} ({span('ibe')}) and BIC's on "
-        f"{'none' if reach['bic']['past_grid'][0] == 0 else reach['bic']['past_grid'][0]} "
-        f"({span('bic')})",
-        f"a grid that let AIC choose would reach {top}, {cost:.1f}x this grid's summed K",
+        f"AIC's least K lies at {span('aic')} (median {reach['aic']['median_k']:g}), "
+        f"ln K · BIC's and the literal IBE's at {span('ibe')} and BIC's at {span('bic')}; "
+        f"only Eudis's lies past {top}, on {reach['eudis']['past_grid'][0]} of the 26 shapes "
+        f"(up to {reach['eudis']['k_span'][1]}), where the protocol's noise search picks "
+        f"K = {top} in {at_top('eudis')} of its 260 fits",
     ]
     missing = [q for q in quoted if q not in text]
     assert not missing, missing

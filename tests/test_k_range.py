@@ -47,11 +47,11 @@ def test_the_rule_allows_exactly_its_share():
     assert "| bic | 1/10 = 10.0% | yes |" in table
 
 
-def test_learn_paths_default_grid_is_every_k_to_20_then_one_ratio_to_100():
-    assert K_GRID[:19] == tuple(range(2, 21)) and K_RANGE == (2, 100)
+def test_learn_paths_default_grid_is_every_k_to_20_then_one_ratio_to_171():
+    assert K_GRID[:19] == tuple(range(2, 21)) and K_RANGE == (2, 171)
     steps = np.array(K_GRID[18:], dtype=float)
     ratios = steps[1:] / steps[:-1]
-    assert len(ratios) == 12 and np.all(np.abs(ratios - 5 ** (1 / 12)) < 0.035), ratios
+    assert len(ratios) == 16 and np.all(np.abs(ratios - 5 ** (1 / 12)) < 0.035), ratios
     assert all(np.diff(K_GRID) > 0)
     # Fewer points than the grid's top: the grid stops at the number of points.
     demos = np.random.default_rng(0).normal(size=(2, 20, 2))
@@ -91,12 +91,11 @@ def test_on_the_committed_shipped_cases_only_the_stated_methods_sit_at_the_bound
         assert f"| {method} | " in table and "**no**" in table
 
 
-#: Methods the LASA protocol's grid (K to 100) still binds, said in its table and the README:
-#: the reach study (noise-free, K to 500) puts AIC's least K past 100 on most shapes and
-#: ln K * BIC's (the literal IBE's in m follows it) at 76-114; gmr-bic (the gmr package's
-#: EM, not in the reach study) chooses 100 in a quarter of its fits. A grid to 171 would
-#: cost 1.7x this one's summed K.
-BOUND_ON_LASA = ("aic", "lnk-bic", "ibe", "ibe-paper", "gmr-bic")
+#: Methods the LASA protocol's grid (K to 171) still binds: none. On the grid to 100 the
+#: rule failed for aic, lnk-bic, the literal IBE in m and gmr-bic (25-76 % of their fits at
+#: 100); the grid reaches 171 because the protocol's own AIC search on the grid's rule
+#: continued to 256 chose at most 171 (learning/learn.py's K_GRID says so before the run).
+BOUND_ON_LASA: tuple[str, ...] = ()
 
 
 def test_on_the_committed_lasa_protocol_only_the_stated_methods_sit_at_the_bound():
@@ -107,7 +106,8 @@ def test_on_the_committed_lasa_protocol_only_the_stated_methods_sit_at_the_bound
     summary = read_evaluation(RESULTS / "datasets" / "lasa")
     assert summary is not None and summary["k_values"] == list(K_GRID)
     counts = {m: e["k_at_bound"] for m, e in summary["methods"].items() if e["k_at_bound"]}
-    assert set(BOUND_ON_LASA) < set(counts) and "bic" in counts and "eudis" in counts
+    # Not vacuous: the grid's top is reached, by AIC at least, yet within the rule.
+    assert set(BOUND_ON_LASA) <= set(counts) and counts["aic"][0] > 0
     for method, (at, n) in counts.items():
         holds = at <= MAX_AT_BOUND * n
         assert holds == (method not in BOUND_ON_LASA), (method, at, n)

@@ -41,7 +41,7 @@ REACH_TOP = 500
 
 def reach_grid(top: int = REACH_TOP) -> tuple[int, ...]:
     """The default grid's rule continued to ``top`` (:func:`lfd_sim.learning.learn.k_grid`;
-    the default grid's Ks are its first 31)."""
+    the default grid's Ks are its first ``len(K_GRID)``)."""
     return k_grid(top)
 
 
@@ -79,6 +79,22 @@ def reach_summary(
     return out
 
 
+def _measure(
+    shapes: Sequence[str], criteria: Sequence[str], ks: tuple[int, ...], workers: int
+) -> dict[str, dict[str, int]]:
+    """Each shape's least K per criterion on ``ks``, in ``shapes``' order."""
+    tasks = [(name, tuple(criteria), ks) for name in shapes]
+    least: dict[str, dict[str, int]] = {}
+    done = (
+        pooled(_one, tasks, workers)
+        if workers > 1 and len(tasks) > 1
+        else ((i, _one(*task)) for i, task in enumerate(tasks))
+    )
+    for i, chosen in done:
+        least[shapes[i]] = chosen
+    return {name: least[name] for name in shapes}
+
+
 def reach_study(
     shapes: Sequence[str],
     out: Path,
@@ -87,8 +103,8 @@ def reach_study(
     top: int = REACH_TOP,
 ) -> Path:
     """Measure the reach on the LASA ``shapes`` into ``out / REACH_FILE``, unless a file of
-    this version, these package versions, shapes, criteria, grid and default grid's top is
-    there.
+    this version, these package versions, shapes, criteria and grid is there (its summary is
+    recounted, without refitting, when the default grid's top has changed).
 
     Returns:
         The file.
@@ -101,24 +117,18 @@ def reach_study(
         "shapes": list(shapes),
         "criteria": list(criteria),
         "k_values": list(ks),
-        # The summary counts the choices past the default grid's top: a new top redoes it.
-        "grid_top": K_GRID[-1],
     }
     on_file = read_reach(out)
     if on_file is not None and {k: on_file.get(k) for k in key} == key:
-        return path
-    tasks = [(name, tuple(criteria), ks) for name in shapes]
-    least: dict[str, dict[str, int]] = {}
-    done = (
-        pooled(_one, tasks, workers)
-        if workers > 1 and len(tasks) > 1
-        else ((i, _one(*task)) for i, task in enumerate(tasks))
-    )
-    for i, chosen in done:
-        least[shapes[i]] = chosen
-    least = {name: least[name] for name in shapes}
+        if on_file.get("grid_top") == K_GRID[-1]:
+            return path
+        # The same fits, counted against another default grid's top: only the summary moves.
+        least = on_file["least_k"]
+    else:
+        least = _measure(shapes, criteria, ks, workers)
     record = {
         **key,
+        "grid_top": K_GRID[-1],
         "least_k": least,
         "criteria_summary": reach_summary(least, K_GRID[-1], criteria),
     }
